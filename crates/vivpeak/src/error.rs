@@ -1,0 +1,88 @@
+//! Typed errors of the library. Each variant carries the numbers a user needs to act on it.
+
+use thiserror::Error;
+
+/// Everything that can go wrong inside the science crate.
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum Error {
+    /// A physical input is not a finite number in its allowed range.
+    #[error("{name} = {value}: {requirement}")]
+    InvalidParameter {
+        /// Name of the quantity, in the paper's words (e.g. "depth D").
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What the value must satisfy (e.g. "must be positive and finite").
+        requirement: &'static str,
+    },
+    /// A tabulated curve cannot be built from the given points.
+    #[error("curve {curve}: {problem}")]
+    BadCurve {
+        /// Label of the curve (e.g. "Ur = 8.14").
+        curve: String,
+        /// What is wrong with its points.
+        problem: String,
+    },
+    /// A fit could not be carried out.
+    #[error("fit failed: {0}")]
+    Fit(String),
+    /// The aerodynamic damping stays negative at every amplitude: the response grows without
+    /// bound and there is no steady state.
+    #[error("no steady state at Sc = {scruton}: H1* stays above the damping level {level} at every amplitude (unbounded growth)")]
+    NoSteadyState {
+        /// Scruton number of the request.
+        scruton: f64,
+        /// The level Sc·B/(2πD) that H1* had to fall to (Eq. 11).
+        level: f64,
+    },
+    /// An answer was requested outside the amplitude range over which a model is defined.
+    #[error("amplitude {amplitude} lies outside the range [{}, {}] of the data", .fitted.0, .fitted.1)]
+    OutOfRange {
+        /// The amplitude A = y/D.
+        amplitude: f64,
+        /// The amplitude range of the data.
+        fitted: (f64, f64),
+    },
+}
+
+/// Result alias of the library.
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Checks that `value` is finite and strictly positive.
+pub(crate) fn positive(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            requirement: "must be a positive, finite number",
+        })
+    }
+}
+
+/// Checks that `value` is finite and not negative.
+pub(crate) fn non_negative(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            requirement: "must be a finite number, zero or positive",
+        })
+    }
+}
+
+/// Checks that `value` is finite.
+pub(crate) fn finite(name: &'static str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(Error::InvalidParameter {
+            name,
+            value,
+            requirement: "must be a finite number",
+        })
+    }
+}

@@ -1,0 +1,9 @@
+//! Steady amplitudes from harmonic balance: a rigid section (Eq. 10a / 11) and, in later
+//! modules, a flexible deck through its mode shape (Eq. 10b).
+
+pub mod rigid;
+
+pub use rigid::{
+    describing_function, DescribingFunctionResult, LockIn, Peak, SteadySolver, SteadyState,
+    SteadyStates, Tail,
+};

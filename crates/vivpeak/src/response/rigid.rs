@@ -1,0 +1,417 @@
+//! Steady amplitudes of a rigid section: the roots of H1*(A) = Sc·B/(2πD) (Eq. 11), their
+//! stability, and the peak. With a family of curves, the describing-function (DF) model:
+//! the same at every Ur, and the maximum over Ur.
+
+use crate::aero::{AeroDamping, Family};
+
+/// One steady amplitude (limit cycle) A = y/D.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyState {
+    /// The amplitude A = y/D.
+    pub amplitude: f64,
+    /// Stable (H1* falls through the damping level as A grows) or an unstable threshold.
+    pub stable: bool,
+}
+
+/// What happens above the largest root.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tail {
+    /// The net damping is positive above the largest root: the response settles.
+    Settles,
+    /// H1* is still above the level at the top of the model's data: the steady amplitude, if
+    /// any, lies above `hi` and is not known from the data.
+    AboveRange {
+        /// Upper end of the model's amplitude range.
+        hi: f64,
+    },
+    /// H1* stays above the level at every amplitude: unbounded growth.
+    Unbounded,
+}
+
+/// All steady states at one damping level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyStates {
+    /// The damping level Sc·B/(2πD) = 2mξ0/(ρD²).
+    pub level: f64,
+    /// Whether rest (A → 0, or the lower end of the data) is stable: H1* below the level there.
+    pub rest_stable: bool,
+    /// The non-zero steady amplitudes, increasing.
+    pub states: Vec<SteadyState>,
+    /// What happens above the largest one.
+    pub tail: Tail,
+}
+
+/// The peak amplitude: the largest stable steady amplitude (zero when there is no VIV).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peak {
+    /// A = y/D; 0 when rest is the only stable state. For [`Tail::AboveRange`] the top of the
+    /// data (a lower bound), for [`Tail::Unbounded`] infinite.
+    pub amplitude: f64,
+    /// What happens above it.
+    pub tail: Tail,
+    /// The answer lies outside the amplitude range of the model's data.
+    pub extrapolated: bool,
+}
+
+impl Peak {
+    /// The amplitude if it is a genuine steady state known from the model.
+    pub fn settled(&self) -> Option<f64> {
+        matches!(self.tail, Tail::Settles).then_some(self.amplitude)
+    }
+}
+
+/// Solver for the steady states of one model at many damping levels: the monotone pieces of
+/// H1* and its values at their ends are computed once, each level then costs one bracketed
+/// Newton iteration per root.
+#[derive(Debug, Clone)]
+pub struct SteadySolver<M> {
+    model: M,
+    breaks: Vec<f64>,
+    values: Vec<f64>,
+    infinite: bool,
+    data_range: Option<(f64, f64)>,
+}
+
+impl<M: AeroDamping> SteadySolver<M> {
+    /// Prepares the solver for `model`.
+    pub fn new(model: M) -> Self {
+        let breaks = model.monotone_breaks();
+        let values = breaks.iter().map(|&a| model.h1(a)).collect();
+        let infinite = model.domain().1.is_infinite();
+        let data_range = model.data_range();
+        Self {
+            model,
+            breaks,
+            values,
+            infinite,
+            data_range,
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// Every steady state at damping level `level` (Eq. 11).
+    pub fn steady_states(&self, level: f64) -> SteadyStates {
+        let mut states = Vec::new();
+        let g0 = self.values[0] - level;
+        for i in 0..self.breaks.len().saturating_sub(1) {
+            if let Some(s) = self.root_on_piece(i, level) {
+                states.push(s);
+            }
+        }
+        let tail = self.tail(level, &mut states);
+        SteadyStates {
+            level,
+            rest_stable: g0 < 0.0,
+            states,
+            tail,
+        }
+    }
+
+    /// The peak amplitude at damping level `level`: the largest stable steady amplitude, found
+    /// by scanning the pieces from the top down (the fast path of a Scruton sweep).
+    pub fn peak(&self, level: f64) -> Peak {
+        let mut tail_states = Vec::new();
+        let tail = self.tail(level, &mut tail_states);
+        if let Some(s) = tail_states.pop() {
+            return self.make_peak(s.amplitude, Tail::Settles);
+        }
+        match tail {
+            Tail::Settles => {}
+            Tail::AboveRange { hi } => return self.make_peak(hi, tail),
+            Tail::Unbounded => return self.make_peak(f64::INFINITY, tail),
+        }
+        // Above the top root the net damping is positive, so the topmost root is a downward
+        // crossing, i.e. stable: it is the peak.
+        for i in (0..self.breaks.len().saturating_sub(1)).rev() {
+            if let Some(s) = self.root_on_piece(i, level) {
+                return self.make_peak(s.amplitude, Tail::Settles);
+            }
+        }
+        self.make_peak(0.0, Tail::Settles)
+    }
+
+    fn make_peak(&self, amplitude: f64, tail: Tail) -> Peak {
+        let extrapolated = match (tail, self.data_range) {
+            (Tail::Settles, Some((lo, hi))) => {
+                amplitude > hi * (1.0 + 1e-12)
+                    || (amplitude > 0.0 && amplitude < lo * (1.0 - 1e-12))
+            }
+            (Tail::Settles, None) => false,
+            _ => true,
+        };
+        Peak {
+            amplitude,
+            tail,
+            extrapolated,
+        }
+    }
+
+    /// Looks above the last break: on an infinite domain H1* is monotone there, so search
+    /// outwards for the crossing; on a finite one, report whether H1* is still above the level.
+    fn tail(&self, level: f64, states: &mut Vec<SteadyState>) -> Tail {
+        let n = self.breaks.len();
+        let (a_last, g_last) = (self.breaks[n - 1], self.values[n - 1] - level);
+        if g_last < 0.0 {
+            return Tail::Settles;
+        }
+        if !self.infinite {
+            return if g_last == 0.0 {
+                Tail::Settles
+            } else {
+                Tail::AboveRange { hi: a_last }
+            };
+        }
+        let mut lo = a_last;
+        let mut hi = if a_last > 0.0 { 2.0 * a_last } else { 1e-3 };
+        for _ in 0..2000 {
+            let g = self.model.h1(hi) - level;
+            if g < 0.0 {
+                let a = self.refine(lo, hi, level);
+                states.push(SteadyState {
+                    amplitude: a,
+                    stable: true,
+                });
+                return Tail::Settles;
+            }
+            if !g.is_finite() || hi > 1e12 {
+                break;
+            }
+            lo = hi;
+            hi *= 2.0;
+        }
+        Tail::Unbounded
+    }
+
+    #[inline]
+    fn root_on_piece(&self, i: usize, level: f64) -> Option<SteadyState> {
+        let (ga, gb) = (self.values[i] - level, self.values[i + 1] - level);
+        let down = ga > 0.0 && gb <= 0.0;
+        let up = ga < 0.0 && gb >= 0.0;
+        if !(down || up) {
+            return None;
+        }
+        let (a, b) = (self.breaks[i], self.breaks[i + 1]);
+        let amplitude = if gb == 0.0 {
+            b
+        } else {
+            self.refine(a, b, level)
+        };
+        Some(SteadyState {
+            amplitude,
+            stable: down,
+        })
+    }
+
+    /// Safeguarded Newton (Newton steps kept inside a shrinking bracket, bisection otherwise)
+    /// for H1*(A) = level on [a, b], where H1* − level changes sign.
+    fn refine(&self, mut a: f64, mut b: f64, level: f64) -> f64 {
+        let ga = self.model.h1(a) - level;
+        let sign_a = ga.signum();
+        let mut x = 0.5 * (a + b);
+        for _ in 0..100 {
+            let g = self.model.h1(x) - level;
+            if g == 0.0 {
+                return x;
+            }
+            if g.signum() == sign_a {
+                a = x;
+            } else {
+                b = x;
+            }
+            let dg = self.model.dh1(x);
+            let newton = x - g / dg;
+            let next = if dg != 0.0 && newton > a && newton < b {
+                newton
+            } else {
+                0.5 * (a + b)
+            };
+            if (next - x).abs() <= 1e-15 * x.abs().max(1e-300)
+                || b - a <= 4.0 * f64::EPSILON * b.abs()
+            {
+                return next;
+            }
+            x = next;
+        }
+        x
+    }
+}
+
+/// The steady amplitudes of one curve of a family at one damping level: a point of the
+/// lock-in curve A(Ur) (both branches where there is hysteresis).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockIn {
+    /// Reduced speed of the curve.
+    pub ur: f64,
+    /// Its steady states.
+    pub states: SteadyStates,
+    /// Its peak.
+    pub peak: Peak,
+}
+
+/// The describing-function model of a rigid section at one damping level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DescribingFunctionResult {
+    /// The steady states at every Ur of the family.
+    pub lock_in: Vec<LockIn>,
+    /// The largest peak over Ur.
+    pub peak: Peak,
+    /// The reduced speed at which it occurs (`None` when there is no VIV at any Ur).
+    pub ur_peak: Option<f64>,
+}
+
+/// The describing-function (DF) model: the steady states of every curve of `family` at
+/// damping `level`, and the maximum over Ur of the peaks (paper Sec. 3).
+pub fn describing_function(
+    solvers: &[SteadySolver<crate::aero::Curve>],
+    level: f64,
+) -> DescribingFunctionResult {
+    let lock_in: Vec<LockIn> = solvers
+        .iter()
+        .map(|s| LockIn {
+            ur: s.model().ur(),
+            states: s.steady_states(level),
+            peak: s.peak(level),
+        })
+        .collect();
+    let best = lock_in
+        .iter()
+        .filter(|l| l.peak.amplitude > 0.0)
+        .max_by(|x, y| x.peak.amplitude.total_cmp(&y.peak.amplitude));
+    match best {
+        Some(l) => DescribingFunctionResult {
+            peak: l.peak,
+            ur_peak: Some(l.ur),
+            lock_in,
+        },
+        None => DescribingFunctionResult {
+            peak: Peak {
+                amplitude: 0.0,
+                tail: Tail::Settles,
+                extrapolated: false,
+            },
+            ur_peak: None,
+            lock_in,
+        },
+    }
+}
+
+/// Solvers for every curve of a family, prepared once for a DF sweep over many levels.
+pub fn family_solvers(family: &Family) -> Vec<SteadySolver<crate::aero::Curve>> {
+    family
+        .curves()
+        .iter()
+        .cloned()
+        .map(SteadySolver::new)
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::{Curve, Envelope, Term, UpperEnvelope, VanDerPol};
+    use approx::assert_relative_eq;
+    use proptest::prelude::*;
+
+    #[test]
+    fn one_term_envelope_matches_the_closed_form() {
+        let env = Envelope::new(-0.8, vec![Term { p: 55.0, c: 0.0125 }]).unwrap();
+        let solver = SteadySolver::new(&env);
+        for i in 1..200 {
+            let h = -0.79 + 54.98 * i as f64 / 200.0;
+            let exact = -0.0125 * ((h + 0.8) / 55.0).ln();
+            let p = solver.peak(h);
+            assert_relative_eq!(p.amplitude, exact, max_relative = 1e-9);
+            let s = solver.steady_states(h);
+            assert_eq!(s.states.len(), 1);
+            assert!(s.states[0].stable && !s.rest_stable);
+            assert_relative_eq!(s.states[0].amplitude, exact, max_relative = 1e-9);
+        }
+    }
+
+    #[test]
+    fn no_viv_above_the_value_at_zero_amplitude() {
+        let env = Envelope::new(
+            -0.8,
+            vec![Term { p: 40.0, c: 0.01 }, Term { p: 15.0, c: 0.04 }],
+        )
+        .unwrap();
+        let solver = SteadySolver::new(&env);
+        let h0 = env.at_zero();
+        assert_eq!(solver.peak(h0 * (1.0 + 1e-9)).amplitude, 0.0);
+        assert!(solver.steady_states(h0 + 1.0).rest_stable);
+        assert!(solver.peak(h0 * (1.0 - 1e-6)).amplitude > 0.0);
+    }
+
+    #[test]
+    fn an_envelope_that_never_falls_below_the_level_is_unbounded() {
+        let env = Envelope::new(2.0, vec![Term { p: 10.0, c: 0.01 }]).unwrap();
+        let p = SteadySolver::new(&env).peak(1.0);
+        assert_eq!(p.tail, Tail::Unbounded);
+        assert!(p.settled().is_none());
+    }
+
+    #[test]
+    fn van_der_pol_matches_its_closed_form() {
+        let v = VanDerPol::new(20.0, 2000.0).unwrap();
+        let solver = SteadySolver::new(v);
+        for h in [-5.0, 0.0, 5.0, 19.0] {
+            assert_relative_eq!(
+                solver.peak(h).amplitude,
+                v.rigid_amplitude(h).unwrap(),
+                max_relative = 1e-12
+            );
+        }
+        assert_eq!(solver.peak(21.0).amplitude, 0.0);
+    }
+
+    #[test]
+    fn hysteresis_gives_two_stable_branches_and_a_threshold() {
+        // Rises then falls then rises then falls: roots down, up, down.
+        let c = Curve::new(
+            8.0,
+            vec![0.0, 0.01, 0.02, 0.03, 0.04],
+            vec![3.0, 0.0, 3.0, 6.0, 0.0],
+        )
+        .unwrap();
+        let s = SteadySolver::new(&c).steady_states(1.0);
+        let kinds: Vec<bool> = s.states.iter().map(|x| x.stable).collect();
+        assert_eq!(kinds, vec![true, false, true]);
+        assert!(!s.rest_stable);
+        assert_eq!(
+            SteadySolver::new(&c).peak(1.0).amplitude,
+            s.states[2].amplitude
+        );
+    }
+
+    #[test]
+    fn a_curve_still_rising_at_its_last_point_is_above_range() {
+        let c = Curve::new(8.0, vec![0.01, 0.02], vec![5.0, 4.0]).unwrap();
+        let p = SteadySolver::new(&c).peak(1.0);
+        assert_eq!(p.tail, Tail::AboveRange { hi: 0.02 });
+        assert!(p.extrapolated);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(200))]
+        /// Rigid deck: the envelope model on the exact upper boundary equals the DF model's
+        /// maximum over Ur (docs/model.md, "The envelope model").
+        #[test]
+        fn envelope_peak_equals_df_maximum_over_ur(seed in 0u64..100_000, n in 1usize..8, t in 0.0..1.0f64) {
+            let fam = crate::testing::random_family(seed, n);
+            let env = UpperEnvelope::new(fam.clone());
+            let pts = fam.upper_boundary_points();
+            let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            let level = hmin + t * (hmax - hmin);
+            let e = SteadySolver::new(&env).peak(level);
+            let df = describing_function(&family_solvers(&fam), level);
+            prop_assert_eq!(e.tail, df.peak.tail);
+            prop_assert!((e.amplitude - df.peak.amplitude).abs() <= 1e-10 * (1.0 + df.peak.amplitude),
+                "envelope {} vs DF {}", e.amplitude, df.peak.amplitude);
+        }
+    }
+}

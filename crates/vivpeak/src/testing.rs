@@ -1,0 +1,88 @@
+//! Synthetic, reproducible H1*(A, K) families for tests and benchmarks. Not measured data:
+//! their curves are shaped like those of a B/D = 4 rectangle (high H1* at small amplitude,
+//! falling with A; curves of different Ur crossing) so that the solvers meet realistic cases.
+
+use crate::aero::{Curve, Family};
+
+/// SplitMix64: a tiny, well-mixed generator, so that tests need no random-number crate.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform number in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// A random family of `n` curves on the common amplitude range [0.002, 0.08], each on its own
+/// grid, with random but physically shaped values: H1* = w (P1 e^{−A/c1} + P2 e^{−A/c2} + P0),
+/// plus a little noise that may make a curve non-monotone.
+pub fn random_family(seed: u64, n: usize) -> Family {
+    let mut rng = SplitMix64(seed);
+    let curves = (0..n)
+        .map(|k| {
+            let ur = 7.0 + 0.25 * k as f64 + rng.uniform(0.0, 0.2);
+            let m = 3 + (rng.next_u64() % 12) as usize;
+            let mut a: Vec<f64> = (0..m).map(|_| rng.uniform(0.002, 0.08)).collect();
+            a.push(0.002);
+            a.push(0.08);
+            a.sort_by(f64::total_cmp);
+            a.dedup_by(|x, y| (*x - *y).abs() < 1e-6);
+            let (p1, c1, p2, c2, p0) = (
+                rng.uniform(5.0, 60.0),
+                rng.uniform(0.004, 0.03),
+                rng.uniform(0.0, 20.0),
+                rng.uniform(0.02, 0.1),
+                rng.uniform(-3.0, 0.5),
+            );
+            let w = rng.uniform(0.3, 1.0);
+            let noise = rng.uniform(0.0, 2.0);
+            let h: Vec<f64> = a
+                .iter()
+                .map(|&x| {
+                    w * (p1 * (-x / c1).exp() + p2 * (-x / c2).exp() + p0)
+                        + noise * rng.uniform(-1.0, 1.0)
+                })
+                .collect();
+            Curve::new(ur, a, h).expect("synthetic curve is valid")
+        })
+        .collect();
+    Family::new(curves).expect("synthetic family is valid")
+}
+
+/// A smooth lock-in family of `n` curves over Ur ∈ [7, 11] on a common grid of `points`
+/// amplitudes in [0.002, 0.09]: the curve nearest Ur ≈ 9.5 dominates at small A and curves at
+/// lower Ur at large A, as in the paper's Fig. 6.
+pub fn lock_in_family(n: usize, points: usize) -> Family {
+    let curves = (0..n)
+        .map(|k| {
+            let s = if n > 1 {
+                k as f64 / (n - 1) as f64
+            } else {
+                0.5
+            };
+            let ur = 7.0 + 4.0 * s;
+            let w = (-((ur - 9.2) / 1.2).powi(2)).exp();
+            let c1 = 0.008 + 0.012 * (1.0 - s);
+            let a: Vec<f64> = (0..points)
+                .map(|i| 0.002 + 0.088 * i as f64 / (points - 1) as f64)
+                .collect();
+            let h: Vec<f64> = a
+                .iter()
+                .map(|&x| w * (60.0 * (-x / c1).exp() + 12.0 * (-x / 0.035).exp()) - 0.6)
+                .collect();
+            Curve::new(ur, a, h).expect("synthetic curve is valid")
+        })
+        .collect();
+    Family::new(curves).expect("synthetic family is valid")
+}
