@@ -114,6 +114,16 @@ impl AeroDamping for Envelope {
             .map(|t| t.p / t.c * (-a / t.c).exp())
             .sum::<f64>()
     }
+    #[inline]
+    fn h1_and_slope(&self, a: f64) -> (f64, f64) {
+        let (mut h, mut d) = (self.p0, 0.0);
+        for t in &self.terms {
+            let e = t.p * (-a / t.c).exp();
+            h += e;
+            d -= e / t.c;
+        }
+        (h, d)
+    }
     fn domain(&self) -> (f64, f64) {
         (0.0, f64::INFINITY)
     }

@@ -22,6 +22,13 @@ pub trait AeroDamping {
     /// dH1*/dA at amplitude `a`.
     fn dh1(&self, a: f64) -> f64;
 
+    /// H1* and dH1*/dA together; models whose two share work (Eq. 12's exponentials)
+    /// override it, since the Newton iterations of the solvers call it in their inner loop.
+    #[inline]
+    fn h1_and_slope(&self, a: f64) -> (f64, f64) {
+        (self.h1(a), self.dh1(a))
+    }
+
     /// The amplitude interval `[lo, hi]` on which the model is defined (`hi` may be infinite).
     fn domain(&self) -> (f64, f64);
 
@@ -44,6 +51,9 @@ impl<T: AeroDamping + ?Sized> AeroDamping for &T {
     }
     fn dh1(&self, a: f64) -> f64 {
         (**self).dh1(a)
+    }
+    fn h1_and_slope(&self, a: f64) -> (f64, f64) {
+        (**self).h1_and_slope(a)
     }
     fn domain(&self) -> (f64, f64) {
         (**self).domain()

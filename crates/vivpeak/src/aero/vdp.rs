@@ -29,10 +29,13 @@ impl VanDerPol {
     }
 
     /// Steady amplitude of a rigid section at damping level `h` (Eq. 11):
-    /// A = 2 √[(1 − h/h0)/ε]. `None` when there is no VIV (h ≥ h0) or the model has no
-    /// limit cycle (ε h0 ≤ 0 while h < h0: unbounded growth).
+    /// A = 2 √[(1 − h/h0)/ε]; `Some(0.0)` when there is no VIV (h ≥ h0), `None` when the
+    /// model has no limit cycle (h < h0 but ε ≤ 0: unbounded growth).
     pub fn rigid_amplitude(&self, h: f64) -> Option<f64> {
-        if self.h0 <= 0.0 || h >= self.h0 || self.epsilon <= 0.0 {
+        if h >= self.h0 {
+            return Some(0.0);
+        }
+        if self.epsilon <= 0.0 {
             return None;
         }
         Some(2.0 * ((1.0 - h / self.h0) / self.epsilon).sqrt())

@@ -111,6 +111,20 @@ impl<M: AeroDamping> SteadySolver<M> {
         }
     }
 
+    /// Every steady state at damping level `level` and the peak among them, in one pass.
+    pub fn solve(&self, level: f64) -> (SteadyStates, Peak) {
+        let states = self.steady_states(level);
+        let peak = match states.tail {
+            Tail::Settles => {
+                let a = states.states.iter().rev().find(|s| s.stable).map_or(0.0, |s| s.amplitude);
+                self.make_peak(a, Tail::Settles)
+            }
+            Tail::AboveRange { hi } => self.make_peak(hi, states.tail),
+            Tail::Unbounded => self.make_peak(f64::INFINITY, states.tail),
+        };
+        (states, peak)
+    }
+
     /// The peak amplitude at damping level `level`: the largest stable steady amplitude, found
     /// by scanning the pieces from the top down (the fast path of a Scruton sweep).
     pub fn peak(&self, level: f64) -> Peak {
@@ -170,7 +184,7 @@ impl<M: AeroDamping> SteadySolver<M> {
         for _ in 0..2000 {
             let g = self.model.h1(hi) - level;
             if g < 0.0 {
-                let a = self.refine(lo, hi, level);
+                let a = self.refine(lo, hi, level, 1.0);
                 states.push(SteadyState {
                     amplitude: a,
                     stable: true,
@@ -198,7 +212,7 @@ impl<M: AeroDamping> SteadySolver<M> {
         let amplitude = if gb == 0.0 {
             b
         } else {
-            self.refine(a, b, level)
+            self.refine(a, b, level, ga.signum())
         };
         Some(SteadyState {
             amplitude,
@@ -207,13 +221,12 @@ impl<M: AeroDamping> SteadySolver<M> {
     }
 
     /// Safeguarded Newton (Newton steps kept inside a shrinking bracket, bisection otherwise)
-    /// for H1*(A) = level on [a, b], where H1* − level changes sign.
-    fn refine(&self, mut a: f64, mut b: f64, level: f64) -> f64 {
-        let ga = self.model.h1(a) - level;
-        let sign_a = ga.signum();
+    /// for H1*(A) = level on [a, b], where H1* − level changes sign and has sign `sign_a` at a.
+    fn refine(&self, mut a: f64, mut b: f64, level: f64, sign_a: f64) -> f64 {
         let mut x = 0.5 * (a + b);
         for _ in 0..100 {
-            let g = self.model.h1(x) - level;
+            let (h, dg) = self.model.h1_and_slope(x);
+            let g = h - level;
             if g == 0.0 {
                 return x;
             }
@@ -222,7 +235,6 @@ impl<M: AeroDamping> SteadySolver<M> {
             } else {
                 b = x;
             }
-            let dg = self.model.dh1(x);
             let newton = x - g / dg;
             let next = if dg != 0.0 && newton > a && newton < b {
                 newton

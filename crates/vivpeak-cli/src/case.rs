@@ -1,0 +1,455 @@
+//! The case file (TOML): parsed with every key's location kept, then validated into library
+//! types. Paths inside are relative to the case file; SI units.
+//!
+//! The keys are a contract shared with other tools: add, never rename.
+
+use crate::data::{read_table, read_text, Table};
+use crate::diag::{reword_unknown_field, InputError, Source};
+use serde::Deserialize;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+use vivpeak::aero::{Curve, Envelope, Family, Term, VanDerPol};
+use vivpeak::fit::Terms;
+use vivpeak::section::{Air, Section, STANDARD_AIR_DENSITY};
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawCase {
+    air: Option<RawAir>,
+    section: Option<RawSection>,
+    aero: Option<RawAero>,
+    sectional: Option<RawSectional>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAir {
+    density: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSection {
+    width: Spanned<f64>,
+    depth: Spanned<f64>,
+    strouhal: Option<Spanned<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAero {
+    family: Option<Spanned<String>>,
+    steady: Option<Spanned<String>>,
+    peaks: Option<Spanned<String>>,
+    terms: Option<Spanned<toml::Value>>,
+    envelope: Option<Spanned<RawEnvelope>>,
+    vdp: Option<RawVdp>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawEnvelope {
+    p0: Spanned<f64>,
+    terms: Spanned<Vec<RawTerm>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTerm {
+    p: Spanned<f64>,
+    c: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawVdp {
+    h0: Spanned<f64>,
+    epsilon: Spanned<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSectional {
+    scruton: Spanned<toml::Value>,
+}
+
+/// Steady amplitudes measured at several Scruton numbers (Eq. 11), as read.
+#[derive(Debug, Clone)]
+pub struct SteadyData {
+    /// Rows (Ur, Sc, A).
+    pub rows: Vec<(f64, f64, f64)>,
+    /// The curves built from them, one per Ur.
+    pub family: Family,
+}
+
+/// Peak amplitudes measured at several Scruton numbers.
+#[derive(Debug, Clone)]
+pub struct PeakData {
+    /// Rows (Sc, A).
+    pub rows: Vec<(f64, f64)>,
+    /// Reduced speed of each peak, when the file gives it (`ur_at_peak`).
+    pub ur: Option<Vec<f64>>,
+}
+
+/// The sources of H1* of a case.
+#[derive(Debug, Clone)]
+pub struct Aero {
+    /// A tabulated family H1*(A, K) (`aero.family`).
+    pub family: Option<Family>,
+    /// Steady amplitudes (`aero.steady`).
+    pub steady: Option<SteadyData>,
+    /// Peak amplitudes (`aero.peaks`).
+    pub peaks: Option<PeakData>,
+    /// Number of Eq. 12 terms to fit (`aero.terms`, default 2).
+    pub terms: Terms,
+    /// An envelope given directly (`[aero.envelope]`).
+    pub envelope: Option<Envelope>,
+    /// A van der Pol model given directly (`[aero.vdp]`).
+    pub vdp: Option<VanDerPol>,
+}
+
+/// A validated case.
+#[derive(Debug, Clone)]
+pub struct Case {
+    /// The case file.
+    pub path: PathBuf,
+    /// `[air]`.
+    pub air: Air,
+    /// `[section]`.
+    pub section: Section,
+    /// `[aero]`.
+    pub aero: Aero,
+    /// `[sectional] scruton`: the Scruton numbers to evaluate.
+    pub scruton: Option<Vec<f64>>,
+}
+
+/// Largest Scruton sweep accepted (`count` of a range).
+pub const MAX_SWEEP: usize = 10_000_000;
+
+impl Case {
+    /// Reads and validates the case file at `path`, and every data file it names.
+    pub fn load(path: &Path) -> Result<Case, InputError> {
+        let text = read_text(path, "case file")?;
+        Self::parse(path, &text)
+    }
+
+    /// Validates case-file text `text` that was read from `path`.
+    pub fn parse(path: &Path, text: &str) -> Result<Case, InputError> {
+        let src = Source { path, text };
+        let raw: RawCase = toml::from_str(text).map_err(|e| {
+            let msg = e.message().replace("missing field", "missing key");
+            src.error(e.span(), "case file", reword_unknown_field(&msg))
+        })?;
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        let air = match raw.air.as_ref().and_then(|a| a.density.as_ref()) {
+            Some(d) => Air::new(positive(&src, d, "[air] density")?).map_err(|e| src.error(Some(d.span()), "[air] density", e))?,
+            None => Air::new(STANDARD_AIR_DENSITY).expect("standard air is valid"),
+        };
+        let rs = raw
+            .section
+            .as_ref()
+            .ok_or_else(|| src.error(None, "[section]", "missing table; it needs width and depth (m)"))?;
+        let width = positive(&src, &rs.width, "[section] width")?;
+        let depth = positive(&src, &rs.depth, "[section] depth")?;
+        let mut section = Section::new(width, depth).map_err(|e| src.error(Some(rs.width.span()), "[section]", e))?;
+        if let Some(st) = &rs.strouhal {
+            let v = positive(&src, st, "[section] strouhal")?;
+            section = section.with_strouhal(v).map_err(|e| src.error(Some(st.span()), "[section] strouhal", e))?;
+        }
+        let ra = raw.aero.as_ref().ok_or_else(|| {
+            src.error(
+                None,
+                "[aero]",
+                "missing table; give at least one source of H1*: family, steady, peaks, [aero.envelope] or [aero.vdp]",
+            )
+        })?;
+        let aero = load_aero(&src, &dir, &section, ra)?;
+        let scruton = raw.sectional.as_ref().map(|s| scruton_list(&src, &s.scruton)).transpose()?;
+        Ok(Case {
+            path: path.to_path_buf(),
+            air,
+            section,
+            aero,
+            scruton,
+        })
+    }
+}
+
+fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
+    let x = *v.get_ref();
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(src.error(Some(v.span()), key, format!("must be a positive number, got {x}")))
+    }
+}
+
+fn finite(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
+    let x = *v.get_ref();
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(src.error(Some(v.span()), key, format!("must be a finite number, got {x}")))
+    }
+}
+
+fn data_path(dir: &Path, file: &Spanned<String>) -> PathBuf {
+    dir.join(file.get_ref())
+}
+
+fn load_aero(src: &Source, dir: &Path, section: &Section, ra: &RawAero) -> Result<Aero, InputError> {
+    let family = ra
+        .family
+        .as_ref()
+        .map(|f| load_family(&read_table(&data_path(dir, f), "family file", &["ur", "amplitude", "h1"], &[])?))
+        .transpose()?;
+    let steady = ra
+        .steady
+        .as_ref()
+        .map(|f| load_steady(section, &read_table(&data_path(dir, f), "steady-amplitude file", &["ur", "scruton", "amplitude"], &[])?))
+        .transpose()?;
+    let peaks = ra
+        .peaks
+        .as_ref()
+        .map(|f| {
+            load_peaks(&read_table(
+                &data_path(dir, f),
+                "peak-amplitude file",
+                &["scruton", "amplitude"],
+                &["ur_at_peak", "frequency_hz", "mass_kg_per_m", "damping_ratio", "air_density"],
+            )?)
+        })
+        .transpose()?;
+    let terms = match &ra.terms {
+        None => Terms::Fixed(2),
+        Some(t) => match t.get_ref() {
+            toml::Value::Integer(n) if (1..=3).contains(n) => Terms::Fixed(*n as usize),
+            toml::Value::String(s) if s == "auto" => Terms::Auto,
+            other => {
+                return Err(src.error(
+                    Some(t.span()),
+                    "[aero] terms",
+                    format!("must be 1, 2, 3 or \"auto\", got {other}"),
+                ))
+            }
+        },
+    };
+    let envelope = ra
+        .envelope
+        .as_ref()
+        .map(|e| {
+            let re = e.get_ref();
+            let p0 = finite(src, &re.p0, "[aero.envelope] p0")?;
+            if re.terms.get_ref().is_empty() {
+                return Err(src.error(Some(re.terms.span()), "[aero.envelope] terms", "needs at least one {{ p, c }} term"));
+            }
+            let terms = re
+                .terms
+                .get_ref()
+                .iter()
+                .map(|t| {
+                    Ok(Term {
+                        p: finite(src, &t.p, "[aero.envelope] terms.p")?,
+                        c: positive(src, &t.c, "[aero.envelope] terms.c")?,
+                    })
+                })
+                .collect::<Result<Vec<_>, InputError>>()?;
+            Envelope::new(p0, terms).map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))
+        })
+        .transpose()?;
+    let vdp = ra
+        .vdp
+        .as_ref()
+        .map(|v| {
+            let h0 = finite(src, &v.h0, "[aero.vdp] h0")?;
+            let eps = finite(src, &v.epsilon, "[aero.vdp] epsilon")?;
+            VanDerPol::new(h0, eps).map_err(|e| src.error(Some(v.h0.span()), "[aero.vdp]", e))
+        })
+        .transpose()?;
+    if family.is_none() && steady.is_none() && peaks.is_none() && envelope.is_none() && vdp.is_none() {
+        return Err(src.error(
+            None,
+            "[aero]",
+            "no source of H1*: give family, steady, peaks, [aero.envelope] or [aero.vdp]",
+        ));
+    }
+    Ok(Aero {
+        family,
+        steady,
+        peaks,
+        terms,
+        envelope,
+        vdp,
+    })
+}
+
+/// Rows grouped by a key column, in file order: (key, row indices).
+fn groups(t: &Table, key: &str) -> Vec<(f64, Vec<usize>)> {
+    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    for (i, &k) in t.column(key).iter().enumerate() {
+        match out.iter_mut().find(|g| g.0 == k) {
+            Some(g) => g.1.push(i),
+            None => out.push((k, vec![i])),
+        }
+    }
+    out
+}
+
+fn check_positive(t: &Table, col: &str, allow_zero: bool) -> Result<(), InputError> {
+    for (i, &v) in t.column(col).iter().enumerate() {
+        if v < 0.0 || (!allow_zero && v == 0.0) {
+            let need = if allow_zero { "zero or positive" } else { "positive" };
+            return Err(t.error_at(i, col, format!("{v} must be {need}")));
+        }
+    }
+    Ok(())
+}
+
+fn load_family(t: &Table) -> Result<Family, InputError> {
+    check_positive(t, "ur", false)?;
+    check_positive(t, "amplitude", true)?;
+    let (a, h) = (t.column("amplitude"), t.column("h1"));
+    let mut curves = Vec::new();
+    for (ur, rows) in groups(t, "ur") {
+        if rows.len() < 2 {
+            return Err(t.error_at(rows[0], "ur", format!("the curve Ur = {ur} has a single point; a curve needs at least two")));
+        }
+        for w in rows.windows(2) {
+            if a[w[1]] <= a[w[0]] {
+                let what = if a[w[1]] == a[w[0]] { "repeats" } else { "is below" };
+                return Err(t.error_at(
+                    w[1],
+                    "amplitude",
+                    format!(
+                        "{} {what} the previous amplitude {} of curve Ur = {ur} (line {}); amplitudes must be strictly increasing within a curve",
+                        a[w[1]],
+                        a[w[0]],
+                        t.lines[w[0]]
+                    ),
+                ));
+            }
+        }
+        let curve = Curve::new(ur, rows.iter().map(|&i| a[i]).collect(), rows.iter().map(|&i| h[i]).collect())
+            .map_err(|e| t.error_at(rows[0], "ur", e))?;
+        curves.push(curve);
+    }
+    Family::new(curves).map_err(|e| InputError(format!("{}: {e}", t.path.display())))
+}
+
+fn load_steady(section: &Section, t: &Table) -> Result<SteadyData, InputError> {
+    check_positive(t, "ur", false)?;
+    check_positive(t, "scruton", false)?;
+    check_positive(t, "amplitude", false)?;
+    let (ur, sc, a) = (t.column("ur"), t.column("scruton"), t.column("amplitude"));
+    for (u, rows) in groups(t, "ur") {
+        if rows.len() < 2 {
+            return Err(t.error_at(
+                rows[0],
+                "ur",
+                format!("Ur = {u} has a single steady amplitude; a curve of H1* needs two or more Scruton numbers"),
+            ));
+        }
+        for (k, &i) in rows.iter().enumerate() {
+            if let Some(&j) = rows[..k].iter().find(|&&j| a[j] == a[i]) {
+                return Err(t.error_at(
+                    i,
+                    "amplitude",
+                    format!("duplicate amplitude {} at Ur = {u} (also on line {})", a[i], t.lines[j]),
+                ));
+            }
+        }
+    }
+    let rows: Vec<(f64, f64, f64)> = (0..t.len()).map(|i| (ur[i], sc[i], a[i])).collect();
+    let family = vivpeak::fit::steady_family(section, &rows).map_err(|e| InputError(format!("{}: {e}", t.path.display())))?;
+    Ok(SteadyData { rows, family })
+}
+
+fn load_peaks(t: &Table) -> Result<PeakData, InputError> {
+    check_positive(t, "scruton", false)?;
+    check_positive(t, "amplitude", false)?;
+    let rows = t.column("scruton").iter().copied().zip(t.column("amplitude").iter().copied()).collect();
+    Ok(PeakData {
+        rows,
+        ur: t.optional("ur_at_peak").map(<[f64]>::to_vec),
+    })
+}
+
+fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, InputError> {
+    let key = "[sectional] scruton";
+    let span: Option<Range<usize>> = Some(v.span());
+    let as_num = |x: &toml::Value| match x {
+        toml::Value::Float(f) => Some(*f),
+        toml::Value::Integer(i) => Some(*i as f64),
+        _ => None,
+    };
+    let list = match v.get_ref() {
+        toml::Value::Array(items) => {
+            if items.is_empty() {
+                return Err(src.error(span, key, "the list of Scruton numbers is empty"));
+            }
+            items
+                .iter()
+                .enumerate()
+                .map(|(i, x)| {
+                    as_num(x).ok_or_else(|| src.error(span.clone(), key, format!("item {} is {x}, not a number", i + 1)))
+                })
+                .collect::<Result<Vec<f64>, _>>()?
+        }
+        toml::Value::Table(t) => {
+            for k in t.keys() {
+                if !["from", "to", "count", "spacing"].contains(&k.as_str()) {
+                    let hint = crate::diag::did_you_mean(k, ["from", "to", "count", "spacing"])
+                        .map(|b| format!(", did you mean `{b}`?"))
+                        .unwrap_or_default();
+                    return Err(src.error(span, key, format!("unknown key `{k}` in the range{hint} (allowed: from, to, count, spacing)")));
+                }
+            }
+            let get = |name: &str| {
+                t.get(name)
+                    .ok_or_else(|| src.error(span.clone(), key, format!("the range needs `{name}`")))
+                    .and_then(|x| as_num(x).ok_or_else(|| src.error(span.clone(), key, format!("`{name}` = {x} is not a number"))))
+            };
+            let (from, to) = (get("from")?, get("to")?);
+            let count = match t.get("count") {
+                Some(toml::Value::Integer(n)) if *n >= 1 && (*n as usize) <= MAX_SWEEP => *n as usize,
+                Some(x) => {
+                    return Err(src.error(span, key, format!("`count` = {x} must be a whole number from 1 to {MAX_SWEEP}")))
+                }
+                None => return Err(src.error(span, key, "the range needs `count`")),
+            };
+            let log = match t.get("spacing").map(|s| s.as_str()) {
+                None | Some(Some("linear")) => false,
+                Some(Some("log")) => true,
+                Some(_) => return Err(src.error(span, key, "`spacing` must be \"linear\" or \"log\"")),
+            };
+            if !(from.is_finite() && to.is_finite() && from > 0.0 && to >= from) {
+                return Err(src.error(span, key, format!("the range needs 0 < from <= to, got from = {from}, to = {to}")));
+            }
+            if count == 1 && from != to {
+                return Err(src.error(span, key, "`count` = 1 needs from = to"));
+            }
+            (0..count)
+                .map(|i| {
+                    let s = if count == 1 { 0.0 } else { i as f64 / (count - 1) as f64 };
+                    if log {
+                        from * (to / from).powf(s)
+                    } else {
+                        from + (to - from) * s
+                    }
+                })
+                .collect()
+        }
+        other => {
+            return Err(src.error(
+                span,
+                key,
+                format!("must be a list of numbers or a range {{ from, to, count }}, got {other}"),
+            ))
+        }
+    };
+    if let Some(bad) = list.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+        return Err(src.error(span, key, format!("Scruton numbers must be positive, got {bad}")));
+    }
+    Ok(list)
+}

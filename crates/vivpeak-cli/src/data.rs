@@ -1,0 +1,161 @@
+//! CSV inputs: numeric tables with named columns, read with errors that name the file, the
+//! line and the column.
+
+use crate::diag::{did_you_mean, InputError};
+use std::collections::HashMap;
+use std::path::Path;
+
+/// A numeric table read from CSV: columns by name, and the file line of every row.
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// The file it came from, for messages.
+    pub path: std::path::PathBuf,
+    columns: HashMap<String, Vec<f64>>,
+    /// 1-based file line of each row.
+    pub lines: Vec<usize>,
+}
+
+impl Table {
+    /// The values of column `name` (which the reader checked is present).
+    pub fn column(&self, name: &str) -> &[f64] {
+        self.columns.get(name).map_or(&[], |v| v.as_slice())
+    }
+
+    /// Column `name` if the file has it.
+    pub fn optional(&self, name: &str) -> Option<&[f64]> {
+        self.columns.get(name).map(|v| v.as_slice())
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.lines.len()
+    }
+
+    /// Whether the table has no rows.
+    pub fn is_empty(&self) -> bool {
+        self.lines.is_empty()
+    }
+
+    /// An error about row `row` (0-based), column `column`.
+    pub fn error_at(&self, row: usize, column: &str, problem: impl std::fmt::Display) -> InputError {
+        InputError(format!(
+            "{}: line {}: column `{column}`: {problem}",
+            self.path.display(),
+            self.lines.get(row).copied().unwrap_or(0)
+        ))
+    }
+}
+
+/// Reads a UTF-8 text file, with a clear error for a missing file or bytes that are not UTF-8.
+pub fn read_text(path: &Path, what: &str) -> Result<String, InputError> {
+    let bytes = std::fs::read(path).map_err(|e| {
+        let why = match e.kind() {
+            std::io::ErrorKind::NotFound => "no such file".to_string(),
+            _ => e.to_string(),
+        };
+        InputError(format!("{}: cannot read {what}: {why}", path.display()))
+    })?;
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
+        InputError(format!(
+            "{}: line {line}: {what} is not UTF-8 text (invalid byte at offset {at})",
+            path.display()
+        ))
+    })
+}
+
+/// Reads a CSV table that must have the columns `required` and may have `optional` ones
+/// (names compared without case or surrounding spaces). Lines starting with `#` are comments.
+/// Every value must be a finite number.
+pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str]) -> Result<Table, InputError> {
+    let text = read_text(path, what)?;
+    if text.trim().is_empty() {
+        return Err(InputError(format!(
+            "{}: {what} is empty; expected a header line `{}` and data rows",
+            path.display(),
+            required.join(",")
+        )));
+    }
+    let mut reader = csv::ReaderBuilder::new()
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(false)
+        .from_reader(text.as_bytes());
+    let header_line = text
+        .lines()
+        .position(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
+        .map_or(1, |i| i + 1);
+    let headers: Vec<String> = reader
+        .headers()
+        .map_err(|e| InputError(format!("{}: line {header_line}: cannot read the header: {e}", path.display())))?
+        .iter()
+        .map(|h| h.trim().to_lowercase())
+        .collect();
+    let known: Vec<&str> = required.iter().chain(optional).copied().collect();
+    for h in &headers {
+        if !known.contains(&h.as_str()) {
+            let hint = did_you_mean(h, known.iter().copied())
+                .map(|b| format!(", did you mean `{b}`?"))
+                .unwrap_or_default();
+            return Err(InputError(format!(
+                "{}: line {header_line}: unknown column `{h}`{hint} (expected columns: {}{})",
+                path.display(),
+                required.join(","),
+                if optional.is_empty() { String::new() } else { format!(", optionally {}", optional.join(",")) }
+            )));
+        }
+    }
+    for r in required {
+        if !headers.iter().any(|h| h == r) {
+            return Err(InputError(format!(
+                "{}: line {header_line}: missing column `{r}` (found: {}; expected: {})",
+                path.display(),
+                headers.join(","),
+                required.join(",")
+            )));
+        }
+    }
+    let mut columns: HashMap<String, Vec<f64>> = headers.iter().map(|h| (h.clone(), Vec::new())).collect();
+    let mut lines = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, |p| p.line());
+            InputError(format!("{}: line {line}: {}", path.display(), csv_problem(&e)))
+        })?;
+        let line = record.position().map_or(0, |p| p.line()) as usize;
+        for (h, field) in headers.iter().zip(record.iter()) {
+            let v: f64 = field.parse().map_err(|_| {
+                InputError(format!(
+                    "{}: line {line}: column `{h}`: '{field}' is not a number",
+                    path.display()
+                ))
+            })?;
+            if !v.is_finite() {
+                return Err(InputError(format!(
+                    "{}: line {line}: column `{h}`: '{field}' is not a finite number",
+                    path.display()
+                )));
+            }
+            columns.get_mut(h).expect("column exists").push(v);
+        }
+        lines.push(line);
+    }
+    if lines.is_empty() {
+        return Err(InputError(format!("{}: {what} has a header but no data rows", path.display())));
+    }
+    Ok(Table {
+        path: path.to_path_buf(),
+        columns,
+        lines,
+    })
+}
+
+fn csv_problem(e: &csv::Error) -> String {
+    match e.kind() {
+        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+            format!("has {len} fields but the header has {expected_len}")
+        }
+        _ => e.to_string(),
+    }
+}

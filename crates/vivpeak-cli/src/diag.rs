@@ -1,0 +1,83 @@
+//! Error messages that name the file, the line and the key: the location helpers shared by
+//! the case-file and CSV readers.
+
+use std::ops::Range;
+use std::path::Path;
+
+/// An input error, already worded for the user: `file: line N: key: problem`.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct InputError(pub String);
+
+/// A source text with its path, to turn byte spans into line numbers.
+#[derive(Debug, Clone)]
+pub struct Source<'a> {
+    /// The path as the user gave it (or as resolved against the case file).
+    pub path: &'a Path,
+    /// The text.
+    pub text: &'a str,
+}
+
+impl Source<'_> {
+    /// 1-based line of byte offset `at`.
+    pub fn line_of(&self, at: usize) -> usize {
+        self.text.as_bytes()[..at.min(self.text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+    }
+
+    /// An error at `span`, about `key`.
+    pub fn error(&self, span: Option<Range<usize>>, key: &str, problem: impl std::fmt::Display) -> InputError {
+        match span {
+            Some(s) => InputError(format!("{}: line {}: {key}: {problem}", self.path.display(), self.line_of(s.start))),
+            None => InputError(format!("{}: {key}: {problem}", self.path.display())),
+        }
+    }
+}
+
+/// The candidate closest to `word` by edit distance, when it is close enough to be a typo.
+pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    candidates
+        .into_iter()
+        .map(|c| (strsim::damerau_levenshtein(&word.to_lowercase(), &c.to_lowercase()), c))
+        .filter(|(d, c)| *d <= (c.len() / 3).max(1) + 1)
+        .min_by_key(|(d, _)| *d)
+        .map(|(_, c)| c)
+}
+
+/// Rewords serde's "unknown field `x`, expected one of `a`, `b`" with a did-you-mean.
+pub fn reword_unknown_field(message: &str) -> String {
+    let Some(rest) = message.strip_prefix("unknown field `") else {
+        return message.to_string();
+    };
+    let Some((field, tail)) = rest.split_once('`') else {
+        return message.to_string();
+    };
+    let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+    let mut out = format!("unknown key `{field}`");
+    if let Some(best) = did_you_mean(field, expected.iter().copied()) {
+        out.push_str(&format!(", did you mean `{best}`?"));
+    }
+    if !expected.is_empty() {
+        out.push_str(&format!(" (allowed here: {})", expected.join(", ")));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggests_the_nearest_key() {
+        assert_eq!(did_you_mean("widht", ["width", "depth", "strouhal"]), Some("width"));
+        assert_eq!(did_you_mean("zzzzzz", ["width", "depth"]), None);
+        let m = reword_unknown_field("unknown field `dept`, expected one of `width`, `depth`, `strouhal`");
+        assert!(m.contains("did you mean `depth`?"), "{m}");
+    }
+
+    #[test]
+    fn lines_are_counted_from_one() {
+        let s = Source { path: Path::new("a.toml"), text: "a\nb\nc" };
+        assert_eq!(s.line_of(0), 1);
+        assert_eq!(s.line_of(4), 3);
+    }
+}

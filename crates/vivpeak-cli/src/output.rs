@@ -1,0 +1,129 @@
+//! The human-readable rendering of a [`Report`]: aligned tables on stdout, warnings apart.
+
+use crate::run::Report;
+use crate::table::{num, pct, Table};
+use std::fmt::Write;
+
+/// Largest number of Scruton rows printed in full; longer sweeps are thinned for the terminal
+/// (the JSON always has every row).
+pub const MAX_TABLE_ROWS: usize = 60;
+
+/// Renders `report` as text.
+pub fn render(report: &Report) -> String {
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "vivpeak — {}\nsection B = {} m, D = {} m (B/D = {})\n",
+        report.case,
+        num(Some(report.section[0]), 4),
+        num(Some(report.section[1]), 4),
+        num(Some(report.section[0] / report.section[1]), 4)
+    );
+    if let Some(e) = &report.envelope {
+        let how = match (e.origin, e.criterion) {
+            ("fit", Some("AICc")) => format!(
+                "fitted to {} points, n = {} chosen by AICc ({})",
+                report.points.len(),
+                e.terms.len(),
+                e.aicc.iter().map(|a| format!("n={}: {:.2}", a.n, a.value)).collect::<Vec<_>>().join(", ")
+            ),
+            ("fit", _) => format!("fitted to {} points, n = {}", report.points.len(), e.terms.len()),
+            _ => "given in the case file".to_string(),
+        };
+        let _ = writeln!(out, "Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})");
+        let mut t = Table::new(["term", "P", "c"]);
+        t.row(vec!["0".into(), num(Some(e.p0), 6), "".into()]);
+        for (i, term) in e.terms.iter().enumerate() {
+            t.row(vec![(i + 1).to_string(), num(Some(term.p), 6), num(Some(term.c), 6)]);
+        }
+        t.render(&mut out);
+        let _ = writeln!(out, "  H1*max(0) = {}: no VIV above Sc = {}", num(Some(e.h1_at_zero), 5), num(Some(e.h1_at_zero * 2.0 * std::f64::consts::PI * report.section[1] / report.section[0]), 5));
+        if let (Some(rmse), Some(ra), Some(rel)) = (e.rmse, e.amplitude_range, e.max_relative_amplitude) {
+            let _ = writeln!(
+                out,
+                "  RMS residual in H1* {}; RMS amplitude error {} (largest {}); data amplitudes A = {} to {}",
+                num(Some(rmse), 4),
+                num(e.rms_amplitude, 3),
+                pct(Some(rel)).trim_start_matches('+'),
+                num(Some(ra[0]), 4),
+                num(Some(ra[1]), 4)
+            );
+        }
+        out.push('\n');
+    }
+    if let Some(v) = &report.vdp {
+        let _ = writeln!(
+            out,
+            "Van der Pol H1*(A) = h0 (1 − ε A²/4): h0 = {}, ε = {}{}\n",
+            num(Some(v.h0), 6),
+            num(Some(v.epsilon), 6),
+            v.rmse.map_or(" (given in the case file)".into(), |r| format!(" (fitted to the same points; RMS residual in H1* {})", num(Some(r), 4)))
+        );
+    }
+    if let Some(rows) = &report.comparison {
+        let _ = writeln!(out, "Measured peak amplitudes against the models");
+        let mut t = Table::new(["Sc", "Ur", "A measured", "A envelope", "error", "A van der Pol", "error"]);
+        for r in rows {
+            t.row(vec![
+                num(Some(r.scruton), 4),
+                num(r.ur, 4),
+                num(Some(r.measured), 4),
+                num(r.amax, 4),
+                pct(r.error),
+                num(r.amax_vdp, 4),
+                pct(r.error_vdp),
+            ]);
+        }
+        t.render(&mut out);
+        let worst = |f: fn(&crate::run::ComparisonJson) -> Option<f64>| {
+            let errs: Vec<f64> = rows.iter().filter_map(f).collect();
+            (!errs.is_empty()).then(|| {
+                let max = errs.iter().map(|e| e.abs()).fold(0.0, f64::max);
+                let rms = (errs.iter().map(|e| e * e).sum::<f64>() / errs.len() as f64).sqrt();
+                (max, rms)
+            })
+        };
+        if let Some((max, rms)) = worst(|r| r.error) {
+            let _ = writeln!(out, "  envelope model: largest error {:.1} %, RMS {:.1} %", 100.0 * max, 100.0 * rms);
+        }
+        if let Some((max, rms)) = worst(|r| r.error_vdp) {
+            let _ = writeln!(out, "  van der Pol:    largest error {:.1} %, RMS {:.1} %", 100.0 * max, 100.0 * rms);
+        }
+        out.push('\n');
+    }
+    if let Some(rows) = &report.sectional {
+        let has_df = rows.iter().any(|r| r.lock_in.is_some());
+        let _ = writeln!(out, "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))");
+        let mut head = vec!["Sc", "level", "A envelope"];
+        if has_df {
+            head.extend(["A DF", "Ur at peak"]);
+        }
+        head.extend(["A van der Pol", "note"]);
+        let mut t = Table::new(head);
+        let step = rows.len().div_ceil(MAX_TABLE_ROWS).max(1);
+        for (i, r) in rows.iter().enumerate() {
+            if i % step != 0 && i + 1 != rows.len() {
+                continue;
+            }
+            let mut cells = vec![num(Some(r.scruton), 4), num(Some(r.level), 4), num(r.amax, 4)];
+            if has_df {
+                cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
+            }
+            let note = match (r.tail, r.extrapolated) {
+                ("unbounded", _) => "unbounded growth",
+                ("above_range", _) => "above data",
+                (_, true) => "extrapolated",
+                _ if r.amax == Some(0.0) => "no VIV",
+                _ => "",
+            };
+            cells.extend([num(r.amax_vdp, 4), note.to_string()]);
+            t.row(cells);
+        }
+        t.render(&mut out);
+        if step > 1 {
+            let _ = writeln!(out, "  (every {step}th of {} rows shown; --json gives them all)", rows.len());
+        }
+        out.push('\n');
+    }
+    out
+}

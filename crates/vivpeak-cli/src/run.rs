@@ -1,0 +1,446 @@
+//! `vivpeak run`: the sectional job. Builds the envelope (given, or fitted to the case's
+//! data with Eq. 12), the van der Pol model beside it, and the peak amplitudes at every
+//! requested Scruton number, with the DF model when the case has a family.
+//!
+//! The [`Report`] is the JSON contract: add fields freely, never rename them.
+
+use crate::case::Case;
+use crate::diag::InputError;
+use serde::Serialize;
+use vivpeak::aero::{AeroDamping, Envelope, Family, VanDerPol};
+use vivpeak::fit::{self, EnvelopePoint, Source, Terms};
+use vivpeak::response::rigid::{describing_function, family_solvers};
+use vivpeak::response::{Peak, SteadySolver, SteadyStates, Tail};
+
+/// One Eq. 12 term in the JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct TermJson {
+    /// P_i.
+    pub p: f64,
+    /// c_i.
+    pub c: f64,
+}
+
+/// The envelope used, and how well it fits the data (`"envelope"`).
+#[derive(Debug, Clone, Serialize)]
+pub struct EnvelopeJson {
+    /// P0.
+    pub p0: f64,
+    /// The exponential terms.
+    pub terms: Vec<TermJson>,
+    /// RMS residual in H1* at the envelope points (null when the envelope was given).
+    pub rmse: Option<f64>,
+    /// Amplitude range [min, max] of the data (null when given without data).
+    pub amplitude_range: Option<[f64; 2]>,
+    /// "fit" or "case".
+    pub origin: &'static str,
+    /// H1*max(0) = P0 + ΣP_i: no VIV above this damping level.
+    pub h1_at_zero: f64,
+    /// RMS error of the amplitudes the fit predicts at the data's damping levels.
+    pub rms_amplitude: Option<f64>,
+    /// Largest relative error of a predicted amplitude.
+    pub max_relative_amplitude: Option<f64>,
+    /// How the number of terms was chosen: "fixed" or "AICc".
+    pub criterion: Option<&'static str>,
+    /// AICc of each number of terms tried.
+    pub aicc: Vec<AiccJson>,
+    /// Where the fit passes furthest below a data point, if it does.
+    pub undershoot: Option<UndershootJson>,
+}
+
+/// AICc of one candidate number of terms.
+#[derive(Debug, Clone, Serialize)]
+pub struct AiccJson {
+    /// Number of exponential terms.
+    pub n: usize,
+    /// Corrected Akaike information criterion (smaller is better).
+    pub value: f64,
+}
+
+/// The largest undershoot of the fit below its data.
+#[derive(Debug, Clone, Serialize)]
+pub struct UndershootJson {
+    /// Amplitude of the data point.
+    pub amplitude: f64,
+    /// H1*data − H1*fit there (> 0).
+    pub h1: f64,
+}
+
+/// The van der Pol model used (`"vdp"`).
+#[derive(Debug, Clone, Serialize)]
+pub struct VdpJson {
+    /// h0 = H1*(0).
+    pub h0: f64,
+    /// ε.
+    pub epsilon: f64,
+    /// RMS residual in H1* at the envelope points (null when given).
+    pub rmse: Option<f64>,
+    /// "fit" or "case".
+    pub origin: &'static str,
+}
+
+/// A steady state in the JSON.
+#[derive(Debug, Clone, Serialize)]
+pub struct StateJson {
+    /// A = y/D.
+    pub amplitude: f64,
+    /// Stable limit cycle, or unstable threshold.
+    pub stable: bool,
+}
+
+/// The steady states of one Ur curve at one Sc (a point of the lock-in curve).
+#[derive(Debug, Clone, Serialize)]
+pub struct LockInJson {
+    /// Reduced speed.
+    pub ur: f64,
+    /// Its steady states.
+    pub states: Vec<StateJson>,
+    /// Its peak (null when unbounded).
+    pub peak: Option<f64>,
+    /// "settles", "above_range" or "unbounded".
+    pub tail: &'static str,
+}
+
+/// One Scruton number of `[sectional]` (`"sectional"` rows).
+#[derive(Debug, Clone, Serialize)]
+pub struct SectionalJson {
+    /// Sc.
+    pub scruton: f64,
+    /// The damping level Sc·B/(2πD) (Eq. 11).
+    pub level: f64,
+    /// Envelope model peak A (Eq. 12); null without an envelope or when unbounded.
+    pub amax: Option<f64>,
+    /// DF model peak over Ur; null without a family.
+    pub amax_df: Option<f64>,
+    /// Ur of the DF peak.
+    pub ur_peak: Option<f64>,
+    /// Van der Pol peak; null without a model.
+    pub amax_vdp: Option<f64>,
+    /// The envelope answer lies outside the amplitude range of its data.
+    pub extrapolated: bool,
+    /// Every steady state of the envelope model.
+    pub steady: Vec<StateJson>,
+    /// What the envelope does above its largest root: "settles", "above_range", "unbounded".
+    pub tail: &'static str,
+    /// The DF model's steady states at every Ur (null without a family).
+    pub lock_in: Option<Vec<LockInJson>>,
+}
+
+/// A measured peak against the models (`"comparison"` rows).
+#[derive(Debug, Clone, Serialize)]
+pub struct ComparisonJson {
+    /// Sc of the test.
+    pub scruton: f64,
+    /// Measured peak A.
+    pub measured: f64,
+    /// Ur at which it was measured, if the data say.
+    pub ur: Option<f64>,
+    /// Envelope model.
+    pub amax: Option<f64>,
+    /// (model − measured)/measured.
+    pub error: Option<f64>,
+    /// Van der Pol.
+    pub amax_vdp: Option<f64>,
+    /// (vdP − measured)/measured.
+    pub error_vdp: Option<f64>,
+}
+
+/// A point the envelope was fitted to (`"points"`).
+#[derive(Debug, Clone, Serialize)]
+pub struct PointJson {
+    /// A.
+    pub amplitude: f64,
+    /// H1*.
+    pub h1: f64,
+    /// "family", "steady" or "peaks".
+    pub source: &'static str,
+    /// Ur (family, steady) or null.
+    pub ur: Option<f64>,
+    /// Sc (peaks) or null.
+    pub scruton: Option<f64>,
+}
+
+/// Everything `vivpeak run` computes.
+#[derive(Debug, Clone, Serialize)]
+pub struct Report {
+    /// The case file.
+    pub case: String,
+    /// Section width and depth, m.
+    pub section: [f64; 2],
+    /// The envelope (null when the case has none).
+    pub envelope: Option<EnvelopeJson>,
+    /// The van der Pol model (null when the case has none).
+    pub vdp: Option<VdpJson>,
+    /// The envelope points from the data.
+    pub points: Vec<PointJson>,
+    /// Peak amplitudes at the requested Scruton numbers (null without `[sectional]`).
+    pub sectional: Option<Vec<SectionalJson>>,
+    /// Measured peaks against the models (null without peak data).
+    pub comparison: Option<Vec<ComparisonJson>>,
+    /// Warnings for the user.
+    pub warnings: Vec<String>,
+}
+
+/// The models a case leads to, built once and shared by the jobs (sectional, bridge, report).
+pub struct Models {
+    /// All envelope points of the data.
+    pub points: Vec<EnvelopePoint>,
+    /// The family of curves for the DF model (family and steady data together).
+    pub family: Option<Family>,
+    /// The envelope and its fit, if any.
+    pub envelope: Option<(Envelope, Option<fit::EnvelopeFit>)>,
+    /// The van der Pol model and its fit residual, if any.
+    pub vdp: Option<(VanDerPol, Option<f64>)>,
+}
+
+impl Models {
+    /// Builds the models of `case`: the envelope and van der Pol given in the case win; else
+    /// they are fitted to the envelope points of its data.
+    pub fn build(case: &Case) -> Result<Models, InputError> {
+        let aero = &case.aero;
+        let mut curves = Vec::new();
+        let mut points = Vec::new();
+        if let Some(f) = &aero.family {
+            curves.extend(f.curves().iter().cloned());
+        }
+        if let Some(s) = &aero.steady {
+            curves.extend(s.family.curves().iter().cloned());
+        }
+        let family = if curves.is_empty() {
+            None
+        } else {
+            let steady_only = aero.family.is_none();
+            let fam = Family::new(curves).map_err(|e| {
+                InputError(format!(
+                    "{}: [aero] family and steady data: {e}; give each Ur in one file only",
+                    case.path.display()
+                ))
+            })?;
+            points.extend(fit::boundary_points(&fam, steady_only));
+            Some(fam)
+        };
+        if let Some(p) = &aero.peaks {
+            points.extend(fit::peak_points(&case.section, &p.rows));
+        }
+        let fitted = if points.is_empty() || aero.envelope.is_some() {
+            None
+        } else {
+            Some(fit::fit_envelope(&points, aero.terms).map_err(|e| {
+                InputError(format!("{}: [aero]: cannot fit Eq. 12 to the {} envelope point(s): {e}", case.path.display(), points.len()))
+            })?)
+        };
+        let envelope = match (&aero.envelope, fitted) {
+            // A given envelope wins; the fit's statistics would describe another curve.
+            (Some(e), _) => Some((e.clone(), None)),
+            (None, Some(f)) => Some((f.envelope.clone(), Some(f))),
+            (None, None) => None,
+        };
+        let vdp = match &aero.vdp {
+            Some(v) => Some((*v, None)),
+            None if points.len() >= 2 => {
+                let f = fit::fit_van_der_pol(&points).map_err(|e| InputError(format!("{}: [aero]: {e}", case.path.display())))?;
+                Some((f.model, Some(f.rms_h1)))
+            }
+            None => None,
+        };
+        Ok(Models {
+            points,
+            family,
+            envelope,
+            vdp,
+        })
+    }
+}
+
+fn tail_name(t: Tail) -> &'static str {
+    match t {
+        Tail::Settles => "settles",
+        Tail::AboveRange { .. } => "above_range",
+        Tail::Unbounded => "unbounded",
+    }
+}
+
+fn states_json(s: &SteadyStates) -> Vec<StateJson> {
+    s.states
+        .iter()
+        .map(|x| StateJson {
+            amplitude: x.amplitude,
+            stable: x.stable,
+        })
+        .collect()
+}
+
+fn finite_peak(p: &Peak) -> Option<f64> {
+    p.amplitude.is_finite().then_some(p.amplitude)
+}
+
+/// Runs the sectional job of `case`.
+pub fn run(case: &Case) -> Result<Report, InputError> {
+    let models = Models::build(case)?;
+    let mut warnings = Vec::new();
+    let section = &case.section;
+    let envelope_json = models.envelope.as_ref().map(|(e, f)| envelope_json(e, f.as_ref(), case.aero.terms, &mut warnings));
+    let vdp_json = models.vdp.as_ref().map(|(v, rms)| VdpJson {
+        h0: v.h0,
+        epsilon: v.epsilon,
+        rmse: *rms,
+        origin: if rms.is_some() { "fit" } else { "case" },
+    });
+    if let Some((v, _)) = &models.vdp {
+        if v.h0 > 0.0 && v.epsilon <= 0.0 {
+            warnings.push(format!(
+                "the van der Pol model has ε = {:.4} ≤ 0: it has no limit cycle below its damping level h0 = {:.4}",
+                v.epsilon, v.h0
+            ));
+        }
+    }
+    let env_solver = models.envelope.as_ref().map(|(e, _)| SteadySolver::new(e));
+    let df_solvers = models.family.as_ref().map(family_solvers);
+    let vdp = models.vdp.as_ref().map(|v| v.0);
+
+    let sectional = case.scruton.as_ref().map(|list| {
+        let mut extrapolated = 0usize;
+        let mut unbounded = 0usize;
+        let rows: Vec<SectionalJson> = list
+            .iter()
+            .map(|&sc| {
+                let level = section.damping_level(sc);
+                let (states, peak) = match &env_solver {
+                    Some(s) => {
+                        let (st, p) = s.solve(level);
+                        (Some(st), Some(p))
+                    }
+                    None => (None, None),
+                };
+                if peak.is_some_and(|p| p.extrapolated) {
+                    extrapolated += 1;
+                }
+                if peak.is_some_and(|p| p.tail == Tail::Unbounded) {
+                    unbounded += 1;
+                }
+                let df = df_solvers.as_ref().map(|s| describing_function(s, level));
+                SectionalJson {
+                    scruton: sc,
+                    level,
+                    amax: peak.as_ref().and_then(finite_peak),
+                    amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
+                    ur_peak: df.as_ref().and_then(|d| d.ur_peak),
+                    amax_vdp: vdp.and_then(|v| vdp_amplitude(&v, level)),
+                    extrapolated: peak.is_some_and(|p| p.extrapolated),
+                    steady: states.as_ref().map(states_json).unwrap_or_default(),
+                    tail: peak.map_or("settles", |p| tail_name(p.tail)),
+                    lock_in: df.map(|d| {
+                        d.lock_in
+                            .iter()
+                            .map(|l| LockInJson {
+                                ur: l.ur,
+                                states: states_json(&l.states),
+                                peak: finite_peak(&l.peak),
+                                tail: tail_name(l.peak.tail),
+                            })
+                            .collect()
+                    }),
+                }
+            })
+            .collect();
+        if extrapolated > 0 {
+            let range = models
+                .envelope
+                .as_ref()
+                .and_then(|(e, _)| e.data_range())
+                .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
+                .unwrap_or_default();
+            warnings.push(format!(
+                "{extrapolated} of {} Scruton numbers give a peak outside the amplitude range of the data{range}: those are extrapolations of Eq. 12",
+                rows.len()
+            ));
+        }
+        if unbounded > 0 {
+            warnings.push(format!(
+                "{unbounded} Scruton numbers lie below the envelope's limit P0·2πD/B: the envelope predicts unbounded growth there"
+            ));
+        }
+        rows
+    });
+
+    let comparison = case.aero.peaks.as_ref().map(|p| {
+        p.rows
+            .iter()
+            .enumerate()
+            .map(|(i, &(sc, measured))| {
+                let level = section.damping_level(sc);
+                let amax = env_solver.as_ref().and_then(|s| finite_peak(&s.peak(level)));
+                let amax_vdp = vdp.and_then(|v| vdp_amplitude(&v, level));
+                ComparisonJson {
+                    scruton: sc,
+                    measured,
+                    ur: p.ur.as_ref().map(|u| u[i]),
+                    amax,
+                    error: amax.map(|a| (a - measured) / measured),
+                    amax_vdp,
+                    error_vdp: amax_vdp.map(|a| (a - measured) / measured),
+                }
+            })
+            .collect()
+    });
+
+    let points = models
+        .points
+        .iter()
+        .map(|p| {
+            let (source, ur, scruton) = match p.source {
+                Source::Family { ur } => ("family", Some(ur), None),
+                Source::Steady { ur } => ("steady", Some(ur), None),
+                Source::Peak { scruton } => ("peaks", None, Some(scruton)),
+            };
+            PointJson {
+                amplitude: p.amplitude,
+                h1: p.h1,
+                source,
+                ur,
+                scruton,
+            }
+        })
+        .collect();
+
+    Ok(Report {
+        case: case.path.display().to_string(),
+        section: [section.width, section.depth],
+        envelope: envelope_json,
+        vdp: vdp_json,
+        points,
+        sectional,
+        comparison,
+        warnings,
+    })
+}
+
+/// The van der Pol peak at `level`: 0 without VIV, `None` (JSON null) for unbounded growth.
+fn vdp_amplitude(v: &VanDerPol, level: f64) -> Option<f64> {
+    v.rigid_amplitude(level)
+}
+
+fn envelope_json(e: &Envelope, f: Option<&fit::EnvelopeFit>, terms: Terms, warnings: &mut Vec<String>) -> EnvelopeJson {
+    if let Some(f) = f {
+        if let Some((a, dh)) = f.undershoot {
+            warnings.push(format!(
+                "the Eq. 12 fit passes below its data, by up to ΔH1* = {dh:.4} at A = {a:.5}: there the envelope model is not conservative"
+            ));
+        }
+    }
+    EnvelopeJson {
+        p0: e.p0(),
+        terms: e.terms().iter().map(|t| TermJson { p: t.p, c: t.c }).collect(),
+        rmse: f.map(|f| f.rms_h1),
+        amplitude_range: e.data_range().map(|(lo, hi)| [lo, hi]),
+        origin: if f.is_some() { "fit" } else { "case" },
+        h1_at_zero: e.at_zero(),
+        rms_amplitude: f.map(|f| f.rms_amplitude),
+        max_relative_amplitude: f.map(|f| f.max_relative_amplitude),
+        criterion: f.map(|_| if terms == Terms::Auto { "AICc" } else { "fixed" }),
+        aicc: f
+            .map(|f| f.criterion.iter().map(|&(n, value)| AiccJson { n, value }).collect())
+            .unwrap_or_default(),
+        undershoot: f.and_then(|f| f.undershoot).map(|(amplitude, h1)| UndershootJson { amplitude, h1 }),
+    }
+}
