@@ -143,19 +143,26 @@ impl Case {
         })?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let air = match raw.air.as_ref().and_then(|a| a.density.as_ref()) {
-            Some(d) => Air::new(positive(&src, d, "[air] density")?).map_err(|e| src.error(Some(d.span()), "[air] density", e))?,
+            Some(d) => Air::new(positive(&src, d, "[air] density")?)
+                .map_err(|e| src.error(Some(d.span()), "[air] density", e))?,
             None => Air::new(STANDARD_AIR_DENSITY).expect("standard air is valid"),
         };
-        let rs = raw
-            .section
-            .as_ref()
-            .ok_or_else(|| src.error(None, "[section]", "missing table; it needs width and depth (m)"))?;
+        let rs = raw.section.as_ref().ok_or_else(|| {
+            src.error(
+                None,
+                "[section]",
+                "missing table; it needs width and depth (m)",
+            )
+        })?;
         let width = positive(&src, &rs.width, "[section] width")?;
         let depth = positive(&src, &rs.depth, "[section] depth")?;
-        let mut section = Section::new(width, depth).map_err(|e| src.error(Some(rs.width.span()), "[section]", e))?;
+        let mut section = Section::new(width, depth)
+            .map_err(|e| src.error(Some(rs.width.span()), "[section]", e))?;
         if let Some(st) = &rs.strouhal {
             let v = positive(&src, st, "[section] strouhal")?;
-            section = section.with_strouhal(v).map_err(|e| src.error(Some(st.span()), "[section] strouhal", e))?;
+            section = section
+                .with_strouhal(v)
+                .map_err(|e| src.error(Some(st.span()), "[section] strouhal", e))?;
         }
         let ra = raw.aero.as_ref().ok_or_else(|| {
             src.error(
@@ -165,7 +172,11 @@ impl Case {
             )
         })?;
         let aero = load_aero(&src, &dir, &section, ra)?;
-        let scruton = raw.sectional.as_ref().map(|s| scruton_list(&src, &s.scruton)).transpose()?;
+        let scruton = raw
+            .sectional
+            .as_ref()
+            .map(|s| scruton_list(&src, &s.scruton))
+            .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),
             air,
@@ -181,7 +192,11 @@ fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError
     if x.is_finite() && x > 0.0 {
         Ok(x)
     } else {
-        Err(src.error(Some(v.span()), key, format!("must be a positive number, got {x}")))
+        Err(src.error(
+            Some(v.span()),
+            key,
+            format!("must be a positive number, got {x}"),
+        ))
     }
 }
 
@@ -190,7 +205,11 @@ fn finite(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> 
     if x.is_finite() {
         Ok(x)
     } else {
-        Err(src.error(Some(v.span()), key, format!("must be a finite number, got {x}")))
+        Err(src.error(
+            Some(v.span()),
+            key,
+            format!("must be a finite number, got {x}"),
+        ))
     }
 }
 
@@ -198,16 +217,38 @@ fn data_path(dir: &Path, file: &Spanned<String>) -> PathBuf {
     dir.join(file.get_ref())
 }
 
-fn load_aero(src: &Source, dir: &Path, section: &Section, ra: &RawAero) -> Result<Aero, InputError> {
+fn load_aero(
+    src: &Source,
+    dir: &Path,
+    section: &Section,
+    ra: &RawAero,
+) -> Result<Aero, InputError> {
     let family = ra
         .family
         .as_ref()
-        .map(|f| load_family(&read_table(&data_path(dir, f), "family file", &["ur", "amplitude", "h1"], &[])?))
+        .map(|f| {
+            load_family(&read_table(
+                &data_path(dir, f),
+                "family file",
+                &["ur", "amplitude", "h1"],
+                &[],
+            )?)
+        })
         .transpose()?;
     let steady = ra
         .steady
         .as_ref()
-        .map(|f| load_steady(section, &read_table(&data_path(dir, f), "steady-amplitude file", &["ur", "scruton", "amplitude"], &[])?))
+        .map(|f| {
+            load_steady(
+                section,
+                &read_table(
+                    &data_path(dir, f),
+                    "steady-amplitude file",
+                    &["ur", "scruton", "amplitude"],
+                    &[],
+                )?,
+            )
+        })
         .transpose()?;
     let peaks = ra
         .peaks
@@ -217,7 +258,13 @@ fn load_aero(src: &Source, dir: &Path, section: &Section, ra: &RawAero) -> Resul
                 &data_path(dir, f),
                 "peak-amplitude file",
                 &["scruton", "amplitude"],
-                &["ur_at_peak", "frequency_hz", "mass_kg_per_m", "damping_ratio", "air_density"],
+                &[
+                    "ur_at_peak",
+                    "frequency_hz",
+                    "mass_kg_per_m",
+                    "damping_ratio",
+                    "air_density",
+                ],
             )?)
         })
         .transpose()?;
@@ -242,7 +289,11 @@ fn load_aero(src: &Source, dir: &Path, section: &Section, ra: &RawAero) -> Resul
             let re = e.get_ref();
             let p0 = finite(src, &re.p0, "[aero.envelope] p0")?;
             if re.terms.get_ref().is_empty() {
-                return Err(src.error(Some(re.terms.span()), "[aero.envelope] terms", "needs at least one {{ p, c }} term"));
+                return Err(src.error(
+                    Some(re.terms.span()),
+                    "[aero.envelope] terms",
+                    "needs at least one {{ p, c }} term",
+                ));
             }
             let terms = re
                 .terms
@@ -255,7 +306,8 @@ fn load_aero(src: &Source, dir: &Path, section: &Section, ra: &RawAero) -> Resul
                     })
                 })
                 .collect::<Result<Vec<_>, InputError>>()?;
-            Envelope::new(p0, terms).map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))
+            Envelope::new(p0, terms)
+                .map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))
         })
         .transpose()?;
     let vdp = ra
@@ -267,7 +319,12 @@ fn load_aero(src: &Source, dir: &Path, section: &Section, ra: &RawAero) -> Resul
             VanDerPol::new(h0, eps).map_err(|e| src.error(Some(v.h0.span()), "[aero.vdp]", e))
         })
         .transpose()?;
-    if family.is_none() && steady.is_none() && peaks.is_none() && envelope.is_none() && vdp.is_none() {
+    if family.is_none()
+        && steady.is_none()
+        && peaks.is_none()
+        && envelope.is_none()
+        && vdp.is_none()
+    {
         return Err(src.error(
             None,
             "[aero]",
@@ -299,7 +356,11 @@ fn groups(t: &Table, key: &str) -> Vec<(f64, Vec<usize>)> {
 fn check_positive(t: &Table, col: &str, allow_zero: bool) -> Result<(), InputError> {
     for (i, &v) in t.column(col).iter().enumerate() {
         if v < 0.0 || (!allow_zero && v == 0.0) {
-            let need = if allow_zero { "zero or positive" } else { "positive" };
+            let need = if allow_zero {
+                "zero or positive"
+            } else {
+                "positive"
+            };
             return Err(t.error_at(i, col, format!("{v} must be {need}")));
         }
     }
@@ -313,11 +374,19 @@ fn load_family(t: &Table) -> Result<Family, InputError> {
     let mut curves = Vec::new();
     for (ur, rows) in groups(t, "ur") {
         if rows.len() < 2 {
-            return Err(t.error_at(rows[0], "ur", format!("the curve Ur = {ur} has a single point; a curve needs at least two")));
+            return Err(t.error_at(
+                rows[0],
+                "ur",
+                format!("the curve Ur = {ur} has a single point; a curve needs at least two"),
+            ));
         }
         for w in rows.windows(2) {
             if a[w[1]] <= a[w[0]] {
-                let what = if a[w[1]] == a[w[0]] { "repeats" } else { "is below" };
+                let what = if a[w[1]] == a[w[0]] {
+                    "repeats"
+                } else {
+                    "is below"
+                };
                 return Err(t.error_at(
                     w[1],
                     "amplitude",
@@ -330,8 +399,12 @@ fn load_family(t: &Table) -> Result<Family, InputError> {
                 ));
             }
         }
-        let curve = Curve::new(ur, rows.iter().map(|&i| a[i]).collect(), rows.iter().map(|&i| h[i]).collect())
-            .map_err(|e| t.error_at(rows[0], "ur", e))?;
+        let curve = Curve::new(
+            ur,
+            rows.iter().map(|&i| a[i]).collect(),
+            rows.iter().map(|&i| h[i]).collect(),
+        )
+        .map_err(|e| t.error_at(rows[0], "ur", e))?;
         curves.push(curve);
     }
     Family::new(curves).map_err(|e| InputError(format!("{}: {e}", t.path.display())))
@@ -355,20 +428,29 @@ fn load_steady(section: &Section, t: &Table) -> Result<SteadyData, InputError> {
                 return Err(t.error_at(
                     i,
                     "amplitude",
-                    format!("duplicate amplitude {} at Ur = {u} (also on line {})", a[i], t.lines[j]),
+                    format!(
+                        "duplicate amplitude {} at Ur = {u} (also on line {})",
+                        a[i], t.lines[j]
+                    ),
                 ));
             }
         }
     }
     let rows: Vec<(f64, f64, f64)> = (0..t.len()).map(|i| (ur[i], sc[i], a[i])).collect();
-    let family = vivpeak::fit::steady_family(section, &rows).map_err(|e| InputError(format!("{}: {e}", t.path.display())))?;
+    let family = vivpeak::fit::steady_family(section, &rows)
+        .map_err(|e| InputError(format!("{}: {e}", t.path.display())))?;
     Ok(SteadyData { rows, family })
 }
 
 fn load_peaks(t: &Table) -> Result<PeakData, InputError> {
     check_positive(t, "scruton", false)?;
     check_positive(t, "amplitude", false)?;
-    let rows = t.column("scruton").iter().copied().zip(t.column("amplitude").iter().copied()).collect();
+    let rows = t
+        .column("scruton")
+        .iter()
+        .copied()
+        .zip(t.column("amplitude").iter().copied())
+        .collect();
     Ok(PeakData {
         rows,
         ur: t.optional("ur_at_peak").map(<[f64]>::to_vec),
@@ -392,7 +474,13 @@ fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, Inpu
                 .iter()
                 .enumerate()
                 .map(|(i, x)| {
-                    as_num(x).ok_or_else(|| src.error(span.clone(), key, format!("item {} is {x}, not a number", i + 1)))
+                    as_num(x).ok_or_else(|| {
+                        src.error(
+                            span.clone(),
+                            key,
+                            format!("item {} is {x}, not a number", i + 1),
+                        )
+                    })
                 })
                 .collect::<Result<Vec<f64>, _>>()?
         }
@@ -407,31 +495,53 @@ fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, Inpu
             }
             let get = |name: &str| {
                 t.get(name)
-                    .ok_or_else(|| src.error(span.clone(), key, format!("the range needs `{name}`")))
-                    .and_then(|x| as_num(x).ok_or_else(|| src.error(span.clone(), key, format!("`{name}` = {x} is not a number"))))
+                    .ok_or_else(|| {
+                        src.error(span.clone(), key, format!("the range needs `{name}`"))
+                    })
+                    .and_then(|x| {
+                        as_num(x).ok_or_else(|| {
+                            src.error(span.clone(), key, format!("`{name}` = {x} is not a number"))
+                        })
+                    })
             };
             let (from, to) = (get("from")?, get("to")?);
             let count = match t.get("count") {
-                Some(toml::Value::Integer(n)) if *n >= 1 && (*n as usize) <= MAX_SWEEP => *n as usize,
+                Some(toml::Value::Integer(n)) if *n >= 1 && (*n as usize) <= MAX_SWEEP => {
+                    *n as usize
+                }
                 Some(x) => {
-                    return Err(src.error(span, key, format!("`count` = {x} must be a whole number from 1 to {MAX_SWEEP}")))
+                    return Err(src.error(
+                        span,
+                        key,
+                        format!("`count` = {x} must be a whole number from 1 to {MAX_SWEEP}"),
+                    ))
                 }
                 None => return Err(src.error(span, key, "the range needs `count`")),
             };
             let log = match t.get("spacing").map(|s| s.as_str()) {
                 None | Some(Some("linear")) => false,
                 Some(Some("log")) => true,
-                Some(_) => return Err(src.error(span, key, "`spacing` must be \"linear\" or \"log\"")),
+                Some(_) => {
+                    return Err(src.error(span, key, "`spacing` must be \"linear\" or \"log\""))
+                }
             };
             if !(from.is_finite() && to.is_finite() && from > 0.0 && to >= from) {
-                return Err(src.error(span, key, format!("the range needs 0 < from <= to, got from = {from}, to = {to}")));
+                return Err(src.error(
+                    span,
+                    key,
+                    format!("the range needs 0 < from <= to, got from = {from}, to = {to}"),
+                ));
             }
             if count == 1 && from != to {
                 return Err(src.error(span, key, "`count` = 1 needs from = to"));
             }
             (0..count)
                 .map(|i| {
-                    let s = if count == 1 { 0.0 } else { i as f64 / (count - 1) as f64 };
+                    let s = if count == 1 {
+                        0.0
+                    } else {
+                        i as f64 / (count - 1) as f64
+                    };
                     if log {
                         from * (to / from).powf(s)
                     } else {
@@ -449,7 +559,11 @@ fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, Inpu
         }
     };
     if let Some(bad) = list.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-        return Err(src.error(span, key, format!("Scruton numbers must be positive, got {bad}")));
+        return Err(src.error(
+            span,
+            key,
+            format!("Scruton numbers must be positive, got {bad}"),
+        ));
     }
     Ok(list)
 }

@@ -37,7 +37,12 @@ impl Table {
     }
 
     /// An error about row `row` (0-based), column `column`.
-    pub fn error_at(&self, row: usize, column: &str, problem: impl std::fmt::Display) -> InputError {
+    pub fn error_at(
+        &self,
+        row: usize,
+        column: &str,
+        problem: impl std::fmt::Display,
+    ) -> InputError {
         InputError(format!(
             "{}: line {}: column `{column}`: {problem}",
             self.path.display(),
@@ -68,7 +73,12 @@ pub fn read_text(path: &Path, what: &str) -> Result<String, InputError> {
 /// Reads a CSV table that must have the columns `required` and may have `optional` ones
 /// (names compared without case or surrounding spaces). Lines starting with `#` are comments.
 /// Every value must be a finite number.
-pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str]) -> Result<Table, InputError> {
+pub fn read_table(
+    path: &Path,
+    what: &str,
+    required: &[&str],
+    optional: &[&str],
+) -> Result<Table, InputError> {
     let text = read_text(path, what)?;
     if text.trim().is_empty() {
         return Err(InputError(format!(
@@ -88,7 +98,12 @@ pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str])
         .map_or(1, |i| i + 1);
     let headers: Vec<String> = reader
         .headers()
-        .map_err(|e| InputError(format!("{}: line {header_line}: cannot read the header: {e}", path.display())))?
+        .map_err(|e| {
+            InputError(format!(
+                "{}: line {header_line}: cannot read the header: {e}",
+                path.display()
+            ))
+        })?
         .iter()
         .map(|h| h.trim().to_lowercase())
         .collect();
@@ -102,7 +117,11 @@ pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str])
                 "{}: line {header_line}: unknown column `{h}`{hint} (expected columns: {}{})",
                 path.display(),
                 required.join(","),
-                if optional.is_empty() { String::new() } else { format!(", optionally {}", optional.join(",")) }
+                if optional.is_empty() {
+                    String::new()
+                } else {
+                    format!(", optionally {}", optional.join(","))
+                }
             )));
         }
     }
@@ -116,12 +135,17 @@ pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str])
             )));
         }
     }
-    let mut columns: HashMap<String, Vec<f64>> = headers.iter().map(|h| (h.clone(), Vec::new())).collect();
+    let mut columns: HashMap<String, Vec<f64>> =
+        headers.iter().map(|h| (h.clone(), Vec::new())).collect();
     let mut lines = Vec::new();
     for record in reader.records() {
         let record = record.map_err(|e| {
             let line = e.position().map_or(0, |p| p.line());
-            InputError(format!("{}: line {line}: {}", path.display(), csv_problem(&e)))
+            InputError(format!(
+                "{}: line {line}: {}",
+                path.display(),
+                csv_problem(&e)
+            ))
         })?;
         let line = record.position().map_or(0, |p| p.line()) as usize;
         for (h, field) in headers.iter().zip(record.iter()) {
@@ -142,7 +166,10 @@ pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str])
         lines.push(line);
     }
     if lines.is_empty() {
-        return Err(InputError(format!("{}: {what} has a header but no data rows", path.display())));
+        return Err(InputError(format!(
+            "{}: {what} has a header but no data rows",
+            path.display()
+        )));
     }
     Ok(Table {
         path: path.to_path_buf(),
@@ -153,7 +180,9 @@ pub fn read_table(path: &Path, what: &str, required: &[&str], optional: &[&str])
 
 fn csv_problem(e: &csv::Error) -> String {
     match e.kind() {
-        csv::ErrorKind::UnequalLengths { expected_len, len, .. } => {
+        csv::ErrorKind::UnequalLengths {
+            expected_len, len, ..
+        } => {
             format!("has {len} fields but the header has {expected_len}")
         }
         _ => e.to_string(),

@@ -21,23 +21,44 @@ pub struct Source<'a> {
 impl Source<'_> {
     /// 1-based line of byte offset `at`.
     pub fn line_of(&self, at: usize) -> usize {
-        self.text.as_bytes()[..at.min(self.text.len())].iter().filter(|&&b| b == b'\n').count() + 1
+        self.text.as_bytes()[..at.min(self.text.len())]
+            .iter()
+            .filter(|&&b| b == b'\n')
+            .count()
+            + 1
     }
 
     /// An error at `span`, about `key`.
-    pub fn error(&self, span: Option<Range<usize>>, key: &str, problem: impl std::fmt::Display) -> InputError {
+    pub fn error(
+        &self,
+        span: Option<Range<usize>>,
+        key: &str,
+        problem: impl std::fmt::Display,
+    ) -> InputError {
         match span {
-            Some(s) => InputError(format!("{}: line {}: {key}: {problem}", self.path.display(), self.line_of(s.start))),
+            Some(s) => InputError(format!(
+                "{}: line {}: {key}: {problem}",
+                self.path.display(),
+                self.line_of(s.start)
+            )),
             None => InputError(format!("{}: {key}: {problem}", self.path.display())),
         }
     }
 }
 
 /// The candidate closest to `word` by edit distance, when it is close enough to be a typo.
-pub fn did_you_mean<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+pub fn did_you_mean<'a>(
+    word: &str,
+    candidates: impl IntoIterator<Item = &'a str>,
+) -> Option<&'a str> {
     candidates
         .into_iter()
-        .map(|c| (strsim::damerau_levenshtein(&word.to_lowercase(), &c.to_lowercase()), c))
+        .map(|c| {
+            (
+                strsim::damerau_levenshtein(&word.to_lowercase(), &c.to_lowercase()),
+                c,
+            )
+        })
         .filter(|(d, c)| *d <= (c.len() / 3).max(1) + 1)
         .min_by_key(|(d, _)| *d)
         .map(|(_, c)| c)
@@ -68,15 +89,23 @@ mod tests {
 
     #[test]
     fn suggests_the_nearest_key() {
-        assert_eq!(did_you_mean("widht", ["width", "depth", "strouhal"]), Some("width"));
+        assert_eq!(
+            did_you_mean("widht", ["width", "depth", "strouhal"]),
+            Some("width")
+        );
         assert_eq!(did_you_mean("zzzzzz", ["width", "depth"]), None);
-        let m = reword_unknown_field("unknown field `dept`, expected one of `width`, `depth`, `strouhal`");
+        let m = reword_unknown_field(
+            "unknown field `dept`, expected one of `width`, `depth`, `strouhal`",
+        );
         assert!(m.contains("did you mean `depth`?"), "{m}");
     }
 
     #[test]
     fn lines_are_counted_from_one() {
-        let s = Source { path: Path::new("a.toml"), text: "a\nb\nc" };
+        let s = Source {
+            path: Path::new("a.toml"),
+            text: "a\nb\nc",
+        };
         assert_eq!(s.line_of(0), 1);
         assert_eq!(s.line_of(4), 3);
     }

@@ -25,20 +25,48 @@ pub fn render(report: &Report) -> String {
                 "fitted to {} points, n = {} chosen by AICc ({})",
                 report.points.len(),
                 e.terms.len(),
-                e.aicc.iter().map(|a| format!("n={}: {:.2}", a.n, a.value)).collect::<Vec<_>>().join(", ")
+                e.aicc
+                    .iter()
+                    .map(|a| format!("n={}: {:.2}", a.n, a.value))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ),
-            ("fit", _) => format!("fitted to {} points, n = {}", report.points.len(), e.terms.len()),
+            ("fit", _) => format!(
+                "fitted to {} points, n = {}",
+                report.points.len(),
+                e.terms.len()
+            ),
             _ => "given in the case file".to_string(),
         };
-        let _ = writeln!(out, "Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})");
+        let _ = writeln!(
+            out,
+            "Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})"
+        );
         let mut t = Table::new(["term", "P", "c"]);
         t.row(vec!["0".into(), num(Some(e.p0), 6), "".into()]);
         for (i, term) in e.terms.iter().enumerate() {
-            t.row(vec![(i + 1).to_string(), num(Some(term.p), 6), num(Some(term.c), 6)]);
+            t.row(vec![
+                (i + 1).to_string(),
+                num(Some(term.p), 6),
+                num(Some(term.c), 6),
+            ]);
         }
         t.render(&mut out);
-        let _ = writeln!(out, "  H1*max(0) = {}: no VIV above Sc = {}", num(Some(e.h1_at_zero), 5), num(Some(e.h1_at_zero * 2.0 * std::f64::consts::PI * report.section[1] / report.section[0]), 5));
-        if let (Some(rmse), Some(ra), Some(rel)) = (e.rmse, e.amplitude_range, e.max_relative_amplitude) {
+        let _ = writeln!(
+            out,
+            "  H1*max(0) = {}: no VIV above Sc = {}",
+            num(Some(e.h1_at_zero), 5),
+            num(
+                Some(
+                    e.h1_at_zero * 2.0 * std::f64::consts::PI * report.section[1]
+                        / report.section[0]
+                ),
+                5
+            )
+        );
+        if let (Some(rmse), Some(ra), Some(rel)) =
+            (e.rmse, e.amplitude_range, e.max_relative_amplitude)
+        {
             let _ = writeln!(
                 out,
                 "  RMS residual in H1* {}; RMS amplitude error {} (largest {}); data amplitudes A = {} to {}",
@@ -57,12 +85,24 @@ pub fn render(report: &Report) -> String {
             "Van der Pol H1*(A) = h0 (1 − ε A²/4): h0 = {}, ε = {}{}\n",
             num(Some(v.h0), 6),
             num(Some(v.epsilon), 6),
-            v.rmse.map_or(" (given in the case file)".into(), |r| format!(" (fitted to the same points; RMS residual in H1* {})", num(Some(r), 4)))
+            v.rmse
+                .map_or(" (given in the case file)".into(), |r| format!(
+                    " (fitted to the same points; RMS residual in H1* {})",
+                    num(Some(r), 4)
+                ))
         );
     }
     if let Some(rows) = &report.comparison {
         let _ = writeln!(out, "Measured peak amplitudes against the models");
-        let mut t = Table::new(["Sc", "Ur", "A measured", "A envelope", "error", "A van der Pol", "error"]);
+        let mut t = Table::new([
+            "Sc",
+            "Ur",
+            "A measured",
+            "A envelope",
+            "error",
+            "A van der Pol",
+            "error",
+        ]);
         for r in rows {
             t.row(vec![
                 num(Some(r.scruton), 4),
@@ -84,16 +124,29 @@ pub fn render(report: &Report) -> String {
             })
         };
         if let Some((max, rms)) = worst(|r| r.error) {
-            let _ = writeln!(out, "  envelope model: largest error {:.1} %, RMS {:.1} %", 100.0 * max, 100.0 * rms);
+            let _ = writeln!(
+                out,
+                "  envelope model: largest error {:.1} %, RMS {:.1} %",
+                100.0 * max,
+                100.0 * rms
+            );
         }
         if let Some((max, rms)) = worst(|r| r.error_vdp) {
-            let _ = writeln!(out, "  van der Pol:    largest error {:.1} %, RMS {:.1} %", 100.0 * max, 100.0 * rms);
+            let _ = writeln!(
+                out,
+                "  van der Pol:    largest error {:.1} %, RMS {:.1} %",
+                100.0 * max,
+                100.0 * rms
+            );
         }
         out.push('\n');
     }
     if let Some(rows) = &report.sectional {
         let has_df = rows.iter().any(|r| r.lock_in.is_some());
-        let _ = writeln!(out, "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))");
+        let _ = writeln!(
+            out,
+            "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))"
+        );
         let mut head = vec!["Sc", "level", "A envelope"];
         if has_df {
             head.extend(["A DF", "Ur at peak"]);
@@ -105,7 +158,11 @@ pub fn render(report: &Report) -> String {
             if i % step != 0 && i + 1 != rows.len() {
                 continue;
             }
-            let mut cells = vec![num(Some(r.scruton), 4), num(Some(r.level), 4), num(r.amax, 4)];
+            let mut cells = vec![
+                num(Some(r.scruton), 4),
+                num(Some(r.level), 4),
+                num(r.amax, 4),
+            ];
             if has_df {
                 cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
             }
@@ -121,7 +178,11 @@ pub fn render(report: &Report) -> String {
         }
         t.render(&mut out);
         if step > 1 {
-            let _ = writeln!(out, "  (every {step}th of {} rows shown; --json gives them all)", rows.len());
+            let _ = writeln!(
+                out,
+                "  (every {step}th of {} rows shown; --json gives them all)",
+                rows.len()
+            );
         }
         out.push('\n');
     }

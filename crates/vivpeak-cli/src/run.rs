@@ -226,7 +226,11 @@ impl Models {
             None
         } else {
             Some(fit::fit_envelope(&points, aero.terms).map_err(|e| {
-                InputError(format!("{}: [aero]: cannot fit Eq. 12 to the {} envelope point(s): {e}", case.path.display(), points.len()))
+                InputError(format!(
+                    "{}: [aero]: cannot fit Eq. 12 to the {} envelope point(s): {e}",
+                    case.path.display(),
+                    points.len()
+                ))
             })?)
         };
         let envelope = match (&aero.envelope, fitted) {
@@ -238,7 +242,8 @@ impl Models {
         let vdp = match &aero.vdp {
             Some(v) => Some((*v, None)),
             None if points.len() >= 2 => {
-                let f = fit::fit_van_der_pol(&points).map_err(|e| InputError(format!("{}: [aero]: {e}", case.path.display())))?;
+                let f = fit::fit_van_der_pol(&points)
+                    .map_err(|e| InputError(format!("{}: [aero]: {e}", case.path.display())))?;
                 Some((f.model, Some(f.rms_h1)))
             }
             None => None,
@@ -279,7 +284,10 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
     let models = Models::build(case)?;
     let mut warnings = Vec::new();
     let section = &case.section;
-    let envelope_json = models.envelope.as_ref().map(|(e, f)| envelope_json(e, f.as_ref(), case.aero.terms, &mut warnings));
+    let envelope_json = models
+        .envelope
+        .as_ref()
+        .map(|(e, f)| envelope_json(e, f.as_ref(), case.aero.terms, &mut warnings));
     let vdp_json = models.vdp.as_ref().map(|(v, rms)| VdpJson {
         h0: v.h0,
         epsilon: v.epsilon,
@@ -369,7 +377,9 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
             .enumerate()
             .map(|(i, &(sc, measured))| {
                 let level = section.damping_level(sc);
-                let amax = env_solver.as_ref().and_then(|s| finite_peak(&s.peak(level)));
+                let amax = env_solver
+                    .as_ref()
+                    .and_then(|s| finite_peak(&s.peak(level)));
                 let amax_vdp = vdp.and_then(|v| vdp_amplitude(&v, level));
                 ComparisonJson {
                     scruton: sc,
@@ -420,7 +430,12 @@ fn vdp_amplitude(v: &VanDerPol, level: f64) -> Option<f64> {
     v.rigid_amplitude(level)
 }
 
-fn envelope_json(e: &Envelope, f: Option<&fit::EnvelopeFit>, terms: Terms, warnings: &mut Vec<String>) -> EnvelopeJson {
+fn envelope_json(
+    e: &Envelope,
+    f: Option<&fit::EnvelopeFit>,
+    terms: Terms,
+    warnings: &mut Vec<String>,
+) -> EnvelopeJson {
     if let Some(f) = f {
         if let Some((a, dh)) = f.undershoot {
             warnings.push(format!(
@@ -430,17 +445,34 @@ fn envelope_json(e: &Envelope, f: Option<&fit::EnvelopeFit>, terms: Terms, warni
     }
     EnvelopeJson {
         p0: e.p0(),
-        terms: e.terms().iter().map(|t| TermJson { p: t.p, c: t.c }).collect(),
+        terms: e
+            .terms()
+            .iter()
+            .map(|t| TermJson { p: t.p, c: t.c })
+            .collect(),
         rmse: f.map(|f| f.rms_h1),
         amplitude_range: e.data_range().map(|(lo, hi)| [lo, hi]),
         origin: if f.is_some() { "fit" } else { "case" },
         h1_at_zero: e.at_zero(),
         rms_amplitude: f.map(|f| f.rms_amplitude),
         max_relative_amplitude: f.map(|f| f.max_relative_amplitude),
-        criterion: f.map(|_| if terms == Terms::Auto { "AICc" } else { "fixed" }),
+        criterion: f.map(|_| {
+            if terms == Terms::Auto {
+                "AICc"
+            } else {
+                "fixed"
+            }
+        }),
         aicc: f
-            .map(|f| f.criterion.iter().map(|&(n, value)| AiccJson { n, value }).collect())
+            .map(|f| {
+                f.criterion
+                    .iter()
+                    .map(|&(n, value)| AiccJson { n, value })
+                    .collect()
+            })
             .unwrap_or_default(),
-        undershoot: f.and_then(|f| f.undershoot).map(|(amplitude, h1)| UndershootJson { amplitude, h1 }),
+        undershoot: f
+            .and_then(|f| f.undershoot)
+            .map(|(amplitude, h1)| UndershootJson { amplitude, h1 }),
     }
 }

@@ -53,7 +53,7 @@ impl Table {
 pub fn num(v: Option<f64>, digits: usize) -> String {
     match v {
         None => "—".into(),
-        Some(x) if x == 0.0 => "0".into(),
+        Some(0.0) => "0".into(),
         Some(x) if !x.is_finite() => format!("{x}"),
         Some(x) => {
             let mag = x.abs().log10().floor() as i32;

@@ -116,7 +116,12 @@ impl<M: AeroDamping> SteadySolver<M> {
         let states = self.steady_states(level);
         let peak = match states.tail {
             Tail::Settles => {
-                let a = states.states.iter().rev().find(|s| s.stable).map_or(0.0, |s| s.amplitude);
+                let a = states
+                    .states
+                    .iter()
+                    .rev()
+                    .find(|s| s.stable)
+                    .map_or(0.0, |s| s.amplitude);
                 self.make_peak(a, Tail::Settles)
             }
             Tail::AboveRange { hi } => self.make_peak(hi, states.tail),
