@@ -122,6 +122,8 @@ pub struct Case {
     pub aero: Aero,
     /// `[sectional] scruton`: the Scruton numbers to evaluate.
     pub scruton: Option<Vec<f64>>,
+    /// Things worth telling the user about the inputs (not errors).
+    pub warnings: Vec<String>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -171,7 +173,8 @@ impl Case {
                 "missing table; give at least one source of H1*: family, steady, peaks, [aero.envelope] or [aero.vdp]",
             )
         })?;
-        let aero = load_aero(&src, &dir, &section, ra)?;
+        let mut warnings = Vec::new();
+        let aero = load_aero(&src, &dir, &section, ra, &mut warnings)?;
         let scruton = raw
             .sectional
             .as_ref()
@@ -183,6 +186,7 @@ impl Case {
             section,
             aero,
             scruton,
+            warnings,
         })
     }
 }
@@ -222,6 +226,7 @@ fn load_aero(
     dir: &Path,
     section: &Section,
     ra: &RawAero,
+    warnings: &mut Vec<String>,
 ) -> Result<Aero, InputError> {
     let family = ra
         .family
@@ -254,7 +259,7 @@ fn load_aero(
         .peaks
         .as_ref()
         .map(|f| {
-            load_peaks(&read_table(
+            let table = read_table(
                 &data_path(dir, f),
                 "peak-amplitude file",
                 &["scruton", "amplitude"],
@@ -265,7 +270,8 @@ fn load_aero(
                     "damping_ratio",
                     "air_density",
                 ],
-            )?)
+            )?;
+            load_peaks(section, &table, warnings)
         })
         .transpose()?;
     let terms = match &ra.terms {
@@ -442,9 +448,43 @@ fn load_steady(section: &Section, t: &Table) -> Result<SteadyData, InputError> {
     Ok(SteadyData { rows, family })
 }
 
-fn load_peaks(t: &Table) -> Result<PeakData, InputError> {
+fn load_peaks(
+    section: &Section,
+    t: &Table,
+    warnings: &mut Vec<String>,
+) -> Result<PeakData, InputError> {
     check_positive(t, "scruton", false)?;
     check_positive(t, "amplitude", false)?;
+    for (col, zero_ok) in [
+        ("ur_at_peak", false),
+        ("frequency_hz", false),
+        ("mass_kg_per_m", false),
+        ("damping_ratio", true),
+        ("air_density", false),
+    ] {
+        if t.optional(col).is_some() {
+            check_positive(t, col, zero_ok)?;
+        }
+    }
+    // With the test set-up given, its Scruton number can be checked (Sc = 4π m ξ0/(ρ B D)).
+    if let (Some(m), Some(xi), Some(rho)) = (
+        t.optional("mass_kg_per_m"),
+        t.optional("damping_ratio"),
+        t.optional("air_density"),
+    ) {
+        for i in 0..t.len() {
+            let air = vivpeak::section::Air { density: rho[i] };
+            let sc = vivpeak::section::scruton(m[i], xi[i], &air, section);
+            let given = t.column("scruton")[i];
+            if ((sc - given) / given).abs() > 0.05 {
+                warnings.push(format!(
+                    "{}: line {}: the set-up gives Sc = 4π m ξ0/(ρ B D) = {sc:.3}, but the scruton column says {given}; check the section's B and D",
+                    t.path.display(),
+                    t.lines[i]
+                ));
+            }
+        }
+    }
     let rows = t
         .column("scruton")
         .iter()

@@ -216,7 +216,24 @@ impl Models {
                     case.path.display()
                 ))
             })?;
-            points.extend(fit::boundary_points(&fam, steady_only));
+            let steady_urs: Vec<f64> = aero
+                .steady
+                .as_ref()
+                .map(|s| s.family.curves().iter().map(|c| c.ur()).collect())
+                .unwrap_or_default();
+            // Label each boundary point by the file its maximising curve came from.
+            points.extend(
+                fit::boundary_points(&fam, steady_only)
+                    .into_iter()
+                    .map(|mut p| {
+                        if let Source::Family { ur } = p.source {
+                            if steady_urs.contains(&ur) {
+                                p.source = Source::Steady { ur };
+                            }
+                        }
+                        p
+                    }),
+            );
             Some(fam)
         };
         if let Some(p) = &aero.peaks {
@@ -282,12 +299,17 @@ fn finite_peak(p: &Peak) -> Option<f64> {
 /// Runs the sectional job of `case`.
 pub fn run(case: &Case) -> Result<Report, InputError> {
     let models = Models::build(case)?;
-    let mut warnings = Vec::new();
+    let mut warnings = case.warnings.clone();
     let section = &case.section;
-    let envelope_json = models
-        .envelope
-        .as_ref()
-        .map(|(e, f)| envelope_json(e, f.as_ref(), case.aero.terms, &mut warnings));
+    let envelope_json = models.envelope.as_ref().map(|(e, f)| {
+        envelope_json(
+            e,
+            f.as_ref(),
+            &models.points,
+            case.aero.terms,
+            &mut warnings,
+        )
+    });
     let vdp_json = models.vdp.as_ref().map(|(v, rms)| VdpJson {
         h0: v.h0,
         epsilon: v.epsilon,
@@ -433,13 +455,26 @@ fn vdp_amplitude(v: &VanDerPol, level: f64) -> Option<f64> {
 fn envelope_json(
     e: &Envelope,
     f: Option<&fit::EnvelopeFit>,
+    points: &[EnvelopePoint],
     terms: Terms,
     warnings: &mut Vec<String>,
 ) -> EnvelopeJson {
     if let Some(f) = f {
         if let Some((a, dh)) = f.undershoot {
+            // In amplitude terms: how much lower than the data the fit predicts (the number a
+            // designer feels), at the worst point.
+            let (below, worst) = f
+                .predicted
+                .iter()
+                .zip(points)
+                .filter(|(p, q)| **p < q.amplitude)
+                .fold((0usize, 0.0f64), |(n, w), (p, q)| {
+                    (n + 1, w.max((q.amplitude - p) / q.amplitude))
+                });
             warnings.push(format!(
-                "the Eq. 12 fit passes below its data, by up to ΔH1* = {dh:.4} at A = {a:.5}: there the envelope model is not conservative"
+                "the Eq. 12 fit passes below {below} of its {} points (at most ΔH1* = {dh:.4}, at A = {a:.5}); its predicted amplitude is up to {:.1} % below the data there, so the envelope model is not conservative at those points",
+                points.len(),
+                100.0 * worst
             ));
         }
     }

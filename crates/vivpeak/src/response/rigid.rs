@@ -63,14 +63,26 @@ impl Peak {
 /// Solver for the steady states of one model at many damping levels: the monotone pieces of
 /// H1* and its values at their ends are computed once, each level then costs one bracketed
 /// Newton iteration per root.
+///
+/// Each monotone piece also carries a sub-grid of H1* values: being monotone, it is searched by
+/// bisection on the table, and Newton starts from a bracket a fraction of the piece wide, so
+/// that a root costs two or three model evaluations instead of a dozen.
 #[derive(Debug, Clone)]
 pub struct SteadySolver<M> {
     model: M,
     breaks: Vec<f64>,
     values: Vec<f64>,
+    /// Sub-grid of piece i: `sub_x[sub_start[i]..sub_start[i + 1]]`, ends included.
+    sub_x: Vec<f64>,
+    sub_h: Vec<f64>,
+    sub_d: Vec<f64>,
+    sub_start: Vec<usize>,
     infinite: bool,
     data_range: Option<(f64, f64)>,
 }
+
+/// Total sub-grid size aimed at over all pieces (a few kB per solver).
+const SUB_TOTAL: usize = 512;
 
 impl<M: AeroDamping> SteadySolver<M> {
     /// Prepares the solver for `model`.
@@ -79,10 +91,32 @@ impl<M: AeroDamping> SteadySolver<M> {
         let values = breaks.iter().map(|&a| model.h1(a)).collect();
         let infinite = model.domain().1.is_infinite();
         let data_range = model.data_range();
+        let pieces = breaks.len().saturating_sub(1);
+        let per = (SUB_TOTAL / pieces.max(1)).clamp(2, 256);
+        let (mut sub_x, mut sub_h, mut sub_d, mut sub_start) =
+            (Vec::new(), Vec::new(), Vec::new(), vec![0]);
+        for w in breaks.windows(2) {
+            for k in 0..=per {
+                let x = if k == per {
+                    w[1]
+                } else {
+                    w[0] + (w[1] - w[0]) * k as f64 / per as f64
+                };
+                let (h, d) = model.h1_and_slope(x);
+                sub_x.push(x);
+                sub_h.push(h);
+                sub_d.push(d);
+            }
+            sub_start.push(sub_x.len());
+        }
         Self {
             model,
             breaks,
             values,
+            sub_x,
+            sub_h,
+            sub_d,
+            sub_start,
             infinite,
             data_range,
         }
@@ -189,7 +223,7 @@ impl<M: AeroDamping> SteadySolver<M> {
         for _ in 0..2000 {
             let g = self.model.h1(hi) - level;
             if g < 0.0 {
-                let a = self.refine(lo, hi, level, 1.0);
+                let a = self.refine(lo, hi, level, 1.0, 0.5 * (lo + hi));
                 states.push(SteadyState {
                     amplitude: a,
                     stable: true,
@@ -213,11 +247,24 @@ impl<M: AeroDamping> SteadySolver<M> {
         if !(down || up) {
             return None;
         }
-        let (a, b) = (self.breaks[i], self.breaks[i + 1]);
         let amplitude = if gb == 0.0 {
-            b
+            self.breaks[i + 1]
         } else {
-            self.refine(a, b, level, ga.signum())
+            // The sub-grid is monotone too: find the first node past the crossing.
+            let (lo, hi) = (self.sub_start[i], self.sub_start[i + 1]);
+            let hs = &self.sub_h[lo..hi];
+            let sign_a = ga.signum();
+            let j = lo
+                + hs.partition_point(|&h| (h - level).signum() == sign_a)
+                    .clamp(1, hs.len() - 1);
+            let (xa, xb) = (self.sub_x[j - 1], self.sub_x[j]);
+            let (ha, hb) = (self.sub_h[j - 1] - level, self.sub_h[j] - level);
+            if hb == 0.0 {
+                xb
+            } else {
+                let start = inverse_hermite(xa, xb, ha, hb, self.sub_d[j - 1], self.sub_d[j]);
+                self.refine(xa, xb, level, sign_a, start)
+            }
         };
         Some(SteadyState {
             amplitude,
@@ -227,8 +274,12 @@ impl<M: AeroDamping> SteadySolver<M> {
 
     /// Safeguarded Newton (Newton steps kept inside a shrinking bracket, bisection otherwise)
     /// for H1*(A) = level on [a, b], where H1* − level changes sign and has sign `sign_a` at a.
-    fn refine(&self, mut a: f64, mut b: f64, level: f64, sign_a: f64) -> f64 {
-        let mut x = 0.5 * (a + b);
+    fn refine(&self, mut a: f64, mut b: f64, level: f64, sign_a: f64, start: f64) -> f64 {
+        let mut x = if start > a && start < b {
+            start
+        } else {
+            0.5 * (a + b)
+        };
         for _ in 0..100 {
             let (h, dg) = self.model.h1_and_slope(x);
             let g = h - level;
@@ -241,19 +292,51 @@ impl<M: AeroDamping> SteadySolver<M> {
                 b = x;
             }
             let newton = x - g / dg;
-            let next = if dg != 0.0 && newton > a && newton < b {
-                newton
-            } else {
-                0.5 * (a + b)
-            };
-            if (next - x).abs() <= 1e-15 * x.abs().max(1e-300)
-                || b - a <= 4.0 * f64::EPSILON * b.abs()
-            {
+            if dg != 0.0 && newton > a && newton < b {
+                // Quadratic convergence: after a Newton step this small the error of `newton`
+                // is of the order of its square, far below rounding.
+                if (newton - x).abs() <= 1e-9 * x.abs() {
+                    return newton;
+                }
+                x = newton;
+                continue;
+            }
+            let next = 0.5 * (a + b);
+            if b - a <= 4.0 * f64::EPSILON * b.abs() {
                 return next;
             }
             x = next;
         }
         x
+    }
+}
+
+/// A starting point for Newton inside the bracket [xa, xb] where g = H1* − level goes from
+/// `ga` to `gb` with slopes `da`, `db`: the cubic Hermite interpolant of the inverse function
+/// x(g) at g = 0 (fourth-order accurate, so one or two Newton steps finish the job), or the
+/// secant point when the slopes do not allow it.
+#[inline]
+fn inverse_hermite(xa: f64, xb: f64, ga: f64, gb: f64, da: f64, db: f64) -> f64 {
+    let secant = xa + (xb - xa) * ga / (ga - gb);
+    let dg = gb - ga;
+    if !(ga.is_finite() && gb.is_finite()) || dg == 0.0 {
+        return 0.5 * (xa + xb);
+    }
+    // The inverse's slopes are 1/da, 1/db; a slope of the wrong sign means the bracket holds a
+    // flat spot: fall back on the secant.
+    if da * dg <= 0.0 || db * dg <= 0.0 || !da.is_finite() || !db.is_finite() {
+        return secant;
+    }
+    let t = -ga / dg;
+    let (t2, t3) = (t * t, t * t * t);
+    let x = (2.0 * t3 - 3.0 * t2 + 1.0) * xa
+        + (t3 - 2.0 * t2 + t) * dg / da
+        + (-2.0 * t3 + 3.0 * t2) * xb
+        + (t3 - t2) * dg / db;
+    if x > xa.min(xb) && x < xa.max(xb) {
+        x
+    } else {
+        secant
     }
 }
 
