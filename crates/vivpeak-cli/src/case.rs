@@ -575,20 +575,21 @@ fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, Inpu
             if count == 1 && from != to {
                 return Err(src.error(span, key, "`count` = 1 needs from = to"));
             }
-            (0..count)
-                .map(|i| {
-                    let s = if count == 1 {
-                        0.0
-                    } else {
-                        i as f64 / (count - 1) as f64
-                    };
-                    if log {
-                        from * (to / from).powf(s)
-                    } else {
-                        from + (to - from) * s
-                    }
-                })
-                .collect()
+            let step = |i: usize| {
+                if count == 1 {
+                    0.0
+                } else {
+                    i as f64 / (count - 1) as f64
+                }
+            };
+            // Two loops rather than one with a branch inside: the optimiser would otherwise
+            // evaluate powf for the linear sweep too.
+            if log {
+                let ratio = to / from;
+                (0..count).map(|i| from * ratio.powf(step(i))).collect()
+            } else {
+                (0..count).map(|i| from + (to - from) * step(i)).collect()
+            }
         }
         other => {
             return Err(src.error(

@@ -68,6 +68,9 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                     eprintln!("warning: {w}");
                 }
             }
+            // The process ends here: freeing a 10^5-row report piece by piece would cost more
+            // than the rest of the output.
+            std::mem::forget(report);
             Ok(())
         }
     }

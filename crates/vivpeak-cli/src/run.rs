@@ -9,8 +9,9 @@ use crate::diag::InputError;
 use serde::Serialize;
 use vivpeak::aero::{AeroDamping, Envelope, Family, VanDerPol};
 use vivpeak::fit::{self, EnvelopePoint, Source, Terms};
+use vivpeak::response::rigid::States;
 use vivpeak::response::rigid::{describing_function, family_solvers};
-use vivpeak::response::{Peak, SteadySolver, SteadyStates, Tail};
+use vivpeak::response::{Peak, SteadySolver, SteadyState, Tail};
 
 /// One Eq. 12 term in the JSON.
 #[derive(Debug, Clone, Serialize)]
@@ -94,7 +95,8 @@ pub struct LockInJson {
     /// Reduced speed.
     pub ur: f64,
     /// Its steady states.
-    pub states: Vec<StateJson>,
+    #[serde(serialize_with = "serialize_states")]
+    pub states: States,
     /// Its peak (null when unbounded).
     pub peak: Option<f64>,
     /// "settles", "above_range" or "unbounded".
@@ -119,7 +121,8 @@ pub struct SectionalJson {
     /// The envelope answer lies outside the amplitude range of its data.
     pub extrapolated: bool,
     /// Every steady state of the envelope model.
-    pub steady: Vec<StateJson>,
+    #[serde(serialize_with = "serialize_states")]
+    pub steady: States,
     /// What the envelope does above its largest root: "settles", "above_range", "unbounded".
     pub tail: &'static str,
     /// The DF model's steady states at every Ur (null without a family).
@@ -282,14 +285,13 @@ fn tail_name(t: Tail) -> &'static str {
     }
 }
 
-fn states_json(s: &SteadyStates) -> Vec<StateJson> {
-    s.states
-        .iter()
-        .map(|x| StateJson {
-            amplitude: x.amplitude,
-            stable: x.stable,
-        })
-        .collect()
+/// Steady states as JSON objects `{"amplitude", "stable"}`, straight from the solver's vector
+/// (no copy per row: a 10^5-value sweep would otherwise spend its time in the allocator).
+fn serialize_states<S: serde::Serializer>(states: &[SteadyState], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(states.iter().map(|x| StateJson {
+        amplitude: x.amplitude,
+        stable: x.stable,
+    }))
 }
 
 fn finite_peak(p: &Peak) -> Option<f64> {
@@ -357,14 +359,14 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
                     ur_peak: df.as_ref().and_then(|d| d.ur_peak),
                     amax_vdp: vdp.and_then(|v| vdp_amplitude(&v, level)),
                     extrapolated: peak.is_some_and(|p| p.extrapolated),
-                    steady: states.as_ref().map(states_json).unwrap_or_default(),
+                    steady: states.map(|s| s.states).unwrap_or_default(),
                     tail: peak.map_or("settles", |p| tail_name(p.tail)),
                     lock_in: df.map(|d| {
                         d.lock_in
-                            .iter()
+                            .into_iter()
                             .map(|l| LockInJson {
                                 ur: l.ur,
-                                states: states_json(&l.states),
+                                states: l.states.states,
                                 peak: finite_peak(&l.peak),
                                 tail: tail_name(l.peak.tail),
                             })

@@ -149,20 +149,78 @@ fn check_points(points: &[EnvelopePoint]) -> Result<(Vec<f64>, Vec<f64>)> {
 }
 
 /// Least-squares P's for fixed scales `c`: returns (P0, P1..Pn, residual sum of squares).
+///
+/// Modified Gram–Schmidt QR with one re-orthogonalisation pass, written out for the at most
+/// four columns of Eq. 12: the grid search calls this hundreds of times per fit, and a general
+/// dense solver spends more time allocating than computing at this size. A column that is
+/// (numerically) a combination of the others makes the problem singular: `None`, and the
+/// grid point is skipped.
 fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
     let m = a.len();
-    let x = DMatrix::from_fn(m, c.len() + 1, |i, j| {
-        if j == 0 {
-            1.0
-        } else {
-            (-a[i] / c[j - 1]).exp()
+    let k = c.len() + 1;
+    let mut q = vec![0.0; m * k];
+    for i in 0..m {
+        q[i] = 1.0;
+        for (j, cj) in c.iter().enumerate() {
+            q[(j + 1) * m + i] = (-a[i] / cj).exp();
         }
-    });
-    let y = DVector::from_column_slice(h);
-    let p = x.clone().svd(true, true).solve(&y, 1e-12).ok()?;
-    let r = &x * &p - &y;
-    let rss = r.norm_squared();
-    rss.is_finite().then(|| (p.iter().copied().collect(), rss))
+    }
+    let mut r = [[0.0f64; 4]; 4];
+    for j in 0..k {
+        let norm0 = q[j * m..(j + 1) * m]
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
+        for _pass in 0..2 {
+            for l in 0..j {
+                let dot: f64 = (0..m).map(|i| q[l * m + i] * q[j * m + i]).sum();
+                r[l][j] += dot;
+                for i in 0..m {
+                    q[j * m + i] -= dot * q[l * m + i];
+                }
+            }
+        }
+        let norm = q[j * m..(j + 1) * m]
+            .iter()
+            .map(|x| x * x)
+            .sum::<f64>()
+            .sqrt();
+        if !norm.is_finite() || norm <= 1e-10 * norm0 {
+            return None;
+        }
+        r[j][j] = norm;
+        for i in 0..m {
+            q[j * m + i] /= norm;
+        }
+    }
+    // Qᵀh, then back substitution.
+    let qth: Vec<f64> = (0..k)
+        .map(|j| (0..m).map(|i| q[j * m + i] * h[i]).sum())
+        .collect();
+    let mut p = vec![0.0; k];
+    for j in (0..k).rev() {
+        let s: f64 = (j + 1..k).map(|l| r[j][l] * p[l]).sum();
+        p[j] = (qth[j] - s) / r[j][j];
+    }
+    let rss = h.iter().map(|x| x * x).sum::<f64>() - qth.iter().map(|x| x * x).sum::<f64>();
+    // The shortcut ‖h‖² − ‖Qᵀh‖² loses digits when the fit is nearly exact: recompute then.
+    let rss = if rss > 1e-8 * h.iter().map(|x| x * x).sum::<f64>() {
+        rss
+    } else {
+        a.iter()
+            .zip(h)
+            .map(|(&ai, &hi)| {
+                let f = p[0]
+                    + c.iter()
+                        .zip(&p[1..])
+                        .map(|(cj, pj)| pj * (-ai / cj).exp())
+                        .sum::<f64>();
+                (f - hi) * (f - hi)
+            })
+            .sum()
+    };
+    (rss.is_finite() && p.iter().all(|x| x.is_finite())).then_some((p, rss.max(0.0)))
 }
 
 fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64]) -> Option<Vec<f64>> {
@@ -192,7 +250,7 @@ fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64) -> Vec<f6
     };
     let mut f = rss(&theta);
     let mut mu = 1e-3;
-    for _ in 0..100 {
+    for _ in 0..50 {
         let Some(r) = projected_residuals(a, h, &theta) else {
             break;
         };
@@ -237,7 +295,7 @@ fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64) -> Vec<f6
                 f = fc;
                 mu = (mu * 0.3).max(1e-12);
                 improved = true;
-                if rel < 1e-14 {
+                if rel < 1e-10 {
                     return theta;
                 }
                 break;
@@ -257,52 +315,24 @@ fn best_scales(a: &[f64], h: &[f64], n: usize, lo: f64, hi: f64) -> Option<(Vec<
     let grid_len = match n {
         1 => 60,
         2 => 28,
-        _ => 14,
+        _ => 12,
     };
     let grid: Vec<f64> = (0..grid_len)
         .map(|i| lo + (hi - lo) * i as f64 / (grid_len - 1) as f64)
         .collect();
+    // Strictly increasing index tuples (c1 < c2 < …: the terms are interchangeable).
     let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
-    let mut idx = vec![0usize; n];
-    // Enumerate strictly increasing index tuples (c1 < c2 < …: the terms are interchangeable).
-    for (i, v) in idx.iter_mut().enumerate() {
-        *v = i;
-    }
-    loop {
-        if idx[n - 1] < grid_len {
-            let theta: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
-            let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-            if let Some((_, rss)) = linear_solve(a, h, &c) {
-                starts.push((rss, theta));
-            }
-        }
-        // next combination
-        let mut k = n;
-        loop {
-            if k == 0 {
-                break;
-            }
-            k -= 1;
-            if idx[k] < grid_len - (n - k) {
-                idx[k] += 1;
-                for j in k + 1..n {
-                    idx[j] = idx[j - 1] + 1;
-                }
-                break;
-            }
-            if k == 0 {
-                k = usize::MAX;
-                break;
-            }
-        }
-        if k == usize::MAX || idx[n - 1] >= grid_len {
-            break;
+    for idx in increasing_tuples(grid_len, n) {
+        let theta: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
+        let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
+        if let Some((_, rss)) = linear_solve(a, h, &c) {
+            starts.push((rss, theta));
         }
     }
     starts.sort_by(|x, y| x.0.total_cmp(&y.0));
     starts
         .into_iter()
-        .take(4)
+        .take(3)
         .map(|(_, t)| {
             let t = polish(a, h, t, lo, hi);
             let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
@@ -310,6 +340,23 @@ fn best_scales(a: &[f64], h: &[f64], n: usize, lo: f64, hi: f64) -> Option<(Vec<
             (c, rss)
         })
         .min_by(|x, y| x.1.total_cmp(&y.1))
+}
+
+/// All strictly increasing `n`-tuples of indices below `len`, in lexicographic order.
+fn increasing_tuples(len: usize, n: usize) -> Vec<Vec<usize>> {
+    if n == 0 {
+        return vec![Vec::new()];
+    }
+    let mut out = Vec::new();
+    for t in increasing_tuples(len, n - 1) {
+        let from = t.last().map_or(0, |&l| l + 1);
+        for i in from..len {
+            let mut u = t.clone();
+            u.push(i);
+            out.push(u);
+        }
+    }
+    out
 }
 
 fn envelope_from(a: &[f64], h: &[f64], c: &[f64]) -> Result<Envelope> {

@@ -3,6 +3,7 @@
 //! the same at every Ur, and the maximum over Ur.
 
 use crate::aero::{AeroDamping, Family};
+use smallvec::SmallVec;
 
 /// One steady amplitude (limit cycle) A = y/D.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -12,6 +13,9 @@ pub struct SteadyState {
     /// Stable (H1* falls through the damping level as A grows) or an unstable threshold.
     pub stable: bool,
 }
+
+/// The steady states of one level (inline up to two).
+pub type States = SmallVec<[SteadyState; 2]>;
 
 /// What happens above the largest root.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -35,8 +39,9 @@ pub struct SteadyStates {
     pub level: f64,
     /// Whether rest (A → 0, or the lower end of the data) is stable: H1* below the level there.
     pub rest_stable: bool,
-    /// The non-zero steady amplitudes, increasing.
-    pub states: Vec<SteadyState>,
+    /// The non-zero steady amplitudes, increasing. Inline storage for two: most levels have one
+    /// or two roots, and a sweep of 10^5 levels should not visit the allocator for each.
+    pub states: States,
     /// What happens above the largest one.
     pub tail: Tail,
 }
@@ -82,7 +87,7 @@ pub struct SteadySolver<M> {
 }
 
 /// Total sub-grid size aimed at over all pieces (a few kB per solver).
-const SUB_TOTAL: usize = 512;
+const SUB_TOTAL: usize = 1024;
 
 impl<M: AeroDamping> SteadySolver<M> {
     /// Prepares the solver for `model`.
@@ -92,7 +97,7 @@ impl<M: AeroDamping> SteadySolver<M> {
         let infinite = model.domain().1.is_infinite();
         let data_range = model.data_range();
         let pieces = breaks.len().saturating_sub(1);
-        let per = (SUB_TOTAL / pieces.max(1)).clamp(2, 256);
+        let per = (SUB_TOTAL / pieces.max(1)).clamp(2, 1024);
         let (mut sub_x, mut sub_h, mut sub_d, mut sub_start) =
             (Vec::new(), Vec::new(), Vec::new(), vec![0]);
         for w in breaks.windows(2) {
@@ -129,7 +134,7 @@ impl<M: AeroDamping> SteadySolver<M> {
 
     /// Every steady state at damping level `level` (Eq. 11).
     pub fn steady_states(&self, level: f64) -> SteadyStates {
-        let mut states = Vec::new();
+        let mut states = States::new();
         let g0 = self.values[0] - level;
         for i in 0..self.breaks.len().saturating_sub(1) {
             if let Some(s) = self.root_on_piece(i, level) {
@@ -167,7 +172,7 @@ impl<M: AeroDamping> SteadySolver<M> {
     /// The peak amplitude at damping level `level`: the largest stable steady amplitude, found
     /// by scanning the pieces from the top down (the fast path of a Scruton sweep).
     pub fn peak(&self, level: f64) -> Peak {
-        let mut tail_states = Vec::new();
+        let mut tail_states = States::new();
         let tail = self.tail(level, &mut tail_states);
         if let Some(s) = tail_states.pop() {
             return self.make_peak(s.amplitude, Tail::Settles);
@@ -205,7 +210,7 @@ impl<M: AeroDamping> SteadySolver<M> {
 
     /// Looks above the last break: on an infinite domain H1* is monotone there, so search
     /// outwards for the crossing; on a finite one, report whether H1* is still above the level.
-    fn tail(&self, level: f64, states: &mut Vec<SteadyState>) -> Tail {
+    fn tail(&self, level: f64, states: &mut States) -> Tail {
         let n = self.breaks.len();
         let (a_last, g_last) = (self.breaks[n - 1], self.values[n - 1] - level);
         if g_last < 0.0 {
@@ -254,9 +259,13 @@ impl<M: AeroDamping> SteadySolver<M> {
             let (lo, hi) = (self.sub_start[i], self.sub_start[i + 1]);
             let hs = &self.sub_h[lo..hi];
             let sign_a = ga.signum();
-            let j = lo
-                + hs.partition_point(|&h| (h - level).signum() == sign_a)
-                    .clamp(1, hs.len() - 1);
+            // First node where g has left the sign it has at the piece's start.
+            let past = if sign_a > 0.0 {
+                hs.partition_point(|&h| h > level)
+            } else {
+                hs.partition_point(|&h| h < level)
+            };
+            let j = lo + past.clamp(1, hs.len() - 1);
             let (xa, xb) = (self.sub_x[j - 1], self.sub_x[j]);
             let (ha, hb) = (self.sub_h[j - 1] - level, self.sub_h[j] - level);
             if hb == 0.0 {
@@ -293,9 +302,10 @@ impl<M: AeroDamping> SteadySolver<M> {
             }
             let newton = x - g / dg;
             if dg != 0.0 && newton > a && newton < b {
-                // Quadratic convergence: after a Newton step this small the error of `newton`
-                // is of the order of its square, far below rounding.
-                if (newton - x).abs() <= 1e-9 * x.abs() {
+                // Quadratic convergence: after a step s the error is about |g''/2g'| s²; with
+                // s ≤ 1e-7 x and x|g''/g'| of order one to tens (Eq. 12: x/c_i), that is
+                // ~1e-13 relative, so one more evaluation would buy nothing.
+                if (newton - x).abs() <= 1e-7 * x.abs() {
                     return newton;
                 }
                 x = newton;
