@@ -69,10 +69,17 @@ pub fn render(report: &Report) -> String {
         {
             let _ = writeln!(
                 out,
-                "  RMS residual in H1* {}; RMS amplitude error {} (largest {}); data amplitudes A = {} to {}",
+                "  RMS residual in H1* {}; RMS amplitude error {}; data amplitudes A = {} to {}",
                 num(Some(rmse), 4),
-                num(e.rms_amplitude, 3),
-                pct(Some(rel)).trim_start_matches('+'),
+                if rel.is_finite() {
+                    format!(
+                        "{} (largest {})",
+                        num(e.rms_amplitude, 3),
+                        pct(Some(rel)).trim_start_matches('+')
+                    )
+                } else {
+                    "unbounded: some data lie below the fit's limit P0".to_string()
+                },
                 num(Some(ra[0]), 4),
                 num(Some(ra[1]), 4)
             );
@@ -185,6 +192,57 @@ pub fn render(report: &Report) -> String {
             );
         }
         out.push('\n');
+        if has_df && rows.len() <= MAX_LOCK_IN_COLUMNS {
+            render_lock_in(rows, &mut out);
+        }
     }
     out
+}
+
+/// Largest number of Scruton numbers for which the lock-in curves are tabulated in text.
+pub const MAX_LOCK_IN_COLUMNS: usize = 8;
+
+/// The DF model's lock-in curves: the stable steady amplitudes at every Ur (rows) for each Sc
+/// (columns); two branches where there is hysteresis, separated by "/".
+fn render_lock_in(rows: &[crate::run::SectionalJson], out: &mut String) {
+    let Some(first) = rows.first().and_then(|r| r.lock_in.as_ref()) else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "Lock-in curves of the DF model: stable steady amplitudes A at each Ur"
+    );
+    let mut head = vec!["Ur".to_string()];
+    head.extend(
+        rows.iter()
+            .map(|r| format!("Sc {}", num(Some(r.scruton), 3))),
+    );
+    let mut t = Table::new(head);
+    for (k, curve) in first.iter().enumerate() {
+        let mut cells = vec![num(Some(curve.ur), 4)];
+        for r in rows {
+            let cell = r
+                .lock_in
+                .as_ref()
+                .and_then(|l| l.get(k))
+                .map_or("—".to_string(), |l| {
+                    let stable: Vec<String> = l
+                        .states
+                        .iter()
+                        .filter(|s| s.stable)
+                        .map(|s| num(Some(s.amplitude), 3))
+                        .collect();
+                    match (stable.is_empty(), l.tail) {
+                        (_, "above_range") => "> data".to_string(),
+                        (_, "unbounded") => "unbounded".to_string(),
+                        (true, _) => "0".to_string(),
+                        (false, _) => stable.join("/"),
+                    }
+                });
+            cells.push(cell);
+        }
+        t.row(cells);
+    }
+    t.render(out);
+    out.push('\n');
 }

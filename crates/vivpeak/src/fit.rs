@@ -186,7 +186,7 @@ fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
             .map(|x| x * x)
             .sum::<f64>()
             .sqrt();
-        if !norm.is_finite() || norm <= 1e-10 * norm0 {
+        if !norm.is_finite() || norm <= 1e-7 * norm0 {
             return None;
         }
         r[j][j] = norm;
@@ -223,7 +223,19 @@ fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
     (rss.is_finite() && p.iter().all(|x| x.is_finite())).then_some((p, rss.max(0.0)))
 }
 
+/// Smallest ratio between two decay scales: closer terms are nearly collinear, and least
+/// squares would pair them with huge opposite P's (a derivative in disguise, not Eq. 12).
+const MIN_SCALE_RATIO: f64 = 1.2;
+
 fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64]) -> Option<Vec<f64>> {
+    let mut sorted = theta.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    if sorted
+        .windows(2)
+        .any(|w| w[1] - w[0] < MIN_SCALE_RATIO.ln())
+    {
+        return None;
+    }
     let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
     let (p, _) = linear_solve(a, h, &c)?;
     Some(
