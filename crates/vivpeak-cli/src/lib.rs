@@ -4,6 +4,8 @@
 pub mod case;
 pub mod data;
 pub mod diag;
+pub mod examples;
 pub mod output;
+pub mod report;
 pub mod run;
 pub mod table;

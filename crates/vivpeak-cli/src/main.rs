@@ -9,8 +9,9 @@ use vivpeak_cli::case::Case;
 /// Peak vertical vortex-induced vibration (VIV) amplitude of bridge decks, from wind-tunnel
 /// data to the full bridge (Zhang, Xu & Yu's envelope model, Eq. 12).
 ///
-/// Start with `vivpeak run examples/marra2015/case.toml`, then write a case file of your own
-/// (see README.md).
+/// Start with `vivpeak example`: it runs every bundled example and writes an HTML report to
+/// ./vivpeak-report/. Then write a case file of your own (see README.md) and run
+/// `vivpeak run CASE.toml` or `vivpeak report CASE.toml --out DIR`.
 #[derive(Parser, Debug)]
 #[command(name = "vivpeak", version, about, long_about = None, arg_required_else_help = true)]
 struct Cli {
@@ -31,6 +32,40 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Write an HTML report with figures (SVG and PNG), CSV and JSON for a case file.
+    Report {
+        /// The case file.
+        case: PathBuf,
+        /// The directory to write into (created if needed).
+        #[arg(long, short, default_value = "vivpeak-report")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+    /// Run every bundled example and write their reports (the place to start).
+    Example {
+        /// The directory to write into (created if needed).
+        #[arg(long, short, default_value = "vivpeak-report")]
+        out: PathBuf,
+        /// Print nothing but errors.
+        #[arg(long, short)]
+        quiet: bool,
+    },
+}
+
+/// A progress bar on stderr, shown only when stdout is a terminal and not `--quiet`.
+fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stdout().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} [{bar:30}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
 }
 
 fn main() -> ExitCode {
@@ -71,6 +106,49 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             // The process ends here: freeing a 10^5-row report piece by piece would cost more
             // than the rest of the output.
             std::mem::forget(report);
+            Ok(())
+        }
+        Command::Report { case, out, quiet } => {
+            let case = Case::load(&case)?;
+            let bar = progress(2 + 3, quiet);
+            let written = vivpeak_cli::report::write(&case, &out, |step| {
+                bar.set_message(step.to_string());
+                bar.inc(1);
+            })?;
+            bar.finish_and_clear();
+            if !quiet {
+                for w in &written.report.warnings {
+                    eprintln!("warning: {w}");
+                }
+                println!(
+                    "wrote {} files; open {}",
+                    written.files.len(),
+                    written.html.display()
+                );
+            }
+            Ok(())
+        }
+        Command::Example { out, quiet } => {
+            use vivpeak_cli::examples::{index, unpack, EXAMPLES};
+            let bar = progress(EXAMPLES.len() as u64, quiet);
+            let mut done = Vec::new();
+            for ex in EXAMPLES {
+                bar.set_message(ex.name);
+                let case_path = unpack(ex, &out)?;
+                let case = Case::load(&case_path)?;
+                let written = vivpeak_cli::report::write(&case, &out.join(ex.name), |_| {})?;
+                bar.inc(1);
+                done.push((ex, written.html));
+            }
+            bar.finish_and_clear();
+            let index_path = out.join("index.html");
+            vivpeak_cli::report::write_atomic(&index_path, index(&done).as_bytes())?;
+            if !quiet {
+                for (ex, html) in &done {
+                    println!("{:<12} {}", ex.name, html.display());
+                }
+                println!("open {}", index_path.display());
+            }
             Ok(())
         }
     }

@@ -301,6 +301,11 @@ fn finite_peak(p: &Peak) -> Option<f64> {
 /// Runs the sectional job of `case`.
 pub fn run(case: &Case) -> Result<Report, InputError> {
     let models = Models::build(case)?;
+    run_with(case, &models)
+}
+
+/// Runs the sectional job of `case` with models already built (the report reuses them).
+pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
     let mut warnings = case.warnings.clone();
     let section = &case.section;
     let envelope_json = models.envelope.as_ref().map(|(e, f)| {

@@ -1,0 +1,68 @@
+//! The bundled examples, compiled into the binary so that `vivpeak example` works from any
+//! directory: each is a case file with its data and source note.
+
+use crate::diag::InputError;
+use crate::report::{html, write_atomic};
+use std::path::{Path, PathBuf};
+
+/// One bundled example.
+pub struct Example {
+    /// Directory name under `examples/`.
+    pub name: &'static str,
+    /// One line on what it shows.
+    pub about: &'static str,
+    /// Its files: (name, contents); the first is the case file.
+    pub files: &'static [(&'static str, &'static str)],
+}
+
+macro_rules! file {
+    ($dir:literal, $name:literal) => {
+        (
+            $name,
+            include_str!(concat!("../../../examples/", $dir, "/", $name)),
+        )
+    };
+}
+
+/// Every bundled example.
+pub const EXAMPLES: &[Example] = &[Example {
+    name: "marra2015",
+    about: "B/D = 4 rectangle, Marra et al. (2015) peak amplitudes at nine Scruton numbers: Eq. 12 fit against van der Pol",
+    files: &[file!("marra2015", "case.toml"), file!("marra2015", "peaks.csv"), file!("marra2015", "SOURCE.md")],
+}];
+
+/// Writes example `ex`'s files into `dir/inputs/<name>/` and returns its case file.
+pub fn unpack(ex: &Example, dir: &Path) -> Result<PathBuf, InputError> {
+    let d = dir.join("inputs").join(ex.name);
+    std::fs::create_dir_all(&d)
+        .map_err(|e| InputError(format!("{}: cannot create: {e}", d.display())))?;
+    for (name, text) in ex.files {
+        write_atomic(&d.join(name), text.as_bytes())?;
+    }
+    Ok(d.join(ex.files[0].0))
+}
+
+/// The index page linking the example reports.
+pub fn index(done: &[(&Example, PathBuf)]) -> String {
+    let mut body = String::from("<ul>");
+    for (ex, html_path) in done {
+        let rel = format!("{}/report.html", ex.name);
+        let _ = html_path;
+        body.push_str(&format!(
+            "<li><a href=\"{}\">{}</a>: {} (inputs in <code>inputs/{}/</code>)</li>",
+            html::esc(&rel),
+            html::esc(ex.name),
+            html::esc(ex.about),
+            html::esc(ex.name)
+        ));
+    }
+    body.push_str("</ul>");
+    html::page(
+        "vivpeak — bundled examples",
+        "<p>Reports of every example bundled with vivpeak. Each was computed from the inputs next to it; edit them and run <code>vivpeak report inputs/NAME/case.toml --out NAME</code> to redo one.</p>",
+        &[html::Section {
+            title: "Examples".into(),
+            body,
+        }],
+    )
+}

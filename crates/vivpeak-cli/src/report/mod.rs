@@ -1,0 +1,306 @@
+//! `vivpeak report`: a self-contained HTML report (inline SVG figures, no network) with every
+//! figure also as SVG and PNG, and the results as CSV and JSON.
+
+pub mod figure;
+pub mod html;
+pub mod sectional;
+
+use crate::case::Case;
+use crate::diag::InputError;
+use crate::run::{Models, Report};
+use crate::table::{num, pct};
+use figure::Figure;
+use html::{esc, Section};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+
+/// What a report run wrote.
+#[derive(Debug, Clone)]
+pub struct Written {
+    /// The HTML page.
+    pub html: PathBuf,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+    /// The results.
+    pub report: Report,
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
+/// that a failure never leaves a half-written file.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.partial"));
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            InputError(format!("{}: cannot write: {e}", path.display()))
+        })
+}
+
+/// The figures of a case, in the order the report shows them.
+pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
+    [
+        sectional::h1_figure(models),
+        sectional::peak_figure(case, models, report),
+        sectional::lock_in_figure(report),
+    ]
+    .into_iter()
+    .flatten()
+    .collect()
+}
+
+/// Writes the report of `case` into `dir` (created if needed). `tick` is called after each
+/// step, for a progress bar.
+pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Written, InputError> {
+    let models = Models::build(case)?;
+    let report = crate::run::run_with(case, &models)?;
+    tick("computed");
+    let fig_dir = dir.join("figures");
+    std::fs::create_dir_all(&fig_dir)
+        .map_err(|e| InputError(format!("{}: cannot create: {e}", fig_dir.display())))?;
+    let mut files = Vec::new();
+    let figs = figures(case, &models, &report);
+    let mut blocks = Vec::new();
+    for f in &figs {
+        let svg = f
+            .svg()
+            .map_err(|e| InputError(format!("figure {}: {e}", f.id)))?;
+        let svg_path = fig_dir.join(format!("{}.svg", f.id));
+        write_atomic(&svg_path, svg.as_bytes())?;
+        let png_path = fig_dir.join(format!("{}.png", f.id));
+        f.png(&png_path)
+            .map_err(|e| InputError(format!("figure {}: {e}", f.id)))?;
+        files.extend([svg_path, png_path]);
+        blocks.push(html::figure(f, &svg));
+        tick(&f.id);
+    }
+    let json = serde_json::to_vec_pretty(&report).map_err(|e| InputError(e.to_string()))?;
+    let json_path = dir.join("results.json");
+    write_atomic(&json_path, &json)?;
+    files.push(json_path);
+    for (name, csv) in csv_tables(&report) {
+        let p = dir.join(name);
+        write_atomic(&p, csv.as_bytes())?;
+        files.push(p);
+    }
+    let page = html::page(
+        &format!("vivpeak report — {}", case.path.display()),
+        &intro(case, &report),
+        &sections(&report, &blocks),
+    );
+    let html_path = dir.join("report.html");
+    write_atomic(&html_path, page.as_bytes())?;
+    files.push(html_path.clone());
+    tick("report.html");
+    Ok(Written {
+        html: html_path,
+        files,
+        report,
+    })
+}
+
+fn intro(case: &Case, report: &Report) -> String {
+    let mut s = format!(
+        "<p>Case <code>{}</code>: section B = {} m, D = {} m (B/D = {}), air density {} kg/m³. Amplitudes are A = y/D; H1* is D-based; Sc = 4πmξ0/(ρBD).</p>",
+        esc(&case.path.display().to_string()),
+        num(Some(case.section.width), 4),
+        num(Some(case.section.depth), 4),
+        num(Some(case.section.width / case.section.depth), 4),
+        num(Some(case.air.density), 4)
+    );
+    for w in &report.warnings {
+        let _ = write!(s, "<div class=\"warn\">{}</div>", esc(w));
+    }
+    s
+}
+
+fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
+    let mut out = Vec::new();
+    let mut models = String::new();
+    if let Some(e) = &report.envelope {
+        let mut rows = vec![vec!["P0".to_string(), num(Some(e.p0), 6), String::new()]];
+        for (i, t) in e.terms.iter().enumerate() {
+            rows.push(vec![
+                format!("term {}", i + 1),
+                num(Some(t.p), 6),
+                num(Some(t.c), 6),
+            ]);
+        }
+        let _ = write!(
+            models,
+            "<p>Envelope H1*max(A) = P0 + Σ P<sub>i</sub> exp(−A/c<sub>i</sub>) (Eq. 12), {}.</p>{}",
+            if e.origin == "fit" { format!("fitted to {} points", report.points.len()) } else { "given in the case file".into() },
+            html::table(&["", "P", "c"], &rows)
+        );
+        if let (Some(r), Some(ra)) = (e.rmse, e.amplitude_range) {
+            let _ = write!(
+                models,
+                "<p>RMS residual in H1* {}; RMS error of the predicted amplitudes {}; data amplitudes {} to {}.</p>",
+                num(Some(r), 4),
+                num(e.rms_amplitude, 3),
+                num(Some(ra[0]), 4),
+                num(Some(ra[1]), 4)
+            );
+        }
+    }
+    if let Some(v) = &report.vdp {
+        let _ = write!(
+            models,
+            "<p>Van der Pol: H1* = h0 (1 − εA²/4) with h0 = {}, ε = {}.</p>",
+            num(Some(v.h0), 6),
+            num(Some(v.epsilon), 6)
+        );
+    }
+    if !models.is_empty() {
+        out.push(Section {
+            title: "Aerodynamic models".into(),
+            body: models,
+        });
+    }
+    if !figures.is_empty() {
+        out.push(Section {
+            title: "Figures".into(),
+            body: figures.join("\n"),
+        });
+    }
+    if let Some(rows) = &report.comparison {
+        let cells: Vec<Vec<String>> = rows
+            .iter()
+            .map(|r| {
+                vec![
+                    num(Some(r.scruton), 4),
+                    num(r.ur, 4),
+                    num(Some(r.measured), 4),
+                    num(r.amax, 4),
+                    pct(r.error),
+                    num(r.amax_vdp, 4),
+                    pct(r.error_vdp),
+                ]
+            })
+            .collect();
+        out.push(Section {
+            title: "Measured peaks against the models".into(),
+            body: html::table(
+                &[
+                    "Sc",
+                    "Ur",
+                    "A measured",
+                    "A envelope",
+                    "error",
+                    "A van der Pol",
+                    "error",
+                ],
+                &cells,
+            ),
+        });
+    }
+    if let Some(rows) = &report.sectional {
+        let step = rows.len().div_ceil(crate::output::MAX_TABLE_ROWS).max(1);
+        let cells: Vec<Vec<String>> = rows
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| i % step == 0 || i + 1 == rows.len())
+            .map(|(_, r)| {
+                vec![
+                    num(Some(r.scruton), 4),
+                    num(Some(r.level), 4),
+                    num(r.amax, 4),
+                    num(r.amax_df, 4),
+                    num(r.ur_peak, 4),
+                    num(r.amax_vdp, 4),
+                    if r.extrapolated {
+                        "extrapolated".into()
+                    } else {
+                        String::new()
+                    },
+                ]
+            })
+            .collect();
+        let mut body = html::table(
+            &[
+                "Sc",
+                "level",
+                "A envelope",
+                "A DF",
+                "Ur at peak",
+                "A van der Pol",
+                "note",
+            ],
+            &cells,
+        );
+        if step > 1 {
+            let _ = write!(body, "<p>Every {step}th of {} rows; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());
+        }
+        out.push(Section {
+            title: "Peak amplitudes of the rigid section".into(),
+            body,
+        });
+    }
+    out.push(Section {
+        title: "Files".into(),
+        body: "<p><a href=\"results.json\">results.json</a> (everything, the JSON of <code>vivpeak run --json</code>), <a href=\"sectional.csv\">sectional.csv</a>, <a href=\"comparison.csv\">comparison.csv</a>, <a href=\"points.csv\">points.csv</a>, and every figure as SVG and PNG in <code>figures/</code>.</p>".into(),
+    });
+    out
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x}"))
+}
+
+/// The results as CSV tables: (file name, text).
+pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
+    let mut out = Vec::new();
+    if let Some(rows) = &report.sectional {
+        let mut s = String::from("scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n");
+        for r in rows {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{}",
+                r.scruton,
+                r.level,
+                opt(r.amax),
+                opt(r.amax_df),
+                opt(r.ur_peak),
+                opt(r.amax_vdp),
+                r.extrapolated,
+                r.tail
+            );
+        }
+        out.push(("sectional.csv", s));
+    }
+    if let Some(rows) = &report.comparison {
+        let mut s = String::from("scruton,ur,measured,amax,error,amax_vdp,error_vdp\n");
+        for r in rows {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{}",
+                r.scruton,
+                opt(r.ur),
+                r.measured,
+                opt(r.amax),
+                opt(r.error),
+                opt(r.amax_vdp),
+                opt(r.error_vdp)
+            );
+        }
+        out.push(("comparison.csv", s));
+    }
+    let mut s = String::from("amplitude,h1,source,ur,scruton\n");
+    for p in &report.points {
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{}",
+            p.amplitude,
+            p.h1,
+            p.source,
+            opt(p.ur),
+            opt(p.scruton)
+        );
+    }
+    out.push(("points.csv", s));
+    out
+}
