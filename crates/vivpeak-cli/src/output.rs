@@ -8,6 +8,19 @@ use std::fmt::Write;
 /// (the JSON always has every row).
 pub const MAX_TABLE_ROWS: usize = 60;
 
+/// The RMS amplitude error of a fit and its largest relative error, in words.
+pub fn amplitude_error(rms: Option<f64>, largest: f64) -> String {
+    if largest.is_finite() {
+        format!(
+            "{} (largest {})",
+            num(rms, 3),
+            pct(Some(largest)).trim_start_matches('+')
+        )
+    } else {
+        "unbounded: some data lie below the fit's limit P0".to_string()
+    }
+}
+
 /// Renders `report` as text.
 pub fn render(report: &Report) -> String {
     let mut out = String::new();
@@ -71,15 +84,7 @@ pub fn render(report: &Report) -> String {
                 out,
                 "  RMS residual in H1* {}; RMS amplitude error {}; data amplitudes A = {} to {}",
                 num(Some(rmse), 4),
-                if rel.is_finite() {
-                    format!(
-                        "{} (largest {})",
-                        num(e.rms_amplitude, 3),
-                        pct(Some(rel)).trim_start_matches('+')
-                    )
-                } else {
-                    "unbounded: some data lie below the fit's limit P0".to_string()
-                },
+                amplitude_error(e.rms_amplitude, rel),
                 num(Some(ra[0]), 4),
                 num(Some(ra[1]), 4)
             );

@@ -485,6 +485,26 @@ fn envelope_json(
             ));
         }
     }
+    // Eq. 12 describes an envelope that falls with amplitude; a fitted extremum inside the
+    // data's range says the data (or the number of terms) do not suit it.
+    if let Some((lo, hi)) = e.data_range() {
+        let interior: Vec<f64> = e
+            .monotone_breaks()
+            .into_iter()
+            .filter(|&a| a > 0.0 && a < hi && a > 0.5 * lo)
+            .collect();
+        if let Some(a) = interior.first() {
+            warnings.push(format!(
+                "the Eq. 12 envelope is not monotone over the data: it turns at A = {a:.5}; check the data or the number of terms"
+            ));
+        }
+        if e.h1(0.0) < e.h1(lo) {
+            warnings.push(format!(
+                "the Eq. 12 envelope falls below its value at the smallest data amplitude ({lo:.5}) as A → 0 (H1*max(0) = {:.4}): predictions below the data are unreliable",
+                e.h1(0.0)
+            ));
+        }
+    }
     EnvelopeJson {
         p0: e.p0(),
         terms: e

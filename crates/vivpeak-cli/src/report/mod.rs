@@ -136,12 +136,14 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
             if e.origin == "fit" { format!("fitted to {} points", report.points.len()) } else { "given in the case file".into() },
             html::table(&["", "P", "c"], &rows)
         );
-        if let (Some(r), Some(ra)) = (e.rmse, e.amplitude_range) {
+        if let (Some(r), Some(ra), Some(rel)) =
+            (e.rmse, e.amplitude_range, e.max_relative_amplitude)
+        {
             let _ = write!(
                 models,
                 "<p>RMS residual in H1* {}; RMS error of the predicted amplitudes {}; data amplitudes {} to {}.</p>",
                 num(Some(r), 4),
-                num(e.rms_amplitude, 3),
+                esc(&crate::output::amplitude_error(e.rms_amplitude, rel)),
                 num(Some(ra[0]), 4),
                 num(Some(ra[1]), 4)
             );
