@@ -1,3 +1,4 @@
+#![warn(missing_docs)]
 //! The `vivpeak` command line as a library: case files, jobs, and their output, so that the
 //! binary stays thin and the tests and benchmarks can drive the same code.
 

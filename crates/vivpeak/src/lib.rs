@@ -22,6 +22,8 @@
 //! - [`fit`]: envelope points from data (Eq. 11) and the fit of Eq. 12 and of van der Pol.
 //! - [`response`]: steady amplitudes, stability and peaks (Eq. 10a), the DF model.
 
+#![warn(missing_docs)]
+
 pub mod aero;
 pub mod error;
 pub mod fit;

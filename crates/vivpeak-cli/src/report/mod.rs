@@ -1,6 +1,7 @@
 //! `vivpeak report`: a self-contained HTML report (inline SVG figures, no network) with every
 //! figure also as SVG and PNG, and the results as CSV and JSON.
 
+pub mod bridge;
 pub mod figure;
 pub mod html;
 pub mod sectional;
