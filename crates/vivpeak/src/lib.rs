@@ -21,12 +21,15 @@
 //!   H1*(A, K) curves and their exact upper boundary (Eq. 9), van der Pol.
 //! - [`fit`]: envelope points from data (Eq. 11) and the fit of Eq. 12 and of van der Pol.
 //! - [`response`]: steady amplitudes, stability and peaks (Eq. 10a), the DF model.
+//! - [`simulate`]: time-domain integration of the sectional and single-mode equations
+//!   (Eqs. 5, 7, 10b) and van der Pol, to check the steady amplitudes and make records.
 
 pub mod aero;
 pub mod error;
 pub mod fit;
 pub mod response;
 pub mod section;
+pub mod simulate;
 pub mod testing;
 
 pub use error::{Error, Result};
