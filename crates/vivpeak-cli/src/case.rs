@@ -20,6 +20,7 @@ struct RawCase {
     section: Option<RawSection>,
     aero: Option<RawAero>,
     sectional: Option<RawSectional>,
+    simulate: Option<crate::simulate::RawSimulate>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -122,6 +123,8 @@ pub struct Case {
     pub aero: Aero,
     /// `[sectional] scruton`: the Scruton numbers to evaluate.
     pub scruton: Option<Vec<f64>>,
+    /// `[simulate]`: a time-domain simulation (`vivpeak simulate`).
+    pub simulate: Option<crate::simulate::SimulateSpec>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -177,12 +180,18 @@ impl Case {
             .as_ref()
             .map(|s| scruton_list(&src, &s.scruton))
             .transpose()?;
+        let simulate = raw
+            .simulate
+            .as_ref()
+            .map(|r| crate::simulate::validate(&src, r, &air, &section))
+            .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),
             air,
             section,
             aero,
             scruton,
+            simulate,
         })
     }
 }

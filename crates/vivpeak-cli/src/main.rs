@@ -31,6 +31,21 @@ enum Command {
         #[arg(long, short)]
         quiet: bool,
     },
+    /// Integrate the case's `[simulate]` table in time and compare the record's steady
+    /// amplitude with harmonic balance.
+    Simulate {
+        /// The case file.
+        case: PathBuf,
+        /// Print one JSON object instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Write the record as CSV `t,y,v` (s, m, m/s) to this file.
+        #[arg(long, value_name = "SERIES.csv")]
+        out: Option<PathBuf>,
+        /// Print no warnings.
+        #[arg(long, short)]
+        quiet: bool,
+    },
 }
 
 fn main() -> ExitCode {
@@ -66,6 +81,30 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             if !quiet {
                 for w in &report.warnings {
                     eprintln!("warning: {w}");
+                }
+            }
+            Ok(())
+        }
+        Command::Simulate {
+            case,
+            json,
+            out,
+            quiet,
+        } => {
+            let case = Case::load(&case)?;
+            let report = vivpeak_cli::simulate::run(&case, out.as_deref())?;
+            let stdout = std::io::stdout();
+            let mut w = std::io::BufWriter::new(stdout.lock());
+            if json {
+                serde_json::to_writer(&mut w, &report)?;
+                w.write_all(b"\n")?;
+            } else {
+                w.write_all(vivpeak_cli::simulate::render(&report).as_bytes())?;
+            }
+            w.flush()?;
+            if !quiet {
+                for m in &report.warnings {
+                    eprintln!("warning: {m}");
                 }
             }
             Ok(())
