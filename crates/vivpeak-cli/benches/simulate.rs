@@ -40,7 +40,13 @@ fn bench(c: &mut Criterion) {
     g.bench_function("sectional_envelope_eq12_rk4", |b| {
         b.iter(|| run(&sys, st.omega))
     });
-    let cached = Sectional::new(CachedEnvelope::new(env.clone()), &st, &air, depth).unwrap();
+    let cached = Sectional::new(
+        CachedEnvelope::<2>::new(env.clone()).unwrap(),
+        &st,
+        &air,
+        depth,
+    )
+    .unwrap();
     g.bench_function("sectional_cached_envelope_eq12_rk4", |b| {
         b.iter(|| run(&cached, st.omega))
     });
@@ -98,9 +104,15 @@ fn lanes<const N: usize>(c: &mut Criterion, env: &Envelope, air: &Air, depth: f6
             r.map(|s| s.unwrap().steady_amplitude)
         })
     });
-    let cached: [Sectional<CachedEnvelope>; N] = std::array::from_fn(|k| {
+    let cached: [Sectional<CachedEnvelope<2>>; N] = std::array::from_fn(|k| {
         let st = Structure::new(7.19, 49.5, 0.004 + 0.001 * k as f64).unwrap();
-        Sectional::new(CachedEnvelope::new(env.clone()), &st, air, depth).unwrap()
+        Sectional::new(
+            CachedEnvelope::<2>::new(env.clone()).unwrap(),
+            &st,
+            air,
+            depth,
+        )
+        .unwrap()
     });
     g.bench_function(
         format!("sectional_cached_envelope_eq12_rk4_{N}_lanes"),

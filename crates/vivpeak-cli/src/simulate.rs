@@ -820,17 +820,19 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
     let level = case.section.damping_level(spec.scruton);
     let mut warnings = Vec::new();
     let (result, (algebraic, tau), data_range) = match chosen {
-        Chosen::Envelope(e) => (
-            run_model(
-                CachedEnvelope::new(e.clone()),
-                &structure,
-                spec,
-                &case.air,
-                out,
-            )?,
-            algebra(&e, spec, level),
-            e.data_range(),
-        ),
+        Chosen::Envelope(e) => {
+            // Eq. 12 with its exponentials taken from the last ones computed (the same
+            // H1* to rounding, faster), for the usual one to three terms.
+            let (c, air) = (&structure, &case.air);
+            let run = match e.terms().len() {
+                1 => CachedEnvelope::<1>::new(e.clone()).map(|m| run_model(m, c, spec, air, out)),
+                2 => CachedEnvelope::<2>::new(e.clone()).map(|m| run_model(m, c, spec, air, out)),
+                3 => CachedEnvelope::<3>::new(e.clone()).map(|m| run_model(m, c, spec, air, out)),
+                _ => None,
+            }
+            .unwrap_or_else(|| run_model(&e, c, spec, air, out))?;
+            (run, algebra(&e, spec, level), e.data_range())
+        }
         Chosen::Curve(c) => (
             run_model(&c, &structure, spec, &case.air, out)?,
             algebra(&c, spec, level),

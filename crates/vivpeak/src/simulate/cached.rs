@@ -7,52 +7,44 @@
 use crate::aero::{AeroDamping, Envelope};
 use std::cell::Cell;
 
-/// Most exponential terms the cached path handles; longer envelopes are evaluated directly.
-const MAX_TERMS: usize = 3;
-
 /// |δ|/c below which the series replaces `exp`.
 const SERIES_LIMIT: f64 = 1.0 / 64.0;
 
-/// The Eq. 12 envelope with the cache described in the module doc: the same H1*(A) as
-/// [`Envelope`] (to rounding), several times cheaper in a time integration. It remembers the
-/// last amplitude it was asked about, so give each trajectory its own (a clone starts with
-/// an empty cache); it is not `Sync`.
+/// The Eq. 12 envelope of exactly `N` exponential terms with the cache described in the
+/// module doc: the same H1*(A) as [`Envelope`] (to rounding), cheaper in a time integration
+/// of several trajectories at once ([`super::simulate_lanes`]), where the exponentials'
+/// throughput rather than their latency limits. It remembers the last amplitude it was asked
+/// about, so give each trajectory its own (a clone starts with an empty cache); it is not
+/// `Sync`.
 #[derive(Debug)]
-pub struct CachedEnvelope {
+pub struct CachedEnvelope<const N: usize> {
     envelope: Envelope,
     p0: f64,
-    n: usize,
-    p: [f64; MAX_TERMS],
-    inv_c: [f64; MAX_TERMS],
+    p: [f64; N],
+    inv_c: [f64; N],
     limit: f64,
     /// (A0, P_i exp(−A0/c_i)).
-    cache: Cell<(f64, [f64; MAX_TERMS])>,
+    cache: Cell<(f64, [f64; N])>,
 }
 
-impl CachedEnvelope {
-    /// Wraps `envelope`.
-    pub fn new(envelope: Envelope) -> Self {
+impl<const N: usize> CachedEnvelope<N> {
+    /// Wraps `envelope`; `None` unless it has exactly `N` terms.
+    pub fn new(envelope: Envelope) -> Option<Self> {
         let terms = envelope.terms();
-        let mut p = [0.0; MAX_TERMS];
-        let mut inv_c = [0.0; MAX_TERMS];
-        for (i, t) in terms.iter().take(MAX_TERMS).enumerate() {
-            p[i] = t.p;
-            inv_c[i] = 1.0 / t.c;
+        if terms.len() != N || N == 0 {
+            return None;
         }
+        let p = std::array::from_fn(|i| terms[i].p);
+        let inv_c = std::array::from_fn(|i| 1.0 / terms[i].c);
         let c_min = terms.iter().map(|t| t.c).fold(f64::INFINITY, f64::min);
-        Self {
+        Some(Self {
             p0: envelope.p0(),
-            n: if terms.len() <= MAX_TERMS {
-                terms.len()
-            } else {
-                usize::MAX
-            },
             p,
             inv_c,
             limit: SERIES_LIMIT * c_min,
-            cache: Cell::new((f64::NAN, [0.0; MAX_TERMS])),
+            cache: Cell::new((f64::NAN, [0.0; N])),
             envelope,
-        }
+        })
     }
 
     /// The envelope.
@@ -62,31 +54,21 @@ impl CachedEnvelope {
 
     #[cold]
     #[inline(never)]
-    #[allow(clippy::needless_range_loop)]
     fn refresh(&self, a: f64) -> f64 {
-        if self.n == usize::MAX {
-            return self.envelope.h1(a);
-        }
-        let mut e = [0.0; MAX_TERMS];
-        let mut h = self.p0;
-        for i in 0..self.n {
-            e[i] = self.p[i] * (-a * self.inv_c[i]).exp();
-            h += e[i];
-        }
+        let e: [f64; N] = std::array::from_fn(|i| self.p[i] * (-a * self.inv_c[i]).exp());
         self.cache.set((a, e));
-        h
+        self.p0 + e.iter().sum::<f64>()
     }
 }
 
-impl Clone for CachedEnvelope {
+impl<const N: usize> Clone for CachedEnvelope<N> {
     fn clone(&self) -> Self {
-        Self::new(self.envelope.clone())
+        Self::new(self.envelope.clone()).expect("same number of terms")
     }
 }
 
-impl AeroDamping for CachedEnvelope {
+impl<const N: usize> AeroDamping for CachedEnvelope<N> {
     #[inline(always)]
-    #[allow(clippy::needless_range_loop)]
     fn h1(&self, a: f64) -> f64 {
         let (a0, e) = self.cache.get();
         let d = a - a0;
@@ -95,11 +77,13 @@ impl AeroDamping for CachedEnvelope {
             return self.refresh(a);
         }
         let mut h = self.p0;
-        // All MAX_TERMS slots (unused ones have P = 0): a fixed loop the compiler unrolls.
-        for i in 0..MAX_TERMS {
-            let x = -d * self.inv_c[i];
-            let q = 1.0 / 24.0 + x * (1.0 / 120.0 + x * (1.0 / 720.0 + x * (1.0 / 5040.0)));
-            h += e[i] * (1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * q))));
+        for (ei, ic) in e.iter().zip(&self.inv_c) {
+            // exp(x), |x| ≤ 2⁻⁶, degree 7 by Estrin's scheme (shorter dependency chain).
+            let x = -d * ic;
+            let x2 = x * x;
+            let lo = (1.0 + x) + x2 * (0.5 + x * (1.0 / 6.0));
+            let hi = (1.0 / 24.0 + x * (1.0 / 120.0)) + x2 * (1.0 / 720.0 + x * (1.0 / 5040.0));
+            h += ei * (lo + (x2 * x2) * hi);
         }
         h
     }
@@ -126,30 +110,34 @@ mod tests {
     use crate::aero::Term;
     use crate::testing::SplitMix64;
 
+    fn check<const N: usize>() {
+        let all = [
+            Term { p: 45.0, c: 0.012 },
+            Term { p: 9.0, c: 0.05 },
+            Term { p: -3.0, c: 0.004 },
+        ];
+        let env = Envelope::new(-0.8, all[..N].to_vec()).unwrap();
+        let fast = CachedEnvelope::<N>::new(env.clone()).unwrap();
+        assert!(CachedEnvelope::<4>::new(env.clone()).is_none());
+        let mut rng = SplitMix64(N as u64);
+        let mut a: f64 = 0.01;
+        let scale = env.p0().abs() + env.terms().iter().map(|t| t.p.abs()).sum::<f64>();
+        for i in 0..200_000 {
+            // Mostly small moves (as between RK4 stages), now and then a jump.
+            a = if i % 1000 == 0 {
+                rng.uniform(0.0, 0.3)
+            } else {
+                (a + rng.uniform(-6e-5, 6e-5)).abs()
+            };
+            let (x, y) = (fast.h1(a), env.h1(a));
+            assert!((x - y).abs() <= 4e-16 * scale, "A = {a}: {x} vs {y}");
+        }
+    }
+
     #[test]
     fn equals_the_envelope_to_rounding_along_any_path() {
-        for terms in [1usize, 2, 3, 4] {
-            let all = [
-                Term { p: 45.0, c: 0.012 },
-                Term { p: 9.0, c: 0.05 },
-                Term { p: -3.0, c: 0.004 },
-                Term { p: 1.0, c: 0.1 },
-            ];
-            let env = Envelope::new(-0.8, all[..terms].to_vec()).unwrap();
-            let fast = CachedEnvelope::new(env.clone());
-            let mut rng = SplitMix64(terms as u64);
-            let mut a: f64 = 0.01;
-            for i in 0..200_000 {
-                // Mostly tiny moves (as in a time integration), now and then a jump.
-                a = if i % 1000 == 0 {
-                    rng.uniform(0.0, 0.3)
-                } else {
-                    (a + rng.uniform(-2e-5, 2e-5)).abs()
-                };
-                let (x, y) = (fast.h1(a), env.h1(a));
-                let scale = env.p0().abs() + env.terms().iter().map(|t| t.p.abs()).sum::<f64>();
-                assert!((x - y).abs() <= 4e-16 * scale, "A = {a}: {x} vs {y}");
-            }
-        }
+        check::<1>();
+        check::<2>();
+        check::<3>();
     }
 }

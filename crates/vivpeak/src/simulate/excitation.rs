@@ -19,7 +19,8 @@ pub struct Quiet;
 impl Excitation for Quiet {
     #[inline(always)]
     fn at(&self, _t: f64) -> f64 {
-        0.0
+        // −0: x + (−0) = x exactly for every x, so the addition folds away (x + 0 does not).
+        -0.0
     }
 }
 

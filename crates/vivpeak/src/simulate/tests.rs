@@ -264,14 +264,14 @@ fn envelope_single_mode_grows_and_decays_to_harmonic_balance() {
     let level = 8.0;
     let hbar = SineMode {
         model: envelope(),
-        n: 64,
+        n: 32,
     };
     let sys = Sectional::new(hbar, &structure_at_level(level), &air(), DEPTH).unwrap();
     for a0 in [0.001, 0.1] {
         let expected = algebraic(
             SineMode {
                 model: envelope(),
-                n: 64,
+                n: 32,
             },
             level,
             a0,
@@ -290,11 +290,11 @@ fn family_curve_single_mode_grows_and_decays_to_harmonic_balance() {
         model: c.clone(),
         n,
     };
-    let level = hbar(64).h1(0.04);
-    let sys = Sectional::new(hbar(64), &structure_at_level(level), &air(), DEPTH).unwrap();
+    let level = hbar(32).h1(0.04);
+    let sys = Sectional::new(hbar(32), &structure_at_level(level), &air(), DEPTH).unwrap();
     for a0 in [0.002, 0.085] {
-        let expected = algebraic(hbar(64), level, a0);
-        settles_at(&sys, a0, 200.0, expected, 1e-5);
+        let expected = algebraic(hbar(32), level, a0);
+        settles_at(&sys, a0, 120.0, expected, 1e-5);
     }
 }
 
@@ -310,7 +310,7 @@ fn van_der_pol_single_mode_matches_lambda_sqrt_four_thirds() {
         .with_mode_shape_factor(0.75)
         .unwrap();
     // The describing function averaged over the span, integrated as Eq. 10b.
-    let span_average = Sectional::new(SineMode { model: vdp, n: 64 }, &st, &air(), DEPTH).unwrap();
+    let span_average = Sectional::new(SineMode { model: vdp, n: 32 }, &st, &air(), DEPTH).unwrap();
     for a0 in [0.002, 0.12] {
         settles_at(&true_force, a0, 150.0, expected, 5e-4);
         settles_at(&span_average, a0, 150.0, expected, 1e-5);
@@ -591,7 +591,13 @@ fn the_cached_envelope_gives_the_same_record() {
     let level = 10.0;
     let st = structure_at_level(level);
     let plain = Sectional::new(envelope(), &st, &air(), DEPTH).unwrap();
-    let fast = Sectional::new(CachedEnvelope::new(envelope()), &st, &air(), DEPTH).unwrap();
+    let fast = Sectional::new(
+        CachedEnvelope::<2>::new(envelope()).unwrap(),
+        &st,
+        &air(),
+        DEPTH,
+    )
+    .unwrap();
     let settings = Settings::per_period(OMEGA, 64.0, 150.0);
     let a = simulate(&plain, 0.001 * DEPTH, 0.0, &settings, |_, _, _, _| {}).unwrap();
     let b = simulate(&fast, 0.001 * DEPTH, 0.0, &settings, |_, _, _, _| {}).unwrap();
