@@ -18,8 +18,9 @@ use vivpeak::aero::{AeroDamping, Curve, VanDerPol};
 use vivpeak::response::SteadySolver;
 use vivpeak::section::{damping_for_scruton, Air, Section, Structure};
 use vivpeak::simulate::{
-    reached_amplitude, simulate, Buffeting, CachedEnvelope, Forcing, Gaussian, Lift, Oscillator,
-    Outside, Quiet, Sectional, Settings, SimulationError, Summary, VanDerPolDeck,
+    dormand_prince, reached_amplitude, simulate, AdaptiveSummary, Buffeting, CachedEnvelope,
+    Forcing, Gaussian, Lift, Oscillator, Outside, Quiet, Sectional, Settings, SimulationError,
+    Summary, Tolerance, VanDerPolDeck,
 };
 
 /// Default RK4 steps per natural period (ω0h = 0.098: RK4's numerical damping ≈ 10⁻⁸, far
@@ -59,6 +60,7 @@ pub struct RawSimulate {
     buffeting: Option<Spanned<toml::Value>>,
     buffeting_time: Option<Spanned<toml::Value>>,
     seed: Option<Spanned<toml::Value>>,
+    check: Option<Spanned<toml::Value>>,
 }
 
 /// Which aerodynamic model drives the simulation (`model`).
@@ -113,6 +115,8 @@ pub struct SimulateSpec {
     pub buffeting: Option<(f64, f64)>,
     /// Seed of the random numbers (buffeting, noise).
     pub seed: u64,
+    /// Check the RK4 record against an adaptive Dormand–Prince 5(4) run (`check = true`).
+    pub check: bool,
     /// Air density, kg/m³.
     pub density: f64,
     /// Depth D, m.
@@ -270,14 +274,6 @@ pub fn validate(
             dt
         }
     };
-    let steps = (duration / dt).ceil();
-    if steps > MAX_STEPS {
-        return Err(src.error(
-            Some(raw.duration.span()),
-            &key("duration"),
-            format!("{duration} s at dt = {dt:.3e} s needs {steps:.3e} steps, more than the {MAX_STEPS:.0e} allowed: shorten the record or lengthen dt"),
-        ));
-    }
     let model_at = match &raw.model {
         Some(m) => src.error(Some(m.span()), &key("model"), "").0,
         None => src.error(None, "[simulate]", "").0,
@@ -331,8 +327,19 @@ pub fn validate(
             x
         }
     };
+    // A whole number of steps between rows: shorten the step to fit the interval.
+    let dt = output_interval / (output_interval / dt * (1.0 - 1e-12)).ceil().max(1.0);
+    let steps = (duration / dt).ceil();
+    if steps > MAX_STEPS {
+        return Err(src.error(
+            Some(raw.duration.span()),
+            &key("duration"),
+            format!("{duration} s at dt = {dt:.3e} s needs {steps:.3e} steps, more than the {MAX_STEPS:.0e} allowed: shorten the record or lengthen dt"),
+        ));
+    }
     let rows = duration / output_interval;
-    if rows > MAX_ROWS {
+    // Without output_interval the row count matters only with --out (checked by `run`).
+    if raw.output_interval.is_some() && rows > MAX_ROWS {
         return Err(src.error(
             raw.output_interval.as_ref().map(|v| v.span()),
             &key("output_interval"),
@@ -446,6 +453,16 @@ pub fn validate(
             }
         },
     };
+    let check = match &raw.check {
+        None => false,
+        Some(v) => v.get_ref().as_bool().ok_or_else(|| {
+            src.error(
+                Some(v.span()),
+                &key("check"),
+                format!("must be true or false, got {}", v.get_ref()),
+            )
+        })?,
+    };
     let damping = damping_for_scruton(scruton, mass, air, section);
     if damping >= 1.0 {
         return Err(src.error(
@@ -473,6 +490,7 @@ pub fn validate(
         h4,
         buffeting,
         seed,
+        check,
         density: air.density,
         depth: section.depth,
     })
@@ -513,6 +531,9 @@ pub struct SimulationJson {
     pub settled: bool,
     /// Settling time constant 1/(½ω0(ρD²/m)|dH1*/dA|A) at the algebraic amplitude, s.
     pub time_constant: Option<f64>,
+    /// Estimated relative bias of the record's steady amplitude from RK4's own numerical
+    /// damping ξ_num = (ω0h)⁵/144 (its amplitude loss per step is (ω0h)⁶/144): −ξ_num·ω0·τ.
+    pub rk4_bias: Option<f64>,
     /// A at t = 0.
     pub initial_amplitude: f64,
     /// A at the end.
@@ -539,6 +560,23 @@ pub struct SimulationJson {
     pub series: Option<String>,
     /// Rows in it.
     pub samples: Option<u64>,
+    /// The adaptive Dormand–Prince check of the record (`check = true`), else null.
+    pub check: Option<CheckJson>,
+}
+
+/// The same record by adaptive Dormand–Prince 5(4) (relative tolerance 1e-10).
+#[derive(Debug, Clone, Serialize)]
+pub struct CheckJson {
+    /// Its steady amplitude (time average of A over the last 10 %).
+    pub steady_amplitude: f64,
+    /// (RK4 − adaptive)/adaptive of the steady amplitude.
+    pub relative_difference: f64,
+    /// √(Δy² + (Δẏ/ω0)²)/D at the end: the RK4 record's error at its last point.
+    pub final_state_difference: f64,
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
 }
 
 /// The report of `vivpeak simulate` (the JSON contract: add keys, never rename).
@@ -672,6 +710,7 @@ fn choose(spec: &SimulateSpec, models: &Models) -> Result<(Chosen, String), Inpu
 struct Outcome {
     summary: Summary,
     rows: Option<u64>,
+    check: Option<AdaptiveSummary>,
 }
 
 fn integrate<S: Oscillator>(
@@ -685,36 +724,52 @@ fn integrate<S: Oscillator>(
         outside: spec.outside,
     };
     let y0 = spec.initial_amplitude * spec.depth;
-    let Some(path) = out else {
-        return Ok(
-            simulate(system, y0, 0.0, &settings, |_, _, _, _| {}).map(|summary| Outcome {
-                summary,
-                rows: None,
-            }),
-        );
-    };
     let every = ((spec.output_interval / spec.dt).round() as u64).max(1);
-    let mut writer = SeriesWriter::create(path)?;
+    let mut writer = out.map(SeriesWriter::create).transpose()?;
     // A noise stream of its own, so that adding noise does not change the buffeting.
     let mut noise = Gaussian::new(spec.seed ^ 0x6E6F_6973_65AA_5500);
     let sigma = spec.noise * spec.depth;
     let result = simulate(system, y0, 0.0, &settings, |i, t, y, v| {
-        if i % every == 0 {
-            let y = if sigma > 0.0 {
-                y + sigma * noise.sample()
-            } else {
-                y
-            };
-            writer.row(t, y, v);
+        if let Some(w) = writer.as_mut() {
+            if i % every == 0 {
+                let y = if sigma > 0.0 {
+                    y + sigma * noise.sample()
+                } else {
+                    y
+                };
+                w.row(t, y, v);
+            }
         }
     });
-    match result {
-        Ok(summary) => Ok(Ok(Outcome {
+    let checked = result.and_then(|summary| {
+        if !spec.check {
+            return Ok((summary, None));
+        }
+        let tol = Tolerance {
+            relative: 1e-10,
+            absolute: 1e-12 * spec.depth,
+        };
+        dormand_prince(
+            system,
+            y0,
+            0.0,
+            spec.duration,
+            tol,
+            1_000_000_000,
+            |_, _, _| {},
+        )
+        .map(|c| (summary, Some(c)))
+    });
+    match checked {
+        Ok((summary, check)) => Ok(Ok(Outcome {
             summary,
-            rows: Some(writer.finish()?),
+            rows: writer.map(SeriesWriter::finish).transpose()?,
+            check,
         })),
         Err(e) => {
-            writer.abandon();
+            if let Some(w) = writer {
+                w.abandon();
+            }
             Ok(Err(e))
         }
     }
@@ -813,6 +868,13 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             case.path.display()
         ))
     })?;
+    let rows = spec.duration / spec.output_interval;
+    if out.is_some() && rows > MAX_ROWS {
+        return Err(InputError(format!(
+            "{}: [simulate]: the series would have {rows:.3e} rows, more than {MAX_ROWS:.0e}: set output_interval (s) to sample it less often",
+            case.path.display()
+        )));
+    }
     let models = Models::build(case)?;
     let (chosen, name) = choose(spec, &models)?;
     let structure = Structure::new(spec.mass, spec.omega, spec.damping)
@@ -849,9 +911,20 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             )
         }
     };
-    let Outcome { summary: s, rows } =
-        result.map_err(|e| InputError(format!("{}: model \"{name}\": {e}", spec.model_at)))?;
+    let Outcome {
+        summary: s,
+        rows,
+        check,
+    } = result.map_err(|e| InputError(format!("{}: model \"{name}\": {e}", spec.model_at)))?;
     let settled = s.drift.abs() < SETTLED_DRIFT;
+    let rk4_bias = tau.map(|t| -(spec.omega * s.dt).powi(5) / 144.0 * spec.omega * t);
+    if let Some(b) = rk4_bias.filter(|b| b.abs() > 1e-3) {
+        warnings.push(format!(
+            "RK4's numerical damping biases the steady amplitude by about {:.2} % at dt = {:.3e} s: use a smaller dt",
+            100.0 * b,
+            s.dt
+        ));
+    }
     if !settled {
         let hint = tau
             .map(|t| {
@@ -903,6 +976,7 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             drift: s.drift,
             settled,
             time_constant: tau,
+            rk4_bias,
             initial_amplitude: spec.initial_amplitude,
             final_amplitude: s.final_amplitude,
             max_amplitude: s.max_amplitude,
@@ -920,6 +994,13 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             seed: spec.seed,
             series: rows.and(out.map(|p| p.display().to_string())),
             samples: rows,
+            check: check.map(|c| CheckJson {
+                steady_amplitude: c.steady_amplitude,
+                relative_difference: (s.steady_amplitude - c.steady_amplitude) / c.steady_amplitude,
+                final_state_difference: (s.y - c.y).hypot((s.v - c.v) / spec.omega) / spec.depth,
+                accepted: c.accepted,
+                rejected: c.rejected,
+            }),
         },
         warnings,
     })
@@ -950,6 +1031,17 @@ pub fn render(r: &SimulationReport) -> String {
     row("max amplitude", num(Some(s.max_amplitude), 5));
     row("duration, s", num(Some(s.duration), 4));
     row("steps (dt, s)", format!("{} ({:.4e})", s.steps, s.dt));
+    if let Some(c) = &s.check {
+        row(
+            "adaptive DP5(4) check",
+            format!(
+                "{} ({} steps): RK4 differs by {:.2e}",
+                num(Some(c.steady_amplitude), 6),
+                c.accepted,
+                c.relative_difference
+            ),
+        );
+    }
     if let Some(p) = &s.series {
         row("series", format!("{p} ({} rows)", s.samples.unwrap_or(0)));
     }

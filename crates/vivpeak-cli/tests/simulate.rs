@@ -448,3 +448,41 @@ fn a_run_that_fails_leaves_no_series_behind() {
     assert_eq!(r.code, 2);
     assert!(r.stderr.contains("cannot write the series"), "{}", r.stderr);
 }
+
+#[test]
+fn the_adaptive_check_agrees_with_the_rk4_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let v = json(
+        dir.path(),
+        &BASE.replace("duration = 100.0", "duration = 60.0\ncheck = true"),
+    );
+    let s = &v["simulation"];
+    let c = &s["check"];
+    assert!(c["accepted"].as_u64().unwrap() > 0, "{v}");
+    // RK4 at 64 steps per period vs Dormand–Prince at 1e-10: the difference is RK4's
+    // numerical damping, which the report estimates beforehand (same sign, same order).
+    let diff = c["relative_difference"].as_f64().unwrap();
+    let bias = s["rk4_bias"].as_f64().unwrap();
+    assert!(
+        diff.abs() < 1e-4 && diff < 0.0 && bias < 0.0,
+        "{diff} {bias}"
+    );
+    assert!(diff / bias > 0.2 && diff / bias < 5.0, "{diff} {bias}");
+    // The adaptive record lands on harmonic balance.
+    let alg = s["algebraic_amplitude"].as_f64().unwrap();
+    assert!((c["steady_amplitude"].as_f64().unwrap() / alg - 1.0).abs() < 1e-6);
+    // Without the key, no check.
+    let v = json(dir.path(), BASE);
+    assert!(v["simulation"]["check"].is_null());
+    write_case(
+        dir.path(),
+        &BASE.replace("duration = 100.0", "duration = 60.0\ncheck = 1"),
+    );
+    let r = vivpeak(dir.path(), &["simulate", "case.toml"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("[simulate] check: must be true or false"),
+        "{}",
+        r.stderr
+    );
+}
