@@ -851,7 +851,14 @@ fn algebra<M: AeroDamping>(
     level: f64,
 ) -> (Option<f64>, Option<f64>) {
     let solver = SteadySolver::new(model);
-    let a = reached_amplitude(&solver, level, spec.initial_amplitude);
+    // Held at its end values outside the data, H1* makes the amplitude flow there as it
+    // does at the nearer end: start the algebra from there.
+    let (lo, hi) = solver.model().domain();
+    let a0 = match spec.outside {
+        Outside::Hold => spec.initial_amplitude.clamp(lo, hi),
+        Outside::Stop => spec.initial_amplitude,
+    };
+    let a = reached_amplitude(&solver, level, a0);
     let tau = a.filter(|&a| a > 0.0).and_then(|a| {
         let ratio = spec.density * spec.depth * spec.depth / spec.mass;
         let rate = 0.5 * spec.omega * ratio * solver.model().dh1(a).abs() * a;

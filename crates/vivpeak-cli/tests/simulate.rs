@@ -435,6 +435,11 @@ fn a_run_that_fails_leaves_no_series_behind() {
     assert!(r.stderr.contains("left the model's range"), "{}", r.stderr);
     let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
     assert!(v["simulation"]["outside"]["time_outside"].as_f64().unwrap() > 0.0);
+    let (got, alg) = (
+        v["simulation"]["steady_amplitude"].as_f64().unwrap(),
+        v["simulation"]["algebraic_amplitude"].as_f64().unwrap(),
+    );
+    assert!((got / alg - 1.0).abs() < 5e-3, "{got} vs {alg}");
     assert_eq!(v["simulation"]["model"], "ur:8");
     // An output directory that does not exist: a clear error.
     write_case(
