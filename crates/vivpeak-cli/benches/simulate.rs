@@ -6,8 +6,8 @@ use std::hint::black_box;
 use vivpeak::aero::{Envelope, Term, VanDerPol};
 use vivpeak::section::{Air, Structure};
 use vivpeak::simulate::{
-    simulate, simulate_lanes, CachedEnvelope, Forcing, Lift, Oscillator, Sectional, Settings,
-    VanDerPolDeck,
+    simulate, simulate_lanes, CachedEnvelope, EnvelopeLanes, Forcing, Lift, Oscillator, Sectional,
+    Settings, VanDerPolDeck,
 };
 use vivpeak::testing::lock_in_family;
 
@@ -88,6 +88,7 @@ fn bench(c: &mut Criterion) {
     // A Scruton sweep: independent lanes integrated together (steps counted over all lanes).
     lanes::<4>(c, &env, &air, depth);
     lanes::<8>(c, &env, &air, depth);
+    lanes::<16>(c, &env, &air, depth);
 }
 
 fn lanes<const N: usize>(c: &mut Criterion, env: &Envelope, air: &Air, depth: f64) {
@@ -123,6 +124,16 @@ fn lanes<const N: usize>(c: &mut Criterion, env: &Envelope, air: &Air, depth: f6
             })
         },
     );
+    // The lane-by-lane kernel for Eq. 12 sweeps.
+    let structures: [Structure; N] =
+        std::array::from_fn(|k| Structure::new(7.19, 49.5, 0.004 + 0.001 * k as f64).unwrap());
+    let kernel = EnvelopeLanes::<N, 2>::new(env, &structures, air, depth).unwrap();
+    g.bench_function(format!("envelope_lanes_kernel_eq12_rk4_{N}_lanes"), |b| {
+        b.iter(|| {
+            let r = kernel.simulate([(black_box(1e-4), 0.0); N], &settings(49.5));
+            r.map(|s| s.unwrap().steady_amplitude)
+        })
+    });
     g.finish();
 }
 

@@ -30,12 +30,14 @@
 mod cached;
 pub mod excitation;
 pub mod integrate;
+mod lanes;
 #[cfg(test)]
 mod tests;
 
 pub use cached::CachedEnvelope;
 pub use excitation::{Buffeting, Excitation, Forcing, Gaussian, Lift, Quiet};
 pub use integrate::{dormand_prince, rk4_step, rk4_step_lanes, AdaptiveSummary, Tolerance};
+pub use lanes::EnvelopeLanes;
 
 use crate::aero::{AeroDamping, VanDerPol};
 use crate::response::SteadySolver;

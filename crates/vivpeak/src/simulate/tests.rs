@@ -604,3 +604,58 @@ fn the_cached_envelope_gives_the_same_record() {
     assert_relative_eq!(a.steady_amplitude, b.steady_amplitude, max_relative = 1e-12);
     assert!((a.y - b.y).abs() < 1e-12 * DEPTH && (a.v - b.v).abs() < 1e-12 * DEPTH * OMEGA);
 }
+
+#[test]
+fn the_envelope_lanes_kernel_gives_each_lane_what_it_gives_alone() {
+    let env = envelope();
+    let levels = [6.0, 10.0, 14.0, 20.0, 30.0, 60.0];
+    let structures: [Structure; 6] = std::array::from_fn(|k| structure_at_level(levels[k]));
+    let lanes = EnvelopeLanes::<6, 2>::new(&env, &structures, &air(), DEPTH).unwrap();
+    let starts: [(f64, f64); 6] = std::array::from_fn(|k| ((0.001 + 0.02 * k as f64) * DEPTH, 0.0));
+    let settings = Settings::per_period(OMEGA, 64.0, 150.0);
+    let many = lanes.simulate(starts, &settings);
+    for k in 0..6 {
+        let alone = Sectional::new(&env, &structures[k], &air(), DEPTH).unwrap();
+        let one = simulate(&alone, starts[k].0, 0.0, &settings, |_, _, _, _| {}).unwrap();
+        let m = many[k].as_ref().unwrap();
+        assert_eq!(m.steps, one.steps);
+        assert!(
+            (m.steady_amplitude - one.steady_amplitude).abs()
+                <= 1e-12 * one.steady_amplitude.max(1e-6),
+            "lane {k}"
+        );
+        let scale = one.max_amplitude * DEPTH;
+        assert!(
+            (m.y - one.y).abs() < 1e-11 * scale && (m.v - one.v).abs() < 1e-11 * scale * OMEGA,
+            "lane {k}"
+        );
+        // And with harmonic balance where a steady state is reached (level 60 > H1*(0): rest).
+        let expected =
+            reached_amplitude(&SteadySolver::new(&env), levels[k], starts[k].0 / DEPTH).unwrap();
+        if expected > 0.0 {
+            assert_relative_eq!(m.steady_amplitude, expected, max_relative = 1e-5);
+        } else {
+            assert!(m.steady_amplitude < 1e-6);
+        }
+    }
+    assert!(EnvelopeLanes::<6, 1>::new(&env, &structures, &air(), DEPTH).is_err());
+    // A lane below the floor P0 grows without bound: reported, the others unharmed.
+    let floor = Envelope::new(
+        5.0,
+        vec![Term { p: 40.0, c: 0.01 }, Term { p: 1.0, c: 0.1 }],
+    )
+    .unwrap();
+    let st = [structure_at_level(1.0), structure_at_level(20.0)];
+    let r = EnvelopeLanes::<2, 2>::new(&floor, &st, &air(), DEPTH)
+        .unwrap()
+        .simulate(
+            [(0.01 * DEPTH, 0.0); 2],
+            &Settings::per_period(OMEGA, 32.0, 2000.0),
+        );
+    assert!(
+        matches!(r[0], Err(SimulationError::Diverged { .. })),
+        "{:?}",
+        r[0]
+    );
+    assert!(r[1].is_ok());
+}
