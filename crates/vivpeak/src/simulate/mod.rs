@@ -19,6 +19,11 @@
 //! checked against an adaptive Dormand–Prince 5(4) ([`integrate::dormand_prince`]). The
 //! steady amplitude of a record is the mean of A(t) over its last 10 %.
 //!
+//! Speed: one trajectory is latency-bound (every stage waits on √ and the exponentials of
+//! the stage before). [`CachedEnvelope`] evaluates Eq. 12 from the last exponentials
+//! computed; [`simulate_lanes`] runs several trajectories of any model together and
+//! [`EnvelopeLanes`] is the vectorised kernel for Eq. 12 sweeps.
+//!
 //! **Outside a model's data.** A tabulated [`crate::aero::Curve`] gives H1* = −∞ outside its
 //! amplitude range, which would make the equation meaningless. The models clamp A to the
 //! model's [`AeroDamping::domain`] before evaluating H1* (so the force is always finite),
