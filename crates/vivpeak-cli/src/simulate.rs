@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
-use vivpeak::aero::{AeroDamping, Curve, VanDerPol};
+use vivpeak::aero::{AeroDamping, Curve, UpperEnvelope, VanDerPol};
 use vivpeak::response::SteadySolver;
 use vivpeak::section::{damping_for_scruton, Air, Section, Structure};
 use vivpeak::simulate::{
@@ -74,6 +74,8 @@ pub enum ModelChoice {
     VanDerPol,
     /// One curve of the case's family (`"ur:8.14"`).
     Curve(f64),
+    /// The exact upper boundary of the case's family, H1*max(A) of Eq. 9 (`"upper"`).
+    Upper,
 }
 
 /// A validated `[simulate]` table (sectional; a mode is refused until bridge modes exist).
@@ -286,13 +288,14 @@ pub fn validate(
             match s {
                 "envelope" => ModelChoice::Envelope,
                 "vdp" => ModelChoice::VanDerPol,
+                "upper" => ModelChoice::Upper,
                 _ => match s.strip_prefix("ur:").map(|u| u.trim().parse::<f64>()) {
                     Some(Ok(u)) if u.is_finite() && u > 0.0 => ModelChoice::Curve(u),
                     _ => {
                         return Err(src.error(
                             Some(m.span()),
                             &key("model"),
-                            format!("must be \"envelope\", \"vdp\" or \"ur:<reduced speed of a family curve>\" (e.g. \"ur:8.14\"), got \"{s}\""),
+                            format!("must be \"envelope\", \"vdp\", \"upper\" (the family's upper boundary) or \"ur:<reduced speed of a family curve>\" (e.g. \"ur:8.14\"), got \"{s}\""),
                         ))
                     }
                 },
@@ -661,6 +664,7 @@ enum Chosen {
     Envelope(vivpeak::aero::Envelope),
     VanDerPol(VanDerPol),
     Curve(Curve),
+    Upper(UpperEnvelope),
 }
 
 fn choose(spec: &SimulateSpec, models: &Models) -> Result<(Chosen, String), InputError> {
@@ -687,6 +691,13 @@ fn choose(spec: &SimulateSpec, models: &Models) -> Result<(Chosen, String), Inpu
         ModelChoice::VanDerPol => vdp().ok_or_else(|| {
             InputError(format!("{at}: model \"vdp\": the case has no van der Pol model (give [aero.vdp], or data to fit it to)"))
         }),
+        ModelChoice::Upper => models
+            .family
+            .as_ref()
+            .map(|f| (Chosen::Upper(UpperEnvelope::new(f.clone())), "upper".to_string()))
+            .ok_or_else(|| {
+                InputError(format!("{at}: model \"upper\": the case has no family of H1*(A) curves (give [aero] family or steady)"))
+            }),
         ModelChoice::Curve(ur) => {
             let fam = models.family.as_ref().ok_or_else(|| {
                 InputError(format!("{at}: model \"ur:{ur}\": the case has no family of H1*(A) curves (give [aero] family or steady)"))
@@ -902,6 +913,11 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             .unwrap_or_else(|| run_model(&e, c, spec, air, out))?;
             (run, algebra(&e, spec, level), e.data_range())
         }
+        Chosen::Upper(u) => (
+            run_model(&u, &structure, spec, &case.air, out)?,
+            algebra(&u, spec, level),
+            u.data_range(),
+        ),
         Chosen::Curve(c) => (
             run_model(&c, &structure, spec, &case.air, out)?,
             algebra(&c, spec, level),
@@ -1029,7 +1045,11 @@ pub fn render(r: &SimulationReport) -> String {
         num(Some(s.steady_amplitude), 6),
     );
     row("steady amplitude (algebra)", num(s.algebraic_amplitude, 6));
-    row("difference", pct(s.relative_difference));
+    row(
+        "difference",
+        s.relative_difference
+            .map_or_else(|| pct(None), |d| format!("{d:+.2e}")),
+    );
     row(
         "settled (drift)",
         format!("{} ({:.2e})", if s.settled { "yes" } else { "no" }, s.drift),

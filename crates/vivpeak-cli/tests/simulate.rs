@@ -271,7 +271,7 @@ fn bad_simulate_tables_are_refused_with_the_line_and_the_key() {
         (
             "duration = 100.0",
             "duration = 100.0\nmodel = \"bogus\"",
-            "must be \"envelope\", \"vdp\" or \"ur:",
+            "must be \"envelope\", \"vdp\", \"upper\"",
             Some("model ="),
         ),
         (
@@ -441,6 +441,17 @@ fn a_run_that_fails_leaves_no_series_behind() {
     );
     assert!((got / alg - 1.0).abs() < 5e-3, "{got} vs {alg}");
     assert_eq!(v["simulation"]["model"], "ur:8");
+    // The family's exact upper boundary (one curve here: the same curve).
+    let upper = held.replace("model = \"ur:8\"", "model = \"upper\"");
+    write_case(dir.path(), &upper);
+    let r = vivpeak(dir.path(), &["simulate", "case.toml", "--json"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let u: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    assert_eq!(u["simulation"]["model"], "upper");
+    assert_eq!(
+        u["simulation"]["steady_amplitude"],
+        v["simulation"]["steady_amplitude"]
+    );
     // An output directory that does not exist: a clear error.
     write_case(
         dir.path(),
