@@ -659,3 +659,54 @@ fn the_envelope_lanes_kernel_gives_each_lane_what_it_gives_alone() {
     );
     assert!(r[1].is_ok());
 }
+
+mod property {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+
+        /// One-term envelopes: the record lands on the closed form A = −c ln[(h − P0)/P1]
+        /// (model.md), from below and from above.
+        #[test]
+        fn one_term_records_land_on_the_closed_form(
+            p0 in -2.0..0.0f64, p1 in 20.0..60.0f64, c in 0.005..0.05f64,
+            ratio in 0.05..0.5f64, from_above in proptest::bool::ANY,
+        ) {
+            let level = p0 + ratio * p1;
+            let exact = -c * ratio.ln();
+            let env = Envelope::new(p0, vec![Term { p: p1, c }]).unwrap();
+            // ρD²/m = 0.05: settles within a few tens of periods.
+            let st = Structure::new(RHO * DEPTH * DEPTH / 0.05, OMEGA, level * 0.05 / 2.0).unwrap();
+            let sys = Sectional::new(&env, &st, &air(), DEPTH).unwrap();
+            let a0 = if from_above { 3.0 * exact } else { 0.02 * exact };
+            let s = simulate(&sys, a0 * DEPTH, 0.0, &Settings::per_period(OMEGA, 64.0, 150.0), |_, _, _, _| {}).unwrap();
+            prop_assert!((s.steady_amplitude / exact - 1.0).abs() < 5e-3,
+                "{} vs {exact}", s.steady_amplitude);
+        }
+    }
+}
+
+#[test]
+fn nonsense_set_ups_are_refused() {
+    let st = structure_at_level(10.0);
+    let bad_depth = Sectional::new(envelope(), &st, &air(), 0.0);
+    assert!(matches!(bad_depth, Err(SimulationError::Invalid(_))));
+    let sys = Sectional::new(envelope(), &st, &air(), DEPTH).unwrap();
+    assert!(sys.clone().with_stiffness(f64::NAN).is_err());
+    let vdp =
+        VanDerPolDeck::new(VanDerPol::new(30.0, 1000.0).unwrap(), &st, &air(), DEPTH).unwrap();
+    assert!(vdp.clone().with_mode_shape_factor(1.5).is_err());
+    assert!(vdp.with_mode_shape_factor(0.0).is_err());
+    let settings = Settings::per_period(OMEGA, 64.0, 1.0);
+    assert!(simulate(&sys, f64::NAN, 0.0, &settings, |_, _, _, _| {}).is_err());
+    let long = Settings::per_period(OMEGA, 64.0, 1e12);
+    assert!(simulate(&sys, 0.0, 0.0, &long, |_, _, _, _| {}).is_err());
+    assert!(Buffeting::generate(0.1, 1.0, 1e-9, 1e3, 0).is_err());
+    let tol = Tolerance {
+        relative: 0.0,
+        absolute: 1e-12,
+    };
+    assert!(dormand_prince(&sys, 0.001, 0.0, 1.0, tol, 1000, |_, _, _| {}).is_err());
+}
