@@ -20,6 +20,7 @@ struct RawCase {
     section: Option<RawSection>,
     aero: Option<RawAero>,
     sectional: Option<RawSectional>,
+    simulate: Option<crate::simulate::RawSimulate>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -124,6 +125,8 @@ pub struct Case {
     pub scruton: Option<Vec<f64>>,
     /// Things worth telling the user about the inputs (not errors).
     pub warnings: Vec<String>,
+    /// `[simulate]`: a time-domain simulation (`vivpeak simulate`).
+    pub simulate: Option<crate::simulate::SimulateSpec>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -180,6 +183,11 @@ impl Case {
             .as_ref()
             .map(|s| scruton_list(&src, &s.scruton))
             .transpose()?;
+        let simulate = raw
+            .simulate
+            .as_ref()
+            .map(|r| crate::simulate::validate(&src, r, &air, &section))
+            .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),
             air,
@@ -187,6 +195,7 @@ impl Case {
             aero,
             scruton,
             warnings,
+            simulate,
         })
     }
 }

@@ -9,4 +9,5 @@ pub mod examples;
 pub mod output;
 pub mod report;
 pub mod run;
+pub mod simulate;
 pub mod table;

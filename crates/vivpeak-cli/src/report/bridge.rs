@@ -44,7 +44,10 @@ pub fn peak_figure(rows: &[Value], depth: f64) -> Option<Figure> {
             ("amax_df", "DF", Style::Dashed),
             ("amax_vdp", "van der Pol", Style::Markers),
         ] {
-            let pts: Vec<(f64, f64)> = curve(rows, &m, key).into_iter().map(|(x, a)| (x, a * depth)).collect();
+            let pts: Vec<(f64, f64)> = curve(rows, &m, key)
+                .into_iter()
+                .map(|(x, a)| (x, a * depth))
+                .collect();
             if !pts.is_empty() {
                 series.push(Series::new(format!("{m}, {label}"), pts, style));
             }
