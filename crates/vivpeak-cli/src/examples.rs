@@ -25,11 +25,18 @@ macro_rules! file {
 }
 
 /// Every bundled example.
-pub const EXAMPLES: &[Example] = &[Example {
-    name: "marra2015",
-    about: "B/D = 4 rectangle, Marra et al. (2015) peak amplitudes at nine Scruton numbers: Eq. 12 fit against van der Pol",
-    files: &[file!("marra2015", "case.toml"), file!("marra2015", "peaks.csv"), file!("marra2015", "SOURCE.md")],
-}];
+pub const EXAMPLES: &[Example] = &[
+    Example {
+        name: "marra2015",
+        about: "B/D = 4 rectangle, Marra et al. (2015) peak amplitudes at nine Scruton numbers: Eq. 12 fit against van der Pol",
+        files: &[file!("marra2015", "case.toml"), file!("marra2015", "peaks.csv"), file!("marra2015", "SOURCE.md")],
+    },
+    Example {
+        name: "simulate",
+        about: "a time-domain record of the same section driven by its Eq. 12 envelope, against the algebraic steady amplitude (uses ../marra2015)",
+        files: &[file!("simulate", "case.toml")],
+    },
+];
 
 /// Writes example `ex`'s files into `dir/inputs/<name>/` and returns its case file.
 pub fn unpack(ex: &Example, dir: &Path) -> Result<PathBuf, InputError> {

@@ -162,6 +162,24 @@ fn example_writes_every_bundled_report_and_an_index() {
             .path(&format!("ex/inputs/{}/{}", ex.name, ex.files[0].0))
             .is_file());
     }
+    // The simulation example shows its record against harmonic balance.
+    check_figure(
+        &d.path("ex/simulate"),
+        "simulation-record",
+        "t [s]",
+        "A = y/D",
+        &[
+            "displacement y/D",
+            "instantaneous amplitude A(t)",
+            "steady amplitude, Eq. 11",
+        ],
+    );
+    let sim: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(d.path("ex/simulate/simulation.json")).unwrap(),
+    )
+    .unwrap();
+    let rel = sim["simulation"]["relative_difference"].as_f64().unwrap();
+    assert!(rel.abs() < 0.005, "record against Eq. 11: {rel}");
     // No partial files left behind.
     let partial = walk(&d.path("ex"))
         .into_iter()

@@ -14,6 +14,9 @@ use std::sync::Once;
 pub enum Style {
     /// A solid line.
     Line,
+    /// A thin solid line for dense records (plotters' bitmap backend mis-draws wide strokes
+    /// on vertical segments, which a record of many cycles is full of).
+    Thin,
     /// A dashed line.
     Dashed,
     /// Markers only (data).
@@ -218,13 +221,13 @@ impl Figure {
             let pts = s.points.clone();
             let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
             match s.style {
-                Style::Line => {
-                    let pieces = s.pieces();
+                Style::Line | Style::Thin => {
+                    let width = if s.style == Style::Thin { 1 } else { 2 };
                     let mut anno = None;
-                    for piece in pieces {
+                    for piece in s.pieces() {
                         anno = Some(
                             chart
-                                .draw_series(LineSeries::new(piece, c.stroke_width(2)))
+                                .draw_series(LineSeries::new(piece, c.stroke_width(width)))
                                 .map_err(e)?,
                         );
                     }

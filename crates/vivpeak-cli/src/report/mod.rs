@@ -4,6 +4,7 @@
 pub mod bridge;
 pub mod figure;
 pub mod html;
+pub mod records;
 pub mod sectional;
 
 use crate::case::Case;
@@ -79,6 +80,25 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         blocks.push(html::figure(f, &svg));
         tick(&f.id);
     }
+    let mut extra_sections = Vec::new();
+    if case.simulate.is_some() {
+        let (fig, section, mut f) = simulation(case, dir)?;
+        let svg = fig
+            .svg()
+            .map_err(|e| InputError(format!("figure {}: {e}", fig.id)))?;
+        let svg_path = fig_dir.join(format!("{}.svg", fig.id));
+        write_atomic(&svg_path, svg.as_bytes())?;
+        let png_path = fig_dir.join(format!("{}.png", fig.id));
+        fig.png(&png_path)
+            .map_err(|e| InputError(format!("figure {}: {e}", fig.id)))?;
+        files.extend([svg_path, png_path]);
+        files.append(&mut f);
+        extra_sections.push(Section {
+            title: section.title,
+            body: format!("{}{}", section.body, html::figure(&fig, &svg)),
+        });
+        tick(&fig.id);
+    }
     let json = serde_json::to_vec_pretty(&report).map_err(|e| InputError(e.to_string()))?;
     let json_path = dir.join("results.json");
     write_atomic(&json_path, &json)?;
@@ -102,6 +122,66 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         files,
         report,
     })
+}
+
+/// Runs the case's `[simulate]` table, writing `series.csv` and `simulation.json` into `dir`;
+/// returns the record's figure, a section with its numbers, and the files written.
+fn simulation(case: &Case, dir: &Path) -> Result<(Figure, Section, Vec<PathBuf>), InputError> {
+    let series = dir.join("series.csv");
+    let sim = crate::simulate::run(case, Some(&series))?;
+    let json_path = dir.join("simulation.json");
+    write_atomic(
+        &json_path,
+        &serde_json::to_vec_pretty(&sim).map_err(|e| InputError(e.to_string()))?,
+    )?;
+    let table = crate::data::read_table(&series, "series", &["t", "y", "v"], &[])?;
+    let s = &sim.simulation;
+    let rec = records::Record {
+        t: table.column("t"),
+        y: table.column("y"),
+        v: table.column("v"),
+        omega: s.omega,
+    };
+    let fig = records::record_figure(
+        "simulation-record",
+        &format!("Simulated record at Sc = {:.4}", s.scruton),
+        &rec,
+        case.section.depth,
+        s.algebraic_amplitude,
+    );
+    let rows = vec![
+        vec!["model".into(), s.model.clone()],
+        vec![
+            "steady amplitude of the record (mean A over the last 10 %)".into(),
+            num(Some(s.steady_amplitude), 5),
+        ],
+        vec![
+            "harmonic balance (Eq. 11)".into(),
+            num(s.algebraic_amplitude, 5),
+        ],
+        vec!["relative difference".into(), pct(s.relative_difference)],
+        vec![
+            "RK4 steps, step".into(),
+            format!("{}, {} s", s.steps, num(Some(s.dt), 4)),
+        ],
+        vec![
+            "settled".into(),
+            if s.settled { "yes".into() } else { "no".into() },
+        ],
+    ];
+    let mut body = html::table(&["quantity", "value"], &rows);
+    for w in &sim.warnings {
+        let _ = write!(body, "<div class=\"warn\">{}</div>", esc(w));
+    }
+    body.push_str("<p>The record is in <a href=\"series.csv\">series.csv</a> (t, y, v in s, m, m/s), the numbers in <a href=\"simulation.json\">simulation.json</a>.</p>");
+    Ok((
+        fig,
+        Section {
+            title: "Time-domain simulation".into(),
+            body,
+        },
+        vec![series, json_path],
+    ))
 }
 
 fn intro(case: &Case, report: &Report) -> String {
