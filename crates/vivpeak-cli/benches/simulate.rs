@@ -33,6 +33,21 @@ fn bench(c: &mut Criterion) {
         vec![Term { p: 45.0, c: 0.012 }, Term { p: 9.0, c: 0.05 }],
     )
     .unwrap();
+    // Calibration for a shared machine: one million dependent multiply-adds (about 6 to 8
+    // cycles each on an idle x86-64 core); read the other numbers against it.
+    let mut cal = c.benchmark_group("calibration");
+    cal.throughput(Throughput::Elements(1_000_000));
+    cal.sample_size(10);
+    cal.bench_function("dependent_mul_add_chain", |b| {
+        b.iter(|| {
+            let mut x = black_box(0.5f64);
+            for _ in 0..1_000_000 {
+                x = x * 0.999 + 0.0001;
+            }
+            x
+        })
+    });
+    cal.finish();
     let mut g = c.benchmark_group("simulate");
     g.throughput(Throughput::Elements(STEPS as u64));
     g.sample_size(10);
