@@ -69,18 +69,7 @@ fn benches(c: &mut Criterion) {
     });
 
     let s = Section::new(0.3, 0.075).unwrap();
-    let rows = [
-        (1.9, 0.06545),
-        (3.3, 0.06079),
-        (6.0, 0.05083),
-        (8.7, 0.04642),
-        (13.0, 0.03862),
-        (21.7, 0.02950),
-        (38.7, 0.01975),
-        (54.4, 0.01415),
-        (78.1, 0.01100),
-    ];
-    let points = peak_points(&s, &rows);
+    let points = peak_points(&s, &vivpeak::testing::MARRA_2015_PEAKS);
     c.bench_function("fit: Eq. 12, n = 2, Marra data", |b| {
         b.iter(|| fit_envelope(black_box(&points), Terms::Fixed(2)).unwrap())
     });

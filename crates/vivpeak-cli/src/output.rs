@@ -8,6 +8,30 @@ use std::fmt::Write;
 /// (the JSON always has every row).
 pub const MAX_TABLE_ROWS: usize = 60;
 
+/// Column headings of the measured-against-models table.
+pub const COMPARISON_HEADER: [&str; 7] = [
+    "Sc",
+    "Ur",
+    "A measured",
+    "A envelope",
+    "error",
+    "A van der Pol",
+    "error",
+];
+
+/// One row of the measured-against-models table.
+pub fn comparison_cells(r: &crate::run::ComparisonJson) -> Vec<String> {
+    vec![
+        num(Some(r.scruton), 4),
+        num(r.ur, 4),
+        num(Some(r.measured), 4),
+        num(r.amax, 4),
+        pct(r.error),
+        num(r.amax_vdp, 4),
+        pct(r.error_vdp),
+    ]
+}
+
 /// The RMS amplitude error of a fit and its largest relative error, in words.
 pub fn amplitude_error(rms: Option<f64>, largest: f64) -> String {
     if largest.is_finite() {
@@ -106,25 +130,9 @@ pub fn render(report: &Report) -> String {
     }
     if let Some(rows) = &report.comparison {
         let _ = writeln!(out, "Measured peak amplitudes against the models");
-        let mut t = Table::new([
-            "Sc",
-            "Ur",
-            "A measured",
-            "A envelope",
-            "error",
-            "A van der Pol",
-            "error",
-        ]);
+        let mut t = Table::new(COMPARISON_HEADER);
         for r in rows {
-            t.row(vec![
-                num(Some(r.scruton), 4),
-                num(r.ur, 4),
-                num(Some(r.measured), 4),
-                num(r.amax, 4),
-                pct(r.error),
-                num(r.amax_vdp, 4),
-                pct(r.error_vdp),
-            ]);
+            t.row(comparison_cells(r));
         }
         t.render(&mut out);
         let worst = |f: fn(&crate::run::ComparisonJson) -> Option<f64>| {

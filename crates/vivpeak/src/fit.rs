@@ -595,17 +595,7 @@ mod marra {
     //! The Marra et al. (2015) peak amplitudes of a B/D = 4 rectangle (examples/marra2015).
     use super::*;
 
-    const PEAKS: [(f64, f64); 9] = [
-        (1.9, 0.06545),
-        (3.3, 0.06079),
-        (6.0, 0.05083),
-        (8.7, 0.04642),
-        (13.0, 0.03862),
-        (21.7, 0.02950),
-        (38.7, 0.01975),
-        (54.4, 0.01415),
-        (78.1, 0.01100),
-    ];
+    use crate::testing::MARRA_2015_PEAKS as PEAKS;
 
     #[test]
     fn two_terms_reproduce_every_measured_peak_within_5_percent() {

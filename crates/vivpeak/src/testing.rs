@@ -4,6 +4,20 @@
 
 use crate::aero::{Curve, Family};
 
+/// The Marra et al. (2015) peak amplitudes of a B/D = 4 rectangle, (Sc, A = y/D), as in
+/// `examples/marra2015/peaks.csv` (a digitisation of their figure, ±2 % reading error).
+pub const MARRA_2015_PEAKS: [(f64, f64); 9] = [
+    (1.9, 0.06545),
+    (3.3, 0.06079),
+    (6.0, 0.05083),
+    (8.7, 0.04642),
+    (13.0, 0.03862),
+    (21.7, 0.02950),
+    (38.7, 0.01975),
+    (54.4, 0.01415),
+    (78.1, 0.01100),
+];
+
 /// SplitMix64: a tiny, well-mixed generator, so that tests need no random-number crate.
 #[derive(Debug, Clone)]
 pub struct SplitMix64(pub u64);

@@ -251,34 +251,10 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
         });
     }
     if let Some(rows) = &report.comparison {
-        let cells: Vec<Vec<String>> = rows
-            .iter()
-            .map(|r| {
-                vec![
-                    num(Some(r.scruton), 4),
-                    num(r.ur, 4),
-                    num(Some(r.measured), 4),
-                    num(r.amax, 4),
-                    pct(r.error),
-                    num(r.amax_vdp, 4),
-                    pct(r.error_vdp),
-                ]
-            })
-            .collect();
+        let cells: Vec<Vec<String>> = rows.iter().map(crate::output::comparison_cells).collect();
         out.push(Section {
             title: "Measured peaks against the models".into(),
-            body: html::table(
-                &[
-                    "Sc",
-                    "Ur",
-                    "A measured",
-                    "A envelope",
-                    "error",
-                    "A van der Pol",
-                    "error",
-                ],
-                &cells,
-            ),
+            body: html::table(&crate::output::COMPARISON_HEADER, &cells),
         });
     }
     if let Some(rows) = &report.sectional {
