@@ -20,6 +20,7 @@ struct RawCase {
     section: Option<RawSection>,
     aero: Option<RawAero>,
     sectional: Option<RawSectional>,
+    bridge: Option<crate::bridge::RawBridge>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -122,6 +123,8 @@ pub struct Case {
     pub aero: Aero,
     /// `[sectional] scruton`: the Scruton numbers to evaluate.
     pub scruton: Option<Vec<f64>>,
+    /// `[bridge]`: the modes of a flexible deck.
+    pub bridge: Option<crate::bridge::Bridge>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -177,12 +180,18 @@ impl Case {
             .as_ref()
             .map(|s| scruton_list(&src, &s.scruton))
             .transpose()?;
+        let bridge = raw
+            .bridge
+            .as_ref()
+            .map(|b| crate::bridge::load(&src, &dir, b))
+            .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),
             air,
             section,
             aero,
             scruton,
+            bridge,
         })
     }
 }

@@ -1,6 +1,7 @@
 //! The `vivpeak` command line as a library: case files, jobs, and their output, so that the
 //! binary stays thin and the tests and benchmarks can drive the same code.
 
+pub mod bridge;
 pub mod case;
 pub mod data;
 pub mod diag;

@@ -177,6 +177,8 @@ pub struct Report {
     pub sectional: Option<Vec<SectionalJson>>,
     /// Measured peaks against the models (null without peak data).
     pub comparison: Option<Vec<ComparisonJson>>,
+    /// Each mode of a flexible deck at each damping ratio (null without `[bridge]`).
+    pub modes: Option<Vec<crate::bridge::ModeJson>>,
     /// Warnings for the user.
     pub warnings: Vec<String>,
 }
@@ -413,7 +415,9 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
         })
         .collect();
 
+    let modes = crate::bridge::run_bridge(case, &models, &mut warnings);
     Ok(Report {
+        modes,
         case: case.path.display().to_string(),
         section: [section.width, section.depth],
         envelope: envelope_json,

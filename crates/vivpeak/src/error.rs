@@ -35,6 +35,18 @@ pub enum Error {
         /// The level Sc·B/(2πD) that H1* had to fall to (Eq. 11).
         level: f64,
     },
+    /// A mode shape cannot be used (too few points, x not increasing, φ all zero, ...).
+    #[error("mode shape: {problem}")]
+    BadModeShape {
+        /// What is wrong with it.
+        problem: String,
+    },
+    /// A girder finite-element model cannot be built or solved.
+    #[error("girder: {problem}")]
+    BadGirder {
+        /// What is wrong with it.
+        problem: String,
+    },
     /// An answer was requested outside the amplitude range over which a model is defined.
     #[error("amplitude {amplitude} lies outside the range [{}, {}] of the data", .fitted.0, .fitted.1)]
     OutOfRange {

@@ -20,11 +20,14 @@
 //! - [`aero`]: the [`aero::AeroDamping`] trait and its models: the Eq. 12 envelope, tabulated
 //!   H1*(A, K) curves and their exact upper boundary (Eq. 9), van der Pol.
 //! - [`fit`]: envelope points from data (Eq. 11) and the fit of Eq. 12 and of van der Pol.
-//! - [`response`]: steady amplitudes, stability and peaks (Eq. 10a), the DF model.
+//! - [`response`]: steady amplitudes, stability and peaks (Eq. 10a), the DF model, and a
+//!   flexible deck's modes through their shapes (Eq. 10b).
+//! - [`modes`]: mode shapes, their quadrature and span averages, girder finite elements.
 
 pub mod aero;
 pub mod error;
 pub mod fit;
+pub mod modes;
 pub mod response;
 pub mod section;
 pub mod testing;

@@ -92,6 +92,12 @@ impl Curve {
         &self.h
     }
 
+    /// The PCHIP slopes dH1*/dA at the tabulated amplitudes (the curve is the cubic Hermite
+    /// interpolant of values and these slopes).
+    pub fn slopes(&self) -> &[f64] {
+        &self.d
+    }
+
     /// Index of the piece containing `a` (clamped to the last piece at the upper end).
     #[inline]
     fn piece(&self, a: f64) -> usize {

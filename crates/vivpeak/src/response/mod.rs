@@ -1,6 +1,7 @@
-//! Steady amplitudes from harmonic balance: a rigid section (Eq. 10a / 11) and, in later
-//! modules, a flexible deck through its mode shape (Eq. 10b).
+//! Steady amplitudes from harmonic balance: a rigid section (Eq. 10a / 11) and a flexible
+//! deck through its mode shape (Eq. 10b).
 
+pub mod flexible;
 pub mod rigid;
 
 pub use rigid::{

@@ -1,0 +1,256 @@
+//! Vertical mode shapes of a flexible deck (paper Eqs. 2–4): validation, normalisation to
+//! max |φ| = 1, quadrature on the shape's own (possibly uneven) x grid, the span averages
+//! that turn a sectional H1*(A) into the mode's H̄(a) (Eq. 10b), and Euler–Bernoulli girder
+//! finite elements for preliminary mode shapes.
+//!
+//! Conventions: x in metres along the deck (all spans, one grid); φ dimensionless and
+//! normalised so that max |φ| = 1, so that the amplitude a of the generalised coordinate
+//! (over D) is the deck's peak amplitude A_max; masses per unit length in kg/m.
+
+pub mod girder;
+mod quadrature;
+mod span;
+
+pub use quadrature::quadrature_weights;
+pub use span::{SpanAverage, SpanDistribution};
+
+use crate::error::{Error, Result};
+
+/// Fewest points a mode shape may have: the quadrature needs three.
+pub const MIN_SHAPE_POINTS: usize = 3;
+
+/// A vertical mode shape φ(x) sampled on its own grid, normalised to max |φ| = 1, with
+/// optionally the deck mass per unit length m(x) on the same grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModeShape {
+    x: Vec<f64>,
+    phi: Vec<f64>,
+    mass: Option<Vec<f64>>,
+    weights: Vec<f64>,
+    scale: f64,
+}
+
+fn bad(problem: String) -> Error {
+    Error::BadModeShape { problem }
+}
+
+impl ModeShape {
+    /// A mode shape through the points (`x[i]`, `phi[i]`): x finite and strictly increasing,
+    /// φ finite and not all zero, at least [`MIN_SHAPE_POINTS`] points. Any sign and scale:
+    /// φ is divided by its value of largest magnitude (so the largest value becomes +1).
+    pub fn new(x: Vec<f64>, phi: Vec<f64>) -> Result<Self> {
+        if x.len() != phi.len() {
+            return Err(bad(format!(
+                "{} x values but {} φ values",
+                x.len(),
+                phi.len()
+            )));
+        }
+        if x.len() < MIN_SHAPE_POINTS {
+            return Err(bad(format!(
+                "has {} point(s); a mode shape needs at least {MIN_SHAPE_POINTS}",
+                x.len()
+            )));
+        }
+        for (i, (&xi, &pi)) in x.iter().zip(&phi).enumerate() {
+            if !xi.is_finite() {
+                return Err(bad(format!("x = {xi} (point {}) is not finite", i + 1)));
+            }
+            if !pi.is_finite() {
+                return Err(bad(format!("φ = {pi} (point {}) is not finite", i + 1)));
+            }
+        }
+        for (i, w) in x.windows(2).enumerate() {
+            if w[1] <= w[0] {
+                let what = if w[1] == w[0] { "repeats" } else { "is below" };
+                return Err(bad(format!(
+                    "x must be strictly increasing: x = {} (point {}) {what} x = {} (point {})",
+                    w[1],
+                    i + 2,
+                    w[0],
+                    i + 1
+                )));
+            }
+        }
+        let peak = phi
+            .iter()
+            .copied()
+            .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+            .unwrap_or(0.0);
+        if peak == 0.0 {
+            return Err(bad("φ is zero everywhere".into()));
+        }
+        let phi: Vec<f64> = phi.iter().map(|p| p / peak).collect();
+        let weights = quadrature_weights(&x);
+        Ok(Self {
+            x,
+            phi,
+            mass: None,
+            weights,
+            scale: peak,
+        })
+    }
+
+    /// The same shape with a mass per unit length m(x) (kg/m, positive and finite) at each
+    /// point, for a deck whose mass varies along the span (Eq. 4a).
+    pub fn with_mass(mut self, mass: Vec<f64>) -> Result<Self> {
+        if mass.len() != self.x.len() {
+            return Err(bad(format!(
+                "{} mass values for {} points",
+                mass.len(),
+                self.x.len()
+            )));
+        }
+        if let Some((i, m)) = mass
+            .iter()
+            .enumerate()
+            .find(|(_, m)| !(m.is_finite() && **m > 0.0))
+        {
+            return Err(bad(format!(
+                "mass {m} kg/m (point {}) must be positive and finite",
+                i + 1
+            )));
+        }
+        self.mass = Some(mass);
+        Ok(self)
+    }
+
+    /// Grid x (m).
+    pub fn x(&self) -> &[f64] {
+        &self.x
+    }
+
+    /// φ, normalised to max |φ| = 1.
+    pub fn phi(&self) -> &[f64] {
+        &self.phi
+    }
+
+    /// The mass per unit length at each point, if given.
+    pub fn mass(&self) -> Option<&[f64]> {
+        self.mass.as_deref()
+    }
+
+    /// The value the input φ was divided by (its entry of largest magnitude).
+    pub fn input_scale(&self) -> f64 {
+        self.scale
+    }
+
+    /// Quadrature weights on the grid ([`quadrature_weights`]): ∫ f dx ≈ Σ w_i f(x_i).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
+    /// Deck length covered by the grid, m.
+    pub fn length(&self) -> f64 {
+        self.x[self.x.len() - 1] - self.x[0]
+    }
+
+    /// ∫ f(φ(x)) dx over the deck with the shape's quadrature.
+    pub fn integral(&self, f: impl Fn(f64) -> f64) -> f64 {
+        self.weights
+            .iter()
+            .zip(&self.phi)
+            .map(|(w, &p)| w * f(p))
+            .sum()
+    }
+
+    /// ∫ φ² dx (m), φ normalised to max |φ| = 1.
+    pub fn phi2_integral(&self) -> f64 {
+        self.integral(|p| p * p)
+    }
+
+    /// ∫ φ⁴ dx (m).
+    pub fn phi4_integral(&self) -> f64 {
+        self.integral(|p| p * p * p * p)
+    }
+
+    /// Modal mass M = ∫ m φ² dx (kg, Eq. 4a) of the mass column, if given.
+    pub fn modal_mass(&self) -> Option<f64> {
+        self.mass.as_ref().map(|m| {
+            self.weights
+                .iter()
+                .zip(&self.phi)
+                .zip(m)
+                .map(|((w, p), mi)| w * mi * p * p)
+                .sum()
+        })
+    }
+
+    /// The equivalent mass per unit length m_eq = M / ∫φ² (kg/m) of the mass column, if
+    /// given: the m of the Scruton number of this mode (docs/model.md, "Flexible bridge").
+    pub fn equivalent_mass(&self) -> Option<f64> {
+        self.modal_mass().map(|m| m / self.phi2_integral())
+    }
+
+    /// The van der Pol model's mode-shape correction factor λ_vdP = √(∫φ² / ∫φ⁴), which
+    /// does not depend on the damping (√(4/3) for a sine).
+    pub fn vdp_correction(&self) -> f64 {
+        (self.phi2_integral() / self.phi4_integral()).sqrt()
+    }
+
+    /// The φ²-weighted distribution of |φ| along the deck, from which every span average
+    /// H̄(a) is computed (built once per mode).
+    pub fn distribution(&self) -> SpanDistribution {
+        SpanDistribution::new(self)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+    use std::f64::consts::PI;
+
+    fn sine(n: usize, len: f64, stretch: f64) -> ModeShape {
+        // Uneven grid: x = L (u + stretch u(1−u)(0.5−u)) with u uniform.
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let u = i as f64 / (n - 1) as f64;
+                len * (u + stretch * u * (1.0 - u) * (0.5 - u))
+            })
+            .collect();
+        let phi = x.iter().map(|&x| -3.0 * (PI * x / len).sin()).collect();
+        ModeShape::new(x, phi).unwrap()
+    }
+
+    #[test]
+    fn normalises_any_sign_and_scale() {
+        let m = sine(101, 100.0, 0.5);
+        let max = m.phi().iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(max, 1.0);
+        assert_eq!(m.input_scale(), -3.0);
+    }
+
+    #[test]
+    fn sine_integrals_and_vdp_factor() {
+        let m = sine(2001, 300.0, 0.8);
+        assert_relative_eq!(m.phi2_integral(), 150.0, max_relative = 1e-9);
+        assert_relative_eq!(m.phi4_integral(), 300.0 * 3.0 / 8.0, max_relative = 1e-9);
+        assert!((m.vdp_correction() - (4.0f64 / 3.0).sqrt()).abs() < 1e-6);
+    }
+
+    #[test]
+    fn equivalent_mass_of_a_uniform_deck_is_its_mass() {
+        let m = sine(301, 100.0, 0.3);
+        let n = m.x().len();
+        let m = m.with_mass(vec![2.0e4; n]).unwrap();
+        assert_relative_eq!(m.equivalent_mass().unwrap(), 2.0e4, max_relative = 1e-12);
+    }
+
+    #[test]
+    fn bad_shapes_are_refused_with_the_reason() {
+        let e = ModeShape::new(vec![0.0, 1.0], vec![0.0, 1.0]).unwrap_err();
+        assert!(e.to_string().contains("at least 3"), "{e}");
+        let e = ModeShape::new(vec![0.0, 2.0, 1.0], vec![0.0, 1.0, 0.0]).unwrap_err();
+        assert!(e.to_string().contains("strictly increasing"), "{e}");
+        let e = ModeShape::new(vec![0.0, 1.0, 1.0], vec![0.0, 1.0, 0.0]).unwrap_err();
+        assert!(e.to_string().contains("repeats"), "{e}");
+        let e = ModeShape::new(vec![0.0, 1.0, 2.0], vec![0.0, 0.0, 0.0]).unwrap_err();
+        assert!(e.to_string().contains("zero everywhere"), "{e}");
+        let e = ModeShape::new(vec![0.0, f64::NAN, 2.0], vec![0.0, 1.0, 0.0]).unwrap_err();
+        assert!(e.to_string().contains("not finite"), "{e}");
+        let ok = ModeShape::new(vec![0.0, 1.0, 2.0], vec![0.0, 1.0, 0.0]).unwrap();
+        assert!(ok.clone().with_mass(vec![1.0, -1.0, 1.0]).is_err());
+        assert!(ok.with_mass(vec![1.0, 1.0]).is_err());
+    }
+}

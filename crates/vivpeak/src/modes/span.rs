@@ -1,0 +1,879 @@
+//! Span averages H̄(a) = ∫ H(a|φ|) φ² dx / ∫ φ² dx of a sectional model over a mode shape
+//! (the left side of Eq. 10b divided by ∫φ²): a model of the mode's amplitude a in its own
+//! right, which the steady-state solver of the rigid section then solves unchanged.
+//!
+//! How it is made fast: H̄ depends on the shape only through the φ²-weighted distribution
+//! of s = |φ| ([`SpanDistribution`], built once per mode). H̄ is tabulated once per mode and
+//! model on a dense grid of a, with exact values *and* slopes, and interpolated by cubic
+//! Hermite pieces (fourth order); the solver then works on the table for every damping ratio.
+//! The table values come from
+//! - for piecewise-cubic models (a tabulated [`Curve`], an [`UpperEnvelope`]): an exact sum
+//!   over the pieces with prefix sums of the moments Σ W s^q (q ≤ 3) of the sorted s, so
+//!   each value costs O(pieces · log n) instead of O(n);
+//! - for any other model (Eq. 12, van der Pol): a reduced rule of two nodes per bin of s that
+//!   matches the moments q ≤ 3 of the distribution in each bin (exact for cubics in s,
+//!   fourth order otherwise).
+//!
+//! Below the data: a tabulated model is undefined below its lowest amplitude `lo`, yet near
+//! a mode's nodes a|φ| → 0. The rule here: **below `lo`, H is held at H(lo)** (the value at
+//! the lowest data amplitude, no extrapolation). It applies to any model whose domain starts
+//! above zero. Users are told how much of the span lies below the data
+//! ([`SpanAverage::below_data_share`]). A model defined down to A = 0 (Eq. 12) is used as
+//! it is, and [`SpanAverage::below_data_excess`] says how much its extrapolation adds.
+
+use super::ModeShape;
+use crate::aero::{AeroDamping, Curve, UpperEnvelope};
+
+/// The φ²-weighted distribution of s = |φ| over the deck: W_j = w_j φ_j² / Σ w φ² with the
+/// shape's quadrature weights w_j, sorted by s, with prefix sums of its moments.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpanDistribution {
+    s: Vec<f64>,
+    w: Vec<f64>,
+    /// prefix[q][k] = Σ_{j<k} W_j s_j^q, q = 0..=3.
+    prefix: [Vec<f64>; 4],
+    nodes: Vec<(f64, f64)>,
+    peaks: Vec<f64>,
+}
+
+/// Most local maxima of |φ| whose images a = knot / max get table points of their own.
+const MAX_PEAKS: usize = 16;
+
+/// A piece of a cubic whose start is more than this many piece lengths from A = 0 (so that
+/// the moment expansion would lose more than ~6 digits), or that holds this few nodes, is
+/// summed node by node.
+const DIRECT_BETA: f64 = 40.0;
+const DIRECT_NODES: usize = 8;
+
+/// Bins of the reduced rule (two nodes each): uniform in √s, finer near the nodes of the
+/// mode where a steep H(a s) varies fastest.
+const BINS: usize = 160;
+
+impl SpanDistribution {
+    /// The distribution of `shape`.
+    pub fn new(shape: &ModeShape) -> Self {
+        let mut pairs: Vec<(f64, f64)> = shape
+            .phi()
+            .iter()
+            .zip(shape.weights())
+            .map(|(&p, &w)| (p.abs(), w * p * p))
+            .filter(|&(_, w)| w > 0.0)
+            .collect();
+        pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let total: f64 = pairs.iter().map(|p| p.1).sum();
+        let s: Vec<f64> = pairs.iter().map(|p| p.0).collect();
+        let w: Vec<f64> = pairs.iter().map(|p| p.1 / total).collect();
+        let mut prefix: [Vec<f64>; 4] = Default::default();
+        for (q, pre) in prefix.iter_mut().enumerate() {
+            pre.reserve(s.len() + 1);
+            let mut acc = 0.0;
+            pre.push(0.0);
+            for (si, wi) in s.iter().zip(&w) {
+                acc += wi * si.powi(q as i32);
+                pre.push(acc);
+            }
+        }
+        let nodes = reduce(&s, &w);
+        // Local extrema of |φ| (other than its zeros): there the density of s is singular,
+        // so H̄ is not smooth at a = (model break) / (extremum); those a get table points.
+        let ph = shape.phi();
+        let mut peaks: Vec<f64> = (0..ph.len())
+            .filter(|&i| {
+                let v = ph[i].abs();
+                let l = if i == 0 { v } else { ph[i - 1].abs() };
+                let r = if i + 1 == ph.len() {
+                    v
+                } else {
+                    ph[i + 1].abs()
+                };
+                (l <= v && r <= v) || (l >= v && r >= v)
+            })
+            .map(|i| ph[i].abs())
+            .filter(|&v| v > 0.0)
+            .collect();
+        peaks.sort_by(|a, b| b.total_cmp(a));
+        peaks.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * *b);
+        peaks.truncate(MAX_PEAKS);
+        Self {
+            s,
+            w,
+            prefix,
+            nodes,
+            peaks,
+        }
+    }
+
+    /// The sorted values s = |φ| (points where φ = 0 carry no weight and are dropped).
+    pub fn s(&self) -> &[f64] {
+        &self.s
+    }
+
+    /// Their weights W (sum 1).
+    pub fn weights(&self) -> &[f64] {
+        &self.w
+    }
+
+    /// The reduced rule (s, W): two nodes per bin of s matching its moments of order ≤ 3.
+    pub fn nodes(&self) -> &[(f64, f64)] {
+        &self.nodes
+    }
+
+    /// Σ W s^q, q ≤ 3: ∫|φ|^{q+2} / ∫φ² (q = 2 gives ∫φ⁴/∫φ²).
+    pub fn moment(&self, q: usize) -> f64 {
+        self.prefix[q][self.s.len()]
+    }
+
+    /// The share Σ W of the span average with s < `s_max` (i.e. ∫_{|φ|<s_max} φ² / ∫ φ²).
+    pub fn share_below(&self, s_max: f64) -> f64 {
+        self.prefix[0][self.s.partition_point(|&x| x < s_max)]
+    }
+
+    /// H̄(a) = Σ W_j h(a s_j) over every point: the exact sum of the shape's quadrature
+    /// (a slow reference for the fast paths).
+    pub fn average_direct(&self, h: impl Fn(f64) -> f64, a: f64) -> f64 {
+        self.s.iter().zip(&self.w).map(|(s, w)| w * h(a * s)).sum()
+    }
+
+    /// Exact H̄ and dH̄/da of a piecewise cubic at `a` (hold rule below its first knot).
+    fn cubic_average(&self, c: &PiecewiseCubic, a: f64) -> (f64, f64) {
+        let n = self.s.len();
+        let k0 = c.knots[0];
+        if a <= 0.0 {
+            let (h, d) = c.eval(0.0f64.max(k0));
+            return if k0 > 0.0 {
+                (h, 0.0)
+            } else {
+                (h, d * self.moment(1))
+            };
+        }
+        let idx = |amp: f64| self.s.partition_point(|&x| a * x < amp);
+        let mut lo = idx(k0);
+        let mut h = c.eval(k0).0 * self.prefix[0][lo];
+        let mut dh = 0.0;
+        let last = c.coef.len() - 1;
+        for (i, e) in c.coef.iter().enumerate() {
+            let hi = if i == last { n } else { idx(c.knots[i + 1]) };
+            if hi > lo {
+                let len = c.knots[i + 1] - c.knots[i];
+                let al = a / len;
+                let be = -c.knots[i] / len;
+                if be.abs() > DIRECT_BETA || hi - lo <= DIRECT_NODES {
+                    // A short piece far from A = 0: expanding (αs + β)³ through raw moments
+                    // would cancel catastrophically; sum its few nodes directly.
+                    for k in lo..hi {
+                        let t = al * self.s[k] + be;
+                        h += self.w[k] * (e[0] + t * (e[1] + t * (e[2] + t * e[3])));
+                        dh += self.w[k] * self.s[k] * (e[1] + t * (2.0 * e[2] + 3.0 * t * e[3]))
+                            / len;
+                    }
+                } else {
+                    let m = |q: usize| self.prefix[q][hi] - self.prefix[q][lo];
+                    let (m0, m1, m2, m3) = (m(0), m(1), m(2), m(3));
+                    let t1 = al * m1 + be * m0;
+                    let t2 = al * al * m2 + 2.0 * al * be * m1 + be * be * m0;
+                    let t3 = al * al * al * m3
+                        + 3.0 * al * al * be * m2
+                        + 3.0 * al * be * be * m1
+                        + be * be * be * m0;
+                    h += e[0] * m0 + e[1] * t1 + e[2] * t2 + e[3] * t3;
+                    let u1 = al * m2 + be * m1;
+                    let u2 = al * al * m3 + 2.0 * al * be * m2 + be * be * m1;
+                    dh += (e[1] * m1 + 2.0 * e[2] * u1 + 3.0 * e[3] * u2) / len;
+                }
+            }
+            lo = hi.max(lo);
+        }
+        (h, dh)
+    }
+}
+
+/// Two nodes per bin (bins uniform in √s) matching Σ W (s − c)^q, q = 0..3, about the bin
+/// centre c: the two-point Gauss rule of the bin's own weight distribution.
+fn reduce(s: &[f64], w: &[f64]) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(2 * BINS);
+    let mut j = 0;
+    for b in 0..BINS {
+        let top = ((b + 1) as f64 / BINS as f64).powi(2);
+        let bottom = (b as f64 / BINS as f64).powi(2);
+        let c = 0.5 * (top + bottom);
+        let start = j;
+        while j < s.len() && (s[j] < top || b + 1 == BINS) {
+            j += 1;
+        }
+        if j == start {
+            continue;
+        }
+        let mut m = [0.0f64; 4];
+        for k in start..j {
+            let d = s[k] - c;
+            m[0] += w[k];
+            m[1] += w[k] * d;
+            m[2] += w[k] * d * d;
+            m[3] += w[k] * d * d * d;
+        }
+        let var = m[0] * m[2] - m[1] * m[1];
+        let width = top - bottom;
+        if j - start == 1 || var <= 1e-14 * m[0] * m[0] * width * width {
+            out.push((c + m[1] / m[0], m[0]));
+            continue;
+        }
+        // Monic orthogonal quadratic x² + p x + q: its roots are the Gauss nodes.
+        let p = (m[1] * m[2] - m[0] * m[3]) / var;
+        let q = (m[1] * m[3] - m[2] * m[2]) / var;
+        let disc = (0.25 * p * p - q).max(0.0).sqrt();
+        let (x1, x2) = (-0.5 * p - disc, -0.5 * p + disc);
+        let w2 = (m[1] - x1 * m[0]) / (x2 - x1);
+        let w1 = m[0] - w2;
+        out.push((c + x1, w1));
+        out.push((c + x2, w2));
+    }
+    out
+}
+
+/// A piecewise cubic in A: on [knots[i], knots[i+1]] it is Σ_p e_p t^p with
+/// t = (A − knots[i]) / (knots[i+1] − knots[i]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PiecewiseCubic {
+    knots: Vec<f64>,
+    coef: Vec<[f64; 4]>,
+}
+
+impl PiecewiseCubic {
+    /// The cubic Hermite interpolant of `values` and `slopes` at `knots` (strictly
+    /// increasing, at least two).
+    pub fn hermite(knots: &[f64], values: &[f64], slopes: &[f64]) -> Self {
+        let coef = (0..knots.len() - 1)
+            .map(|i| {
+                let len = knots[i + 1] - knots[i];
+                hermite_coefficients(
+                    values[i],
+                    values[i + 1],
+                    len * slopes[i],
+                    len * slopes[i + 1],
+                )
+            })
+            .collect();
+        Self {
+            knots: knots.to_vec(),
+            coef,
+        }
+    }
+
+    /// The exact piecewise-cubic form of a PCHIP curve.
+    pub fn from_curve(c: &Curve) -> Self {
+        Self::hermite(c.amplitudes(), c.values(), c.slopes())
+    }
+
+    /// The exact piecewise-cubic form of the upper boundary of a family (between its breaks
+    /// one curve dominates), or `None` when some stretch of its domain has no curve.
+    pub fn from_upper_envelope(env: &UpperEnvelope) -> Option<Self> {
+        let b = env.monotone_breaks();
+        let curves = env.family().curves();
+        let mut values = Vec::with_capacity(b.len());
+        let mut slopes = Vec::with_capacity(b.len());
+        let mut coef = Vec::with_capacity(b.len());
+        for w in b.windows(2) {
+            let mid = 0.5 * (w[0] + w[1]);
+            let best = curves
+                .iter()
+                .filter(|c| c.domain().0 <= w[0] && c.domain().1 >= w[1])
+                .max_by(|x, y| x.h1(mid).total_cmp(&y.h1(mid)))?;
+            let (h0, d0) = (best.h1(w[0]), best.dh1(w[0]));
+            let (h1, d1) = (best.h1(w[1]), best.dh1(w[1]));
+            let len = w[1] - w[0];
+            coef.push(hermite_coefficients(h0, h1, len * d0, len * d1));
+            values.push(h0);
+            slopes.push(d0);
+        }
+        Some(Self { knots: b, coef })
+    }
+
+    /// Value and slope at `a` (clamped to the end pieces).
+    pub fn eval(&self, a: f64) -> (f64, f64) {
+        let k = self
+            .knots
+            .partition_point(|&x| x <= a)
+            .saturating_sub(1)
+            .min(self.coef.len() - 1);
+        let len = self.knots[k + 1] - self.knots[k];
+        let t = (a - self.knots[k]) / len;
+        let e = &self.coef[k];
+        (
+            e[0] + t * (e[1] + t * (e[2] + t * e[3])),
+            (e[1] + t * (2.0 * e[2] + 3.0 * t * e[3])) / len,
+        )
+    }
+}
+
+/// Power-basis coefficients in t ∈ [0, 1] of the cubic with end values h0, h1 and end
+/// derivatives (per unit t) g0, g1.
+fn hermite_coefficients(h0: f64, h1: f64, g0: f64, g1: f64) -> [f64; 4] {
+    [
+        h0,
+        g0,
+        3.0 * (h1 - h0) - 2.0 * g0 - g1,
+        2.0 * (h0 - h1) + g0 + g1,
+    ]
+}
+
+/// How table values are computed exactly.
+#[derive(Debug, Clone, PartialEq)]
+enum Exact {
+    Cubic(PiecewiseCubic),
+    Nodes,
+}
+
+/// Grid sizes of the table: uniform points on a finite domain, geometric ones on an
+/// infinite one (relative spacing 2.3 %, fine enough for the steep first term of Eq. 12).
+const UNIFORM_POINTS: usize = 256;
+const GEOMETRIC_POINTS: usize = 500;
+const GEOMETRIC_SPAN: f64 = 1e5;
+/// Refinement of the table: passes, tolerance relative to max |H̄|, and a cap on its size.
+const REFINE_PASSES: usize = 10;
+const REFINE_TOLERANCE: f64 = 1e-8;
+const MAX_TABLE_POINTS: usize = 6000;
+
+/// The span average H̄(a) of a sectional model over one mode (Eq. 10b), tabulated once and
+/// usable wherever an [`AeroDamping`] is: solving H̄(a) = Sc·B/(2πD), with Sc from the
+/// mode's equivalent mass, gives the mode's steady amplitudes a = A_max (max |φ| = 1).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpanAverage<M> {
+    model: M,
+    hold: Option<(f64, f64)>,
+    nodes: Vec<(f64, f64)>,
+    grid: Vec<f64>,
+    values: Vec<f64>,
+    slopes: Vec<f64>,
+    breaks: Vec<f64>,
+    domain: (f64, f64),
+    data_lo: Option<f64>,
+    s_sorted_share: Vec<(f64, f64)>,
+}
+
+impl<M: AeroDamping> SpanAverage<M> {
+    /// The span average of any model over the distribution `dist`, through the reduced rule
+    /// of two nodes per bin of s.
+    pub fn new(model: M, dist: &SpanDistribution) -> Self {
+        Self::build(model, dist, Exact::Nodes)
+    }
+
+    /// The span average of a model that is exactly the piecewise cubic `cubic` (checked
+    /// by the caller), through the exact moment sums.
+    pub fn with_cubic(model: M, cubic: PiecewiseCubic, dist: &SpanDistribution) -> Self {
+        Self::build(model, dist, Exact::Cubic(cubic))
+    }
+
+    fn build(model: M, dist: &SpanDistribution, exact: Exact) -> Self {
+        let (lo, hi) = model.domain();
+        let hold = (lo > 0.0).then(|| (lo, model.h1(lo)));
+        let data_lo = model.data_range().map(|r| r.0).filter(|&l| l > 0.0);
+        let mut grid: Vec<f64> = if hi.is_finite() {
+            (0..UNIFORM_POINTS)
+                .map(|i| lo + (hi - lo) * i as f64 / (UNIFORM_POINTS - 1) as f64)
+                .collect()
+        } else {
+            let mut top = model
+                .monotone_breaks()
+                .last()
+                .copied()
+                .unwrap_or(0.0)
+                .max(model.data_range().map_or(0.0, |r| 3.0 * r.1));
+            if top <= lo {
+                top = lo + 1.0;
+            }
+            let span = top - lo;
+            let mut g = vec![lo];
+            g.extend((0..GEOMETRIC_POINTS).map(|i| {
+                lo + span * GEOMETRIC_SPAN.powf(i as f64 / (GEOMETRIC_POINTS - 1) as f64 - 1.0)
+            }));
+            g
+        };
+        // The model's own breaks seen through each local maximum of |φ| (with max |φ| = 1
+        // this includes the breaks themselves, so a rigid "mode" reproduces the model).
+        let top = grid[grid.len() - 1];
+        let breaks = model.monotone_breaks();
+        for &p in &dist.peaks {
+            grid.extend(breaks.iter().map(|b| b / p).filter(|&b| b > lo && b < top));
+        }
+        grid.sort_by(f64::total_cmp);
+        grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1e-300));
+        let mut me = Self {
+            model,
+            hold,
+            nodes: dist.nodes.clone(),
+            grid: Vec::new(),
+            values: Vec::new(),
+            slopes: Vec::new(),
+            breaks: Vec::new(),
+            domain: (lo, hi),
+            data_lo,
+            s_sorted_share: Vec::new(),
+        };
+        let exact_at = |a: f64| match &exact {
+            Exact::Cubic(c) => dist.cubic_average(c, a),
+            Exact::Nodes => me.nodes_average(a),
+        };
+        let (mut values, mut slopes): (Vec<f64>, Vec<f64>) =
+            grid.iter().map(|&a| exact_at(a)).unzip();
+        // Adaptive refinement: halve every interval whose Hermite midpoint misses the exact
+        // value by more than REFINE_TOLERANCE of the table's scale (a few passes, capped).
+        let scale = values
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(1e-300);
+        for _ in 0..REFINE_PASSES {
+            if grid.len() >= MAX_TABLE_POINTS {
+                break;
+            }
+            let mut ng = Vec::with_capacity(2 * grid.len());
+            let (mut nv, mut ns) = (
+                Vec::with_capacity(2 * grid.len()),
+                Vec::with_capacity(2 * grid.len()),
+            );
+            let mut added = 0;
+            for i in 0..grid.len() {
+                ng.push(grid[i]);
+                nv.push(values[i]);
+                ns.push(slopes[i]);
+                if i + 1 == grid.len() {
+                    break;
+                }
+                let len = grid[i + 1] - grid[i];
+                let mid = grid[i] + 0.5 * len;
+                let e = hermite_coefficients(
+                    values[i],
+                    values[i + 1],
+                    len * slopes[i],
+                    len * slopes[i + 1],
+                );
+                let guess = e[0] + 0.5 * (e[1] + 0.5 * (e[2] + 0.5 * e[3]));
+                let (h, d) = exact_at(mid);
+                if (h - guess).abs() > REFINE_TOLERANCE * scale
+                    && mid > grid[i]
+                    && mid < grid[i + 1]
+                {
+                    ng.push(mid);
+                    nv.push(h);
+                    ns.push(d);
+                    added += 1;
+                }
+            }
+            grid = ng;
+            values = nv;
+            slopes = ns;
+            if added == 0 {
+                break;
+            }
+        }
+        // Breaks: the grid and the interior critical points of each Hermite piece.
+        let mut breaks = Vec::with_capacity(grid.len() + 8);
+        for i in 0..grid.len() {
+            breaks.push(grid[i]);
+            if i + 1 < grid.len() {
+                let len = grid[i + 1] - grid[i];
+                let e = hermite_coefficients(
+                    values[i],
+                    values[i + 1],
+                    len * slopes[i],
+                    len * slopes[i + 1],
+                );
+                for t in quadratic_roots_01(3.0 * e[3], 2.0 * e[2], e[1]) {
+                    breaks.push(grid[i] + t * len);
+                }
+            }
+        }
+        me.s_sorted_share = share_table(dist);
+        me.grid = grid;
+        me.values = values;
+        me.slopes = slopes;
+        me.breaks = breaks;
+        me
+    }
+
+    /// The sectional model.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The model with the hold rule: H(lo) below its lowest amplitude, slope 0 there.
+    #[inline]
+    fn held(&self, amp: f64) -> (f64, f64) {
+        match self.hold {
+            Some((lo, h)) if amp < lo => (h, 0.0),
+            _ => self.model.h1_and_slope(amp),
+        }
+    }
+
+    fn nodes_average(&self, a: f64) -> (f64, f64) {
+        let (mut h, mut d) = (0.0, 0.0);
+        for &(s, w) in &self.nodes {
+            let (hv, dv) = self.held(a * s);
+            h += w * hv;
+            d += w * s * dv;
+        }
+        (h, d)
+    }
+
+    /// H̄ and dH̄/da at `a` from the table (or, beyond it on an infinite domain, exactly).
+    #[inline]
+    fn eval(&self, a: f64) -> (f64, f64) {
+        if !(a >= self.domain.0 && a <= self.domain.1) {
+            return (f64::NEG_INFINITY, 0.0);
+        }
+        let n = self.grid.len();
+        if a > self.grid[n - 1] {
+            return self.nodes_average(a);
+        }
+        let k = self
+            .grid
+            .partition_point(|&x| x <= a)
+            .saturating_sub(1)
+            .min(n - 2);
+        let len = self.grid[k + 1] - self.grid[k];
+        let t = (a - self.grid[k]) / len;
+        let e = hermite_coefficients(
+            self.values[k],
+            self.values[k + 1],
+            len * self.slopes[k],
+            len * self.slopes[k + 1],
+        );
+        (
+            e[0] + t * (e[1] + t * (e[2] + t * e[3])),
+            (e[1] + t * (2.0 * e[2] + 3.0 * t * e[3])) / len,
+        )
+    }
+
+    /// The share of the span average (∫φ²-weighted) where the local amplitude a|φ| lies
+    /// below the lowest amplitude of the model's data, at mode amplitude `a`.
+    pub fn below_data_share(&self, a: f64) -> f64 {
+        let lo = match (self.data_lo, self.hold) {
+            (Some(l), _) => l,
+            (None, Some((l, _))) => l,
+            _ => return 0.0,
+        };
+        if a <= 0.0 {
+            return 1.0;
+        }
+        let i = self.s_sorted_share.partition_point(|p| a * p.0 < lo);
+        if i == 0 {
+            0.0
+        } else {
+            self.s_sorted_share[i - 1].1
+        }
+    }
+
+    /// What the model's values below its data add to H̄(a) compared with holding H at its
+    /// value at the lowest data amplitude: Σ_{a s < lo} W (H(a s) − H(lo)). Zero for models
+    /// under the hold rule; for Eq. 12 the part of H̄ that is pure extrapolation.
+    pub fn below_data_excess(&self, a: f64) -> f64 {
+        let lo = match (self.data_lo, self.hold) {
+            (Some(l), None) => l,
+            _ => return 0.0,
+        };
+        let h_lo = self.model.h1(lo);
+        self.nodes
+            .iter()
+            .filter(|&&(s, _)| a * s < lo)
+            .map(|&(s, w)| w * (self.model.h1(a * s) - h_lo))
+            .sum()
+    }
+
+    /// The largest H̄ on [a, ∞) within the domain: the damping level at and above which the
+    /// peak amplitude is at most `a` (for a decreasing H̄ simply H̄(a)). `None` when H̄ rises
+    /// without bound beyond the table.
+    pub fn max_from(&self, a: f64) -> Option<f64> {
+        let a = a.max(self.domain.0);
+        if a > self.domain.1 {
+            return Some(f64::NEG_INFINITY);
+        }
+        let mut best = self.h1(a);
+        for &b in self.breaks.iter().filter(|&&b| b > a) {
+            best = best.max(self.h1(b));
+        }
+        if self.domain.1.is_infinite() {
+            let top = self.grid[self.grid.len() - 1].max(a);
+            let (h_top, d_top) = self.nodes_average(top);
+            if d_top > 0.0 {
+                // Rising beyond the table: follow it outwards while it rises.
+                let mut x = top;
+                let mut h = h_top;
+                for _ in 0..200 {
+                    let next = self.nodes_average(2.0 * x).0;
+                    if !next.is_finite() || next <= h {
+                        break;
+                    }
+                    h = next;
+                    x *= 2.0;
+                    if x > 1e12 {
+                        return None;
+                    }
+                }
+                best = best.max(h);
+            }
+        }
+        Some(best)
+    }
+}
+
+/// (s_j, Σ_{i≤j} W_i) of the distribution, thinned to at most a few thousand entries.
+fn share_table(dist: &SpanDistribution) -> Vec<(f64, f64)> {
+    let n = dist.s.len();
+    let step = n.div_ceil(4096).max(1);
+    (0..n)
+        .filter(|i| i % step == step - 1 || *i == n - 1)
+        .map(|i| (dist.s[i], dist.prefix[0][i + 1]))
+        .collect()
+}
+
+/// Roots in (0, 1) of a t² + b t + c.
+fn quadratic_roots_01(a: f64, b: f64, c: f64) -> Vec<f64> {
+    let scale = a.abs().max(b.abs()).max(c.abs());
+    if scale == 0.0 {
+        return vec![];
+    }
+    let mut r = Vec::new();
+    if a.abs() <= 1e-14 * scale {
+        if b != 0.0 {
+            r.push(-c / b);
+        }
+    } else {
+        let disc = b * b - 4.0 * a * c;
+        if disc >= 0.0 {
+            let q = -0.5 * (b + b.signum() * disc.sqrt());
+            r.push(q / a);
+            if q != 0.0 {
+                r.push(c / q);
+            }
+        }
+    }
+    r.retain(|&t| t > 1e-12 && t < 1.0 - 1e-12);
+    r.sort_by(f64::total_cmp);
+    r
+}
+
+impl SpanAverage<Curve> {
+    /// The span average of one tabulated curve (exact moment sums; hold rule below its data).
+    pub fn of_curve(curve: Curve, dist: &SpanDistribution) -> Self {
+        let cubic = PiecewiseCubic::from_curve(&curve);
+        Self::with_cubic(curve, cubic, dist)
+    }
+}
+
+impl SpanAverage<UpperEnvelope> {
+    /// The span average of the exact upper boundary of a family (exact moment sums where
+    /// the boundary is covered everywhere, the reduced rule otherwise).
+    pub fn of_upper_envelope(env: UpperEnvelope, dist: &SpanDistribution) -> Self {
+        match PiecewiseCubic::from_upper_envelope(&env) {
+            Some(c) => Self::with_cubic(env, c, dist),
+            None => Self::new(env, dist),
+        }
+    }
+}
+
+impl<M: AeroDamping> AeroDamping for SpanAverage<M> {
+    fn h1(&self, a: f64) -> f64 {
+        self.eval(a).0
+    }
+    fn dh1(&self, a: f64) -> f64 {
+        self.eval(a).1
+    }
+    fn h1_and_slope(&self, a: f64) -> (f64, f64) {
+        self.eval(a)
+    }
+    fn domain(&self) -> (f64, f64) {
+        self.domain
+    }
+    fn monotone_breaks(&self) -> Vec<f64> {
+        self.breaks.clone()
+    }
+    fn data_range(&self) -> Option<(f64, f64)> {
+        self.model.data_range()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::{Envelope, Term, VanDerPol};
+    use crate::testing::{random_family, SplitMix64};
+    use std::f64::consts::PI;
+
+    /// A random multi-span shape on an uneven grid: sines of random span count with random
+    /// amplitude per span, plus a little smooth noise.
+    pub(crate) fn random_shape(seed: u64, n: usize) -> ModeShape {
+        let mut rng = SplitMix64(seed);
+        let spans = 1 + (rng.next_u64() % 4) as usize;
+        let amps: Vec<f64> = (0..spans).map(|_| rng.uniform(-1.0, 1.0)).collect();
+        let half = 1 + (rng.next_u64() % 3) as usize;
+        let x: Vec<f64> = (0..n)
+            .map(|i| {
+                let u = i as f64 / (n - 1) as f64;
+                spans as f64 * (u + 0.1 * (2.0 * PI * u).sin() / (2.0 * PI))
+            })
+            .collect();
+        let phi = x
+            .iter()
+            .map(|&x| {
+                let k = (x.floor() as usize).min(spans - 1);
+                amps[k] * (half as f64 * PI * (x - k as f64)).sin() + 0.01 * (0.7 * x).sin()
+            })
+            .collect();
+        ModeShape::new(x, phi).unwrap()
+    }
+
+    /// The slow, obviously correct reference: the shape's quadrature in x, H held at the
+    /// lowest data amplitude below it.
+    fn naive<M: AeroDamping>(shape: &ModeShape, m: &M, a: f64) -> f64 {
+        let lo = m.domain().0;
+        let h = |amp: f64| if amp < lo { m.h1(lo) } else { m.h1(amp) };
+        let num: f64 = shape
+            .weights()
+            .iter()
+            .zip(shape.phi())
+            .map(|(w, p)| w * p * p * h(a * p.abs()))
+            .sum();
+        num / shape.phi2_integral()
+    }
+
+    /// Like `random_family`, without the noise (measured curves are smooth on the scale of
+    /// their point spacing; the noisy ones only test the solvers' root bracketing).
+    fn smooth_family(seed: u64, n: usize) -> crate::aero::Family {
+        let mut rng = SplitMix64(seed);
+        let curves = (0..n)
+            .map(|k| {
+                let m = 6 + (rng.next_u64() % 20) as usize;
+                let a: Vec<f64> = (0..m)
+                    .map(|i| 0.002 + 0.078 * (i as f64 / (m - 1) as f64).powf(1.3))
+                    .collect();
+                let (p1, c1, p2, c2, p0) = (
+                    rng.uniform(5.0, 60.0),
+                    rng.uniform(0.004, 0.03),
+                    rng.uniform(0.0, 20.0),
+                    rng.uniform(0.02, 0.1),
+                    rng.uniform(-3.0, 0.5),
+                );
+                let h = a
+                    .iter()
+                    .map(|&x| p1 * (-x / c1).exp() + p2 * (-x / c2).exp() + p0)
+                    .collect();
+                Curve::new(7.0 + 0.3 * k as f64, a, h).unwrap()
+            })
+            .collect();
+        crate::aero::Family::new(curves).unwrap()
+    }
+
+    fn close(a: f64, b: f64, tol: f64) -> bool {
+        (a - b).abs() <= tol * (1.0 + b.abs())
+    }
+
+    #[test]
+    fn fast_paths_match_the_naive_quadrature() {
+        let env = Envelope::new(
+            -0.6,
+            vec![
+                Term {
+                    p: 25063.0,
+                    c: 0.0014,
+                },
+                Term { p: 74.7, c: 0.018 },
+            ],
+        )
+        .unwrap();
+        let vdp = VanDerPol::new(31.9, 1137.6).unwrap();
+        for seed in 0..12u64 {
+            let shape = random_shape(seed, 500 + 37 * seed as usize);
+            let dist = shape.distribution();
+            let fam = smooth_family(seed, 5);
+            let mut rng = SplitMix64(seed + 99);
+            let upper = UpperEnvelope::new(fam.clone());
+            let sa_env = SpanAverage::new(&env, &dist);
+            let sa_vdp = SpanAverage::new(vdp, &dist);
+            let sa_up = SpanAverage::of_upper_envelope(upper.clone(), &dist);
+            let sa_up_nodes = SpanAverage::new(&upper, &dist);
+            let curves: Vec<SpanAverage<Curve>> = fam
+                .curves()
+                .iter()
+                .map(|c| SpanAverage::of_curve(c.clone(), &dist))
+                .collect();
+            for _ in 0..40 {
+                let a = rng.uniform(0.0, 0.15);
+                let e = naive(&shape, &env, a);
+                assert!(
+                    close(sa_env.h1(a), e, 2e-6),
+                    "env a={a}: {} vs {e}",
+                    sa_env.h1(a)
+                );
+                let v = naive(&shape, &vdp, a);
+                assert!(close(sa_vdp.h1(a), v, 1e-10), "vdp a={a}");
+                let b = rng.uniform(0.002, 0.08);
+                let u = naive(&shape, &upper, b);
+                assert!(
+                    close(sa_up.h1(b), u, 1e-6),
+                    "upper a={b}: {} vs {u}",
+                    sa_up.h1(b)
+                );
+                assert!(close(sa_up_nodes.h1(b), u, 1e-3), "upper (nodes) a={b}");
+                for (c, sc) in fam.curves().iter().zip(&curves) {
+                    let r = naive(&shape, c, b);
+                    assert!(close(sc.h1(b), r, 1e-6), "curve a={b}: {} vs {r}", sc.h1(b));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn slopes_match_finite_differences() {
+        let shape = random_shape(3, 800);
+        let dist = shape.distribution();
+        let fam = random_family(7, 3);
+        let c = fam.curves()[1].clone();
+        let sc = SpanAverage::of_curve(c, &dist);
+        for i in 1..50 {
+            let a = 0.003 + 0.075 * i as f64 / 50.0;
+            let h = 1e-6;
+            let fd = (sc.h1(a + h) - sc.h1(a - h)) / (2.0 * h);
+            assert!(close(sc.dh1(a), fd, 1e-3), "{} vs {fd}", sc.dh1(a));
+        }
+    }
+
+    #[test]
+    fn a_rigid_mode_reproduces_the_model() {
+        let x: Vec<f64> = (0..50).map(|i| i as f64).collect();
+        let shape = ModeShape::new(x, vec![1.0; 50]).unwrap();
+        let dist = shape.distribution();
+        assert_eq!(dist.nodes().len(), 1);
+        let fam = random_family(11, 3);
+        for c in fam.curves() {
+            let sc = SpanAverage::of_curve(c.clone(), &dist);
+            for i in 0..=100 {
+                let a = c.domain().0 + (c.domain().1 - c.domain().0) * i as f64 / 100.0;
+                assert!(
+                    close(sc.h1(a), c.h1(a), 1e-9),
+                    "a={a} {} vs {}",
+                    sc.h1(a),
+                    c.h1(a)
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn share_below_the_data_of_a_sine() {
+        // ∫_{|sin|<ε} sin² / ∫ sin² over a half wave: (2/π)(arcsin ε − ε√(1−ε²)).
+        let n = 20001;
+        let x: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
+        let phi = x.iter().map(|&x| (PI * x).sin()).collect();
+        let shape = ModeShape::new(x, phi).unwrap();
+        let dist = shape.distribution();
+        let curve = Curve::new(8.0, vec![0.01, 0.1], vec![10.0, 0.0]).unwrap();
+        let sc = SpanAverage::of_curve(curve, &dist);
+        let a = 0.05;
+        let eps: f64 = 0.01 / a;
+        let exact = (2.0 / PI) * (eps.asin() - eps * (1.0 - eps * eps).sqrt());
+        assert!(
+            (sc.below_data_share(a) - exact).abs() < 1e-4,
+            "{} vs {exact}",
+            sc.below_data_share(a)
+        );
+    }
+}
