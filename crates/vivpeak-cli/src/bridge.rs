@@ -7,6 +7,7 @@
 //! ```toml
 //! [bridge]
 //! damping = [0.001, 0.002]        # mechanical damping ratios ξ0
+//! below_data = "hold"             # or "extrapolate": Eq. 12 below its data's smallest A
 //! allowable = 0.2                 # optional, m; or allowable_acceleration (m/s²);
 //!                                 # default JTG/T 3360-01-2018: 0.04/f m (f in Hz)
 //! [[bridge.mode]]
@@ -38,6 +39,7 @@ use vivpeak::modes::girder::Girder;
 use vivpeak::modes::{ModeShape, MIN_SHAPE_POINTS};
 use vivpeak::response::flexible::{
     correction_factor, describing_function_flexible, df_solvers, required_level, span_solver,
+    span_solver_held,
 };
 use vivpeak::response::rigid::{describing_function, family_solvers};
 use vivpeak::response::{SteadySolver, Tail};
@@ -50,6 +52,7 @@ pub struct RawBridge {
     damping: Spanned<Vec<f64>>,
     allowable: Option<Spanned<f64>>,
     allowable_acceleration: Option<Spanned<f64>>,
+    below_data: Option<Spanned<String>>,
     mode: Option<Vec<Spanned<RawMode>>>,
     girder: Option<Spanned<RawGirder>>,
 }
@@ -131,6 +134,9 @@ pub struct Bridge {
     pub limit: Limit,
     /// The modes.
     pub modes: Vec<BridgeMode>,
+    /// Below the envelope's data range, hold H1*max at its value at the lowest data
+    /// amplitude (`below_data = "hold"`, the default) or use Eq. 12 as it is ("extrapolate").
+    pub hold_envelope: bool,
 }
 
 fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
@@ -223,21 +229,51 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
         }
         (None, None) => Limit::Code,
     };
+    let hold_envelope = match &raw.below_data {
+        None => true,
+        Some(v) => match v.get_ref().as_str() {
+            "hold" => true,
+            "extrapolate" => false,
+            other => {
+                return Err(src.error(
+                    Some(v.span()),
+                    "[bridge] below_data",
+                    format!("must be \"hold\" or \"extrapolate\", got \"{other}\""),
+                ))
+            }
+        },
+    };
     let girder = raw
         .girder
         .as_ref()
         .map(|g| load_girder(src, g))
         .transpose()?;
-    let modes = match (&raw.mode, &girder) {
+    // The girder's modes, solved once for every entry that takes a shape from it.
+    let wanted = raw
+        .mode
+        .iter()
+        .flatten()
+        .filter_map(|m| m.get_ref().girder_mode.as_ref().map(|g| *g.get_ref()))
+        .filter(|&n| (1..=50).contains(&n))
+        .max()
+        .unwrap_or(0) as usize;
+    let girder_modes = match &girder {
+        Some((g, n, span)) => Some(
+            g.modes((*n).max(wanted))
+                .map_err(|e| src.error(Some(span.clone()), "[bridge.girder]", e))?,
+        ),
+        None => None,
+    };
+    let modes = match (&raw.mode, &girder_modes) {
         (Some(list), _) if !list.is_empty() => list
             .iter()
             .enumerate()
-            .map(|(i, m)| load_mode(src, dir, i, m, girder.as_ref()))
+            .map(|(i, m)| load_mode(src, dir, i, m, girder_modes.as_deref()))
             .collect::<Result<Vec<_>, _>>()?,
-        (_, Some((g, n, span))) => g
-            .modes(*n)
-            .map_err(|e| src.error(Some(span.clone()), "[bridge.girder]", e))?
-            .into_iter()
+        (_, Some(gm)) => gm
+            .iter()
+            .take(girder.as_ref().map_or(0, |g| g.1))
+            .cloned()
             .enumerate()
             .map(|(i, m)| BridgeMode {
                 name: format!("mode {}", i + 1),
@@ -259,6 +295,7 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
         damping: d.get_ref().clone(),
         limit,
         modes,
+        hold_envelope,
     })
 }
 
@@ -339,7 +376,7 @@ fn load_mode(
     dir: &Path,
     i: usize,
     m: &Spanned<RawMode>,
-    girder: Option<&GirderSpec>,
+    girder: Option<&[vivpeak::modes::girder::GirderMode]>,
 ) -> Result<BridgeMode, InputError> {
     let span = Some(m.span());
     let m = m.get_ref();
@@ -379,7 +416,7 @@ fn load_mode(
             (load_shape(&path)?, path.display().to_string(), None)
         }
         (None, Some(g)) => {
-            let Some((gird, _, gspan)) = girder else {
+            let Some(modes) = girder else {
                 return Err(src.error(
                     Some(g.span()),
                     &key("girder_mode"),
@@ -387,10 +424,7 @@ fn load_mode(
                 ));
             };
             let n = count(src, g, &key("girder_mode"), 50)?;
-            let modes = gird
-                .modes(n)
-                .map_err(|e| src.error(Some(gspan.clone()), "[bridge.girder]", e))?;
-            let gm = modes.into_iter().nth(n - 1).expect("n modes computed");
+            let gm = modes[n - 1].clone();
             (gm.shape, format!("girder mode {n}"), Some(gm.omega))
         }
         (None, None) => {
@@ -512,6 +546,13 @@ pub struct ModeJson {
     pub amax_rigid: Option<f64>,
     /// λ = amax / amax_rigid.
     pub lambda: Option<f64>,
+    /// Envelope model, flexible, with H1*max held at its value at the data's smallest
+    /// amplitude below it (null when the envelope has no data range).
+    pub amax_hold: Option<f64>,
+    /// Envelope model, flexible, with Eq. 12 used below its data as it is.
+    pub amax_extrapolate: Option<f64>,
+    /// Which of the two `amax` is: "hold", "extrapolate" or "none (no data range)".
+    pub below_data_rule: &'static str,
     /// DF model, flexible deck (null without a family).
     pub amax_df: Option<f64>,
     /// λ of the DF model (flexible DF / rigid DF).
@@ -593,7 +634,19 @@ pub fn run_bridge(
     let mut rows = Vec::new();
     for mode in &bridge.modes {
         let dist = mode.shape.distribution();
-        let flex_env = env.map(|e| span_solver(e, &dist));
+        let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+        let (flex_env, other_env) = match (env, lo) {
+            (Some(e), Some(lo)) => {
+                let (held, plain) = (span_solver_held(e, lo, &dist), span_solver(e, &dist));
+                if bridge.hold_envelope {
+                    (Some(held), Some(plain))
+                } else {
+                    (Some(plain), Some(held))
+                }
+            }
+            (Some(e), None) => (Some(span_solver(e, &dist)), None),
+            _ => (None, None),
+        };
         let flex_df = models.family.as_ref().map(|f| df_solvers(f, &dist));
         let flex_vdp = vdp.map(|v| span_solver(v, &dist));
         let f = mode.omega / (2.0 * PI);
@@ -625,6 +678,12 @@ pub fn run_bridge(
             let pv = flex_vdp.as_ref().map(|s| s.peak(level));
             let rv = vdp.map(|v| SteadySolver::new(v).peak(level));
             let amax = pe.as_ref().and_then(settled);
+            let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
+            let (amax_hold, amax_extrapolate) = match (lo, bridge.hold_envelope) {
+                (None, _) => (None, amax),
+                (Some(_), true) => (amax, amax_other),
+                (Some(_), false) => (amax_other, amax),
+            };
             let (u_peak, source) = match (df.and_then(|x| x.ur_peak), section.strouhal) {
                 (Some(ur), _) => (Some(ur * f * d), Some("df")),
                 (None, Some(st)) => (Some(f * d / st), Some("strouhal")),
@@ -658,6 +717,13 @@ pub fn run_bridge(
                 scruton: sc,
                 amax,
                 amax_rigid: pr.as_ref().and_then(settled),
+                amax_hold,
+                amax_extrapolate,
+                below_data_rule: match (lo, bridge.hold_envelope) {
+                    (None, _) => "none (no data range)",
+                    (Some(_), true) => "hold",
+                    (Some(_), false) => "extrapolate",
+                },
                 lambda: match (&pe, &pr) {
                     (Some(a), Some(b)) => correction_factor(a, b),
                     _ => None,

@@ -53,6 +53,7 @@ struct RawAero {
 struct RawEnvelope {
     p0: Spanned<f64>,
     terms: Spanned<Vec<RawTerm>>,
+    amplitude_range: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -315,8 +316,21 @@ fn load_aero(
                     })
                 })
                 .collect::<Result<Vec<_>, InputError>>()?;
-            Envelope::new(p0, terms)
-                .map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))
+            let env = Envelope::new(p0, terms)
+                .map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))?;
+            match &re.amplitude_range {
+                None => Ok(env),
+                Some(r) => match r.get_ref().as_slice() {
+                    [lo, hi] if lo.is_finite() && hi.is_finite() && *lo > 0.0 && hi > lo => {
+                        Ok(env.with_data_range(*lo, *hi))
+                    }
+                    _ => Err(src.error(
+                        Some(r.span()),
+                        "[aero.envelope] amplitude_range",
+                        "must be [lo, hi] with 0 < lo < hi: the amplitudes A of the data the envelope was fitted to",
+                    )),
+                },
+            }
         })
         .transpose()?;
     let vdp = ra

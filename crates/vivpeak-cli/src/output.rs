@@ -186,5 +186,103 @@ pub fn render(report: &Report) -> String {
         }
         out.push('\n');
     }
+    out.push_str(&render_modes(report));
+    out
+}
+
+/// Renders the `[bridge]` rows of `report` (one table per mode), or nothing without them.
+pub fn render_modes(report: &Report) -> String {
+    let mut out = String::new();
+    let Some(rows) = &report.modes else {
+        return out;
+    };
+    let mut names: Vec<&str> = Vec::new();
+    for r in rows {
+        if !names.contains(&r.name.as_str()) {
+            names.push(&r.name);
+        }
+    }
+    for name in names {
+        let mode: Vec<&crate::bridge::ModeJson> = rows.iter().filter(|r| r.name == name).collect();
+        let m = mode[0];
+        let _ = writeln!(
+            out,
+            "Mode \"{name}\": ω = {} rad/s (f = {} Hz), m_eq = {} kg/m, shape {} ({} points, λ_vdP = √(∫φ²/∫φ⁴) = {})",
+            num(Some(m.omega), 4),
+            num(Some(m.frequency_hz), 4),
+            num(Some(m.mass), 5),
+            m.shape_source,
+            m.shape_points,
+            num(Some(m.lambda_vdp_closed_form), 5)
+        );
+        let has_df = mode.iter().any(|r| r.amax_df.is_some());
+        let mut head = vec!["ξ0", "Sc", "A flex", "A rigid", "λ"];
+        if has_df {
+            head.extend(["A DF", "λ DF", "env/DF"]);
+        }
+        head.extend([
+            "A vdP",
+            "λ vdP",
+            "y (m)",
+            "acc (m/s²)",
+            "U peak",
+            "allow (m)",
+            "pass",
+            "ξ needed",
+        ]);
+        let mut t = Table::new(head);
+        for r in &mode {
+            let mut cells = vec![
+                num(Some(r.damping), 4),
+                num(Some(r.scruton), 4),
+                num(r.amax, 4),
+                num(r.amax_rigid, 4),
+                num(r.lambda, 4),
+            ];
+            if has_df {
+                let ratio = match (r.amax, r.amax_df) {
+                    (Some(a), Some(b)) if b > 0.0 => pct(Some(a / b - 1.0)),
+                    _ => "—".into(),
+                };
+                cells.extend([num(r.amax_df, 4), num(r.lambda_df, 4), ratio]);
+            }
+            cells.extend([
+                num(r.amax_vdp, 4),
+                num(r.lambda_vdp, 4),
+                num(r.amax_m, 4),
+                num(r.acceleration, 4),
+                num(r.u_peak, 4),
+                num(Some(r.allowable_m), 4),
+                match r.passes {
+                    Some(true) => "yes".into(),
+                    Some(false) => "NO".into(),
+                    None => "—".into(),
+                },
+                num(r.damping_required, 4),
+            ]);
+            t.row(cells);
+        }
+        t.render(&mut out);
+        let src = match m.u_peak_source {
+            Some("df") => "U peak = Ur of the DF peak × f D",
+            Some(_) => "U peak = f D / St (no family: Strouhal estimate)",
+            None => "no wind speed: give a family or [section] strouhal",
+        };
+        let lock = m
+            .u_lock_in
+            .map(|[a, b]| {
+                format!(
+                    "; lock-in U ≈ {} to {} m/s",
+                    num(Some(a), 4),
+                    num(Some(b), 4)
+                )
+            })
+            .unwrap_or_default();
+        let _ = writeln!(
+            out,
+            "  A = y/D at the deck's largest deflection; λ = A flexible / A rigid at the same Sc; allowable: {}; {src}{lock}\n",
+            m.allowable_rule
+        );
+    }
     out
 }

@@ -28,6 +28,16 @@ pub fn span_solver<M: AeroDamping>(
     SteadySolver::new(SpanAverage::new(model, dist))
 }
 
+/// The steady-state solver of a model averaged over a mode, with the model held at its
+/// value at `lo` below `lo` (see [`SpanAverage::held_below`]).
+pub fn span_solver_held<M: AeroDamping>(
+    model: M,
+    lo: f64,
+    dist: &SpanDistribution,
+) -> SteadySolver<SpanAverage<M>> {
+    SteadySolver::new(SpanAverage::held_below(model, lo, dist))
+}
+
 /// Solvers of every curve of a family averaged over a mode, for the DF model; built once per
 /// mode, reused for every damping ratio.
 pub fn df_solvers(
