@@ -21,6 +21,7 @@ struct RawCase {
     aero: Option<RawAero>,
     sectional: Option<RawSectional>,
     simulate: Option<crate::simulate::RawSimulate>,
+    bridge: Option<crate::bridge::RawBridge>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -53,6 +54,7 @@ struct RawAero {
 struct RawEnvelope {
     p0: Spanned<f64>,
     terms: Spanned<Vec<RawTerm>>,
+    amplitude_range: Option<Spanned<Vec<f64>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -127,6 +129,8 @@ pub struct Case {
     pub warnings: Vec<String>,
     /// `[simulate]`: a time-domain simulation (`vivpeak simulate`).
     pub simulate: Option<crate::simulate::SimulateSpec>,
+    /// `[bridge]`: the modes of a flexible deck.
+    pub bridge: Option<crate::bridge::Bridge>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -188,6 +192,11 @@ impl Case {
             .as_ref()
             .map(|r| crate::simulate::validate(&src, r, &air, &section))
             .transpose()?;
+        let bridge = raw
+            .bridge
+            .as_ref()
+            .map(|b| crate::bridge::load(&src, &dir, b))
+            .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),
             air,
@@ -196,6 +205,7 @@ impl Case {
             scruton,
             warnings,
             simulate,
+            bridge,
         })
     }
 }
@@ -321,8 +331,21 @@ fn load_aero(
                     })
                 })
                 .collect::<Result<Vec<_>, InputError>>()?;
-            Envelope::new(p0, terms)
-                .map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))
+            let env = Envelope::new(p0, terms)
+                .map_err(|err| src.error(Some(e.span()), "[aero.envelope]", err))?;
+            match &re.amplitude_range {
+                None => Ok(env),
+                Some(r) => match r.get_ref().as_slice() {
+                    [lo, hi] if lo.is_finite() && hi.is_finite() && *lo > 0.0 && hi > lo => {
+                        Ok(env.with_data_range(*lo, *hi))
+                    }
+                    _ => Err(src.error(
+                        Some(r.span()),
+                        "[aero.envelope] amplitude_range",
+                        "must be [lo, hi] with 0 < lo < hi: the amplitudes A of the data the envelope was fitted to",
+                    )),
+                },
+            }
         })
         .transpose()?;
     let vdp = ra
