@@ -11,8 +11,10 @@ pub struct Example {
     pub name: &'static str,
     /// One line on what it shows.
     pub about: &'static str,
-    /// Its files: (name, contents); the first is the case file.
+    /// Its files: (name, contents); the first is the case file when `runs`.
     pub files: &'static [(&'static str, &'static str)],
+    /// Whether it is a case to run (otherwise data that other examples use).
+    pub runs: bool,
 }
 
 macro_rules! file {
@@ -30,11 +32,31 @@ pub const EXAMPLES: &[Example] = &[
         name: "marra2015",
         about: "B/D = 4 rectangle, Marra et al. (2015) peak amplitudes at nine Scruton numbers: Eq. 12 fit against van der Pol",
         files: &[file!("marra2015", "case.toml"), file!("marra2015", "peaks.csv"), file!("marra2015", "SOURCE.md")],
+        runs: true,
     },
     Example {
         name: "simulate",
         about: "a time-domain record of the same section driven by its Eq. 12 envelope, against the algebraic steady amplitude (uses ../marra2015)",
         files: &[file!("simulate", "case.toml")],
+        runs: true,
+    },
+    Example {
+        name: "cable-stayed",
+        about: "the paper's cable-stayed bridge (Table 2): five vertical modes, envelope, DF and van der Pol models, designer's numbers (girder-model shapes and a synthetic family: approximations)",
+        files: &[file!("cable-stayed", "case.toml")],
+        runs: true,
+    },
+    Example {
+        name: "suspension",
+        about: "the paper's suspension bridge (Table 3), the same way",
+        files: &[file!("suspension", "case.toml")],
+        runs: true,
+    },
+    Example {
+        name: "synthetic-b4",
+        about: "a synthetic H1*(A, K) family of the B/D = 4 section whose upper boundary is the Marra envelope (data for the bridge examples)",
+        files: &[file!("synthetic-b4", "family.csv"), file!("synthetic-b4", "SOURCE.md"), file!("synthetic-b4", "make_family.py")],
+        runs: false,
     },
 ];
 

@@ -145,11 +145,18 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
         }
         Command::Example { out, quiet } => {
             use vivpeak_cli::examples::{index, unpack, EXAMPLES};
-            let bar = progress(EXAMPLES.len() as u64, quiet);
+            let bar = progress(EXAMPLES.iter().filter(|e| e.runs).count() as u64, quiet);
             let mut done = Vec::new();
+            // Unpack everything first: examples refer to each other's data.
+            let mut cases = Vec::new();
             for ex in EXAMPLES {
-                bar.set_message(ex.name);
                 let case_path = unpack(ex, &out)?;
+                if ex.runs {
+                    cases.push((ex, case_path));
+                }
+            }
+            for (ex, case_path) in cases {
+                bar.set_message(ex.name);
                 let case = Case::load(&case_path)?;
                 let written = vivpeak_cli::report::write(&case, &out.join(ex.name), |_| {})?;
                 bar.inc(1);

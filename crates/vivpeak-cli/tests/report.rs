@@ -37,11 +37,7 @@ fn axis_labels(svg: &str) -> (String, String) {
 }
 
 fn check_figure(dir: &Path, id: &str, x_unit: &str, y_unit: &str, series: &[&str]) {
-    let svg = std::fs::read_to_string(dir.join("figures").join(format!("{id}.svg"))).unwrap();
-    let (x, y) = axis_labels(&svg);
-    assert!(x.contains(x_unit), "{id}: x label {x:?}");
-    assert!(y.contains(y_unit), "{id}: y label {y:?}");
-    let texts = svg_texts(&svg);
+    let texts = check_figure_count(dir, id, x_unit, y_unit, series.len());
     for s in series {
         assert_eq!(
             texts.iter().filter(|t| t == s).count(),
@@ -49,6 +45,22 @@ fn check_figure(dir: &Path, id: &str, x_unit: &str, y_unit: &str, series: &[&str
             "{id}: legend entry {s:?} in {texts:?}"
         );
     }
+}
+
+/// Checks the axes (label with a unit in brackets) and the number of legend entries of a
+/// figure; returns its texts.
+fn check_figure_count(
+    dir: &Path,
+    id: &str,
+    x_unit: &str,
+    y_unit: &str,
+    n_series: usize,
+) -> Vec<String> {
+    let svg = std::fs::read_to_string(dir.join("figures").join(format!("{id}.svg"))).unwrap();
+    let (x, y) = axis_labels(&svg);
+    assert!(x.contains(x_unit), "{id}: x label {x:?}");
+    assert!(y.contains(y_unit), "{id}: y label {y:?}");
+    let texts = svg_texts(&svg);
     // No other legend entries: every text is a label, a tick number, the title or a series.
     let legend_like: Vec<&String> = texts
         .iter()
@@ -56,11 +68,12 @@ fn check_figure(dir: &Path, id: &str, x_unit: &str, y_unit: &str, series: &[&str
         .collect();
     assert_eq!(
         legend_like.len(),
-        series.len() + 1,
+        n_series + 1,
         "{id}: title + series, got {legend_like:?}"
     );
     let png = std::fs::read(dir.join("figures").join(format!("{id}.png"))).unwrap();
     assert_eq!(&png[1..4], b"PNG", "{id}.png is a PNG");
+    texts
 }
 
 fn case_with_family() -> Dir {
@@ -155,7 +168,7 @@ fn example_writes_every_bundled_report_and_an_index() {
     assert_eq!(out.code, 0, "{}", out.stderr);
     assert!(out.stdout.contains("open ex/index.html"), "{}", out.stdout);
     let index = std::fs::read_to_string(d.path("ex/index.html")).unwrap();
-    for ex in vivpeak_cli::examples::EXAMPLES {
+    for ex in vivpeak_cli::examples::EXAMPLES.iter().filter(|e| e.runs) {
         assert!(index.contains(&format!("{}/report.html", ex.name)));
         assert!(d.path(&format!("ex/{}/report.html", ex.name)).is_file());
         assert!(d
@@ -180,6 +193,39 @@ fn example_writes_every_bundled_report_and_an_index() {
     .unwrap();
     let rel = sim["simulation"]["relative_difference"].as_f64().unwrap();
     assert!(rel.abs() < 0.005, "record against Eq. 11: {rel}");
+    // The bridge examples: mode shapes, peaks and λ against ξ0 for each mode and model, the
+    // equivalent aerodynamic damping, and the designer's table.
+    for bridge in ["cable-stayed", "suspension"] {
+        let dir = d.path(&format!("ex/{bridge}"));
+        let results: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("results.json")).unwrap())
+                .unwrap();
+        let rows = results["modes"].as_array().unwrap();
+        let mut modes: Vec<&str> = rows.iter().map(|r| r["name"].as_str().unwrap()).collect();
+        modes.dedup();
+        check_figure_count(&dir, "mode-shapes", "x [m]", "φ", modes.len());
+        let with = |key: &str| {
+            modes
+                .iter()
+                .filter(|m| rows.iter().any(|r| r["name"] == **m && r[key].is_number()))
+                .count()
+        };
+        let peak_series = with("amax") + with("amax_df") + with("amax_vdp");
+        check_figure_count(&dir, "modes-peak", "ξ0 [%]", "[m]", peak_series);
+        check_figure_count(
+            &dir,
+            "modes-lambda",
+            "ξ0 [%]",
+            "λ",
+            with("lambda") + with("lambda_df") + with("lambda_vdp"),
+        );
+        check_figure_count(&dir, "aero-damping", "A = y/D", "ξ_aero [%]", 4);
+        let html = std::fs::read_to_string(dir.join("report.html")).unwrap();
+        assert!(
+            html.contains("the designer&#39;s numbers") || html.contains("the designer's numbers")
+        );
+        assert!(html.contains("ξ0 required [%]"));
+    }
     // No partial files left behind.
     let partial = walk(&d.path("ex"))
         .into_iter()

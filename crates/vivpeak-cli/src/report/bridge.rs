@@ -38,7 +38,7 @@ pub fn peak_figure(rows: &[Value], depth: f64) -> Option<Figure> {
         return None;
     }
     let mut series = Vec::new();
-    for m in mode_names(rows) {
+    for (k, m) in mode_names(rows).into_iter().enumerate() {
         for (key, label, style) in [
             ("amax", "envelope", Style::Line),
             ("amax_df", "DF", Style::Dashed),
@@ -49,7 +49,7 @@ pub fn peak_figure(rows: &[Value], depth: f64) -> Option<Figure> {
                 .map(|(x, a)| (x, a * depth))
                 .collect();
             if !pts.is_empty() {
-                series.push(Series::new(format!("{m}, {label}"), pts, style));
+                series.push(Series::new(format!("{m}, {label}"), pts, style).in_colour(k));
             }
         }
     }
@@ -70,7 +70,7 @@ pub fn lambda_figure(rows: &[Value]) -> Option<Figure> {
         return None;
     }
     let mut series = Vec::new();
-    for m in mode_names(rows) {
+    for (k, m) in mode_names(rows).into_iter().enumerate() {
         for (key, label, style) in [
             ("lambda", "envelope", Style::Line),
             ("lambda_df", "DF", Style::Dashed),
@@ -78,7 +78,7 @@ pub fn lambda_figure(rows: &[Value]) -> Option<Figure> {
         ] {
             let pts = curve(rows, &m, key);
             if !pts.is_empty() {
-                series.push(Series::new(format!("{m}, {label}"), pts, style));
+                series.push(Series::new(format!("{m}, {label}"), pts, style).in_colour(k));
             }
         }
     }
@@ -91,4 +91,176 @@ pub fn lambda_figure(rows: &[Value]) -> Option<Figure> {
         x_log: false,
         series,
     })
+}
+
+/// The mode shapes φ(x), normalised to max |φ| = 1 (paper Figs. 11 and 12).
+pub fn shapes_figure(bridge: &crate::bridge::Bridge) -> Option<Figure> {
+    if bridge.modes.is_empty() {
+        return None;
+    }
+    let series = bridge
+        .modes
+        .iter()
+        .map(|m| {
+            let (x, phi) = (m.shape.x(), m.shape.phi());
+            Series::new(
+                format!(
+                    "{} ({:.3} Hz)",
+                    m.name,
+                    m.omega / (2.0 * std::f64::consts::PI)
+                ),
+                x.iter().copied().zip(phi.iter().copied()).collect(),
+                Style::Line,
+            )
+        })
+        .collect();
+    Some(Figure {
+        id: "mode-shapes".into(),
+        title: "Vertical mode shapes".into(),
+        caption: "The mode shapes used, normalised to max |φ| = 1 (cf. the paper's Figs. 11 and 12). Shapes from the girder model are first approximations: the paper's finite-element shapes are not published.".into(),
+        x_label: "position along the deck x [m]".into(),
+        y_label: "mode shape φ [–]".into(),
+        x_log: false,
+        series,
+    })
+}
+
+/// The equivalent aerodynamic damping ratio ρD²H(A)/(2m) of the three models for the first
+/// mode's equivalent mass (paper Fig. 15): positive values are negative damping (energy in).
+pub fn aero_damping_figure(
+    case: &crate::case::Case,
+    models: &crate::run::Models,
+    rows: &[Value],
+) -> Option<Figure> {
+    use vivpeak::aero::AeroDamping;
+    let first = rows.first()?;
+    let (mode, mass) = (first.get("name")?.as_str()?.to_string(), f(first, "mass")?);
+    let scale = case.air.density * case.section.depth * case.section.depth / (2.0 * mass);
+    let hi = models
+        .points
+        .iter()
+        .map(|p| p.amplitude)
+        .fold(0.0, f64::max)
+        .max(0.01)
+        * 1.2;
+    let grid: Vec<f64> = (1..=300).map(|i| hi * i as f64 / 300.0).collect();
+    // Clip to the data's H1* range widened by half of it: Eq. 12 may shoot off below the
+    // smallest data amplitude and flatten everything else.
+    let hmax = models
+        .points
+        .iter()
+        .map(|p| p.h1)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let hmin = models
+        .points
+        .iter()
+        .map(|p| p.h1)
+        .fold(f64::INFINITY, f64::min);
+    let margin = 0.5 * (hmax - hmin).abs().max(1.0);
+    let sample = |m: &dyn Fn(f64) -> f64| -> Vec<(f64, f64)> {
+        grid.iter()
+            .map(|&a| (a, m(a)))
+            .filter(|p| {
+                p.1.is_finite()
+                    && (!hmax.is_finite() || (p.1 <= hmax + margin && p.1 >= hmin - margin))
+            })
+            .map(|(a, h)| (a, 100.0 * scale * h))
+            .collect()
+    };
+    let mut series = Vec::new();
+    if let Some((e, _)) = &models.envelope {
+        series.push(Series::new(
+            "envelope model, H1*max",
+            sample(&|a| e.h1(a)),
+            Style::Line,
+        ));
+    }
+    if let Some(fam) = &models.family {
+        // The curves at the Ur of the DF peaks of this mode at its lowest and highest damping.
+        let mut urs: Vec<f64> = rows
+            .iter()
+            .filter(|r| r.get("name").and_then(Value::as_str) == Some(mode.as_str()))
+            .filter_map(|r| f(r, "ur_peak"))
+            .collect();
+        urs.dedup();
+        let picks: Vec<f64> = match (urs.first(), urs.last()) {
+            (Some(&a), Some(&b)) if a != b => vec![a, b],
+            (Some(&a), _) => vec![a],
+            _ => fam.curves().iter().take(2).map(|c| c.ur()).collect(),
+        };
+        for ur in picks {
+            if let Some(c) = fam.curves().iter().find(|c| c.ur() == ur) {
+                series.push(Series::new(
+                    format!("DF model, Ur = {ur}"),
+                    sample(&|a| c.h1(a)),
+                    Style::Dashed,
+                ));
+            }
+        }
+    }
+    if let Some((v, _)) = &models.vdp {
+        series.push(Series::new(
+            "van der Pol model",
+            sample(&|a| v.h1(a)),
+            Style::Thin,
+        ));
+    }
+    if series.is_empty() {
+        return None;
+    }
+    Some(Figure {
+        id: "aero-damping".into(),
+        title: format!("Equivalent aerodynamic damping ratio, {mode}"),
+        caption: format!(
+            "−ξ_aero = ρD²H1*(A)/(2m) with the equivalent mass of {mode} (m = {mass:.0} kg/m): the negative aerodynamic damping each model feeds in at amplitude A (cf. the paper's Fig. 15)."
+        ),
+        x_label: "amplitude A = y/D [–]".into(),
+        y_label: "−ξ_aero [%]".into(),
+        x_log: false,
+        series,
+    })
+}
+
+/// A per-mode summary table in HTML: the numbers a designer checks at every damping ratio.
+pub fn summary_html(rows: &[Value]) -> String {
+    use crate::table::num;
+    let mut out = String::new();
+    for m in mode_names(rows) {
+        let cells: Vec<Vec<String>> = rows
+            .iter()
+            .filter(|r| r.get("name").and_then(Value::as_str) == Some(m.as_str()))
+            .map(|r| {
+                let pass = match r.get("passes").and_then(Value::as_bool) {
+                    Some(true) => "pass".to_string(),
+                    Some(false) => "FAIL".to_string(),
+                    None => "—".to_string(),
+                };
+                vec![
+                    num(f(r, "damping").map(|x| 100.0 * x), 3),
+                    num(f(r, "scruton"), 4),
+                    num(f(r, "amax_m"), 4),
+                    num(f(r, "acceleration"), 4),
+                    num(f(r, "u_peak"), 4),
+                    num(f(r, "allowable_m"), 4),
+                    pass,
+                    num(f(r, "damping_required").map(|x| 100.0 * x), 3),
+                ]
+            })
+            .collect();
+        out.push_str(&format!("<h3>{}</h3>", super::html::esc(&m)));
+        out.push_str(&super::html::table(
+            &[
+                "ξ0 [%]",
+                "Sc",
+                "peak y [m]",
+                "acceleration [m/s²]",
+                "U at peak [m/s]",
+                "allowable [m]",
+                "check",
+                "ξ0 required [%]",
+            ],
+            &cells,
+        ));
+    }
+    out
 }

@@ -36,6 +36,9 @@ pub struct Series {
     pub upper: Vec<(f64, f64)>,
     /// How to draw it.
     pub style: Style,
+    /// Colour index in the palette (default: the series' position), so that the series of one
+    /// mode share a colour and differ in style.
+    pub colour: Option<usize>,
 }
 
 impl Series {
@@ -49,11 +52,18 @@ impl Series {
                 .collect(),
             upper: Vec::new(),
             style,
+            colour: None,
         }
     }
 }
 
 impl Series {
+    /// The same series in palette colour `i`.
+    pub fn in_colour(mut self, i: usize) -> Self {
+        self.colour = Some(i);
+        self
+    }
+
     /// A line series made of several pieces: a non-finite point separates two pieces.
     pub fn with_breaks(name: impl Into<String>, points: Vec<(f64, f64)>, style: Style) -> Self {
         Self {
@@ -61,6 +71,7 @@ impl Series {
             points,
             upper: Vec::new(),
             style,
+            colour: None,
         }
     }
 
@@ -217,7 +228,7 @@ impl Figure {
             .draw()
             .map_err(|e| e.to_string())?;
         for (i, s) in self.series.iter().enumerate() {
-            let c = colour(i);
+            let c = colour(s.colour.unwrap_or(i));
             let pts = s.points.clone();
             let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
             match s.style {

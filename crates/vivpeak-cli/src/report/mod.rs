@@ -45,14 +45,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
 
 /// The figures of a case, in the order the report shows them.
 pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
+    let rows = mode_rows(report);
     [
         sectional::h1_figure(models),
         sectional::peak_figure(case, models, report),
         sectional::lock_in_figure(report),
+        bridge::peak_figure(&rows, case.section.depth),
+        bridge::lambda_figure(&rows),
+        bridge::aero_damping_figure(case, models, &rows),
+        case.bridge.as_ref().and_then(bridge::shapes_figure),
     ]
     .into_iter()
     .flatten()
     .collect()
+}
+
+/// The `"modes"` rows of the report as JSON values (the bridge contract).
+fn mode_rows(report: &Report) -> Vec<serde_json::Value> {
+    serde_json::to_value(report)
+        .ok()
+        .and_then(|v| v.get("modes").and_then(|m| m.as_array().cloned()))
+        .unwrap_or_default()
 }
 
 /// Writes the report of `case` into `dir` (created if needed). `tick` is called after each
@@ -255,6 +268,13 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
         out.push(Section {
             title: "Measured peaks against the models".into(),
             body: html::table(&crate::output::COMPARISON_HEADER, &cells),
+        });
+    }
+    let modes = mode_rows(report);
+    if !modes.is_empty() {
+        out.push(Section {
+            title: "Bridge modes: the designer's numbers".into(),
+            body: bridge::summary_html(&modes),
         });
     }
     if let Some(rows) = &report.sectional {
