@@ -21,10 +21,13 @@
 //!   H1*(A, K) curves and their exact upper boundary (Eq. 9), van der Pol.
 //! - [`fit`]: envelope points from data (Eq. 11) and the fit of Eq. 12 and of van der Pol.
 //! - [`response`]: steady amplitudes, stability and peaks (Eq. 10a), the DF model.
+//! - [`identify`]: H1*(A, K) from wind-tunnel records: decay/grow signals, steady amplitudes,
+//!   still-air damping, bootstrap bands (Sec. 4).
 
 pub mod aero;
 pub mod error;
 pub mod fit;
+pub mod identify;
 pub mod response;
 pub mod section;
 pub mod testing;

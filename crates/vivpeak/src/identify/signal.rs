@@ -1,0 +1,363 @@
+//! Signal processing of one free-vibration record: detrending, a zero-phase band-pass around
+//! the natural frequency and the analytic signal, both done in the frequency domain with one
+//! real FFT, the instantaneous amplitude and frequency, and a per-cycle peak envelope as a
+//! cross-check (paper Sec. 4, step 2 of "Identification" in `docs/model.md`).
+//!
+//! The band-pass is a Gaussian in frequency, W(f) = exp(−(f − fc)²/(2σf²)). A Gaussian is
+//! compact in time as well as in frequency (impulse response of standard deviation
+//! σt = 1/(2π σf)), so the end effects are confined to a few σt, and it smooths an
+//! exponential envelope e^{−αt} into a constant multiple of itself: d ln A/dt, which is what
+//! the damping is made of, passes undistorted.
+//!
+//! The analytic signal is band-limited around fc, so it is formed directly at baseband on a
+//! coarse time grid (about eight points per cycle) by a small inverse FFT of the shifted band:
+//! the cost of a record is one forward real FFT, one inverse real FFT (the band-passed signal
+//! at the full rate, for the peak cross-check) and a small complex FFT. Plans and buffers
+//! live in [`SignalProcessor`] and are reused from record to record.
+
+use realfft::num_complex::Complex;
+use realfft::RealFftPlanner;
+use rustfft::FftPlanner;
+use std::f64::consts::PI;
+
+/// The analysed record: the complex envelope on a coarse uniform grid and what was learnt
+/// about the record on the way.
+#[derive(Debug, Clone)]
+pub struct AnalyticEnvelope {
+    /// Times of the envelope samples, s (from the record's first time), uniform.
+    pub t: Vec<f64>,
+    /// Instantaneous amplitude |z(t)| of y, in the units of y (m), at `t`.
+    pub amplitude: Vec<f64>,
+    /// Instantaneous frequency, Hz, at `t` (phase derivative by central differences).
+    pub frequency: Vec<f64>,
+    /// Centre frequency of the band-pass, Hz (the spectral centroid of the record near f0).
+    pub centre: f64,
+    /// Standard deviation σf of the Gaussian band-pass, Hz.
+    pub sigma_f: f64,
+    /// Estimated standard deviation of the band-passed noise in the complex analytic signal
+    /// (units of y; each of its two components has σ/√2), from the spectrum just outside the
+    /// pass band, assuming white noise.
+    pub noise: f64,
+    /// Time from each end of the record over which the filter's end effects matter, s.
+    pub trim: f64,
+    /// Per-cycle peaks of the band-passed signal: (time, |peak|), with parabolic refinement.
+    pub peaks: Vec<(f64, f64)>,
+}
+
+/// Reusable FFT plans and scratch buffers for analysing records.
+pub struct SignalProcessor {
+    real: RealFftPlanner<f64>,
+    complex: FftPlanner<f64>,
+    input: Vec<f64>,
+    spectrum: Vec<Complex<f64>>,
+    filtered: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+    base: Vec<Complex<f64>>,
+    output: Vec<f64>,
+}
+
+impl Default for SignalProcessor {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::fmt::Debug for SignalProcessor {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SignalProcessor").finish_non_exhaustive()
+    }
+}
+
+/// The smallest n' ≥ n whose only prime factors are 2, 3 and 5 (fast FFT sizes).
+pub fn fast_len(n: usize) -> usize {
+    let mut m = n.max(1);
+    loop {
+        let mut k = m;
+        for p in [2, 3, 5] {
+            while k % p == 0 {
+                k /= p;
+            }
+        }
+        if k == 1 {
+            return m;
+        }
+        m += 1;
+    }
+}
+
+/// Number of σt trimmed at each end: the Gaussian impulse response is below 3e-4 of its peak
+/// beyond 4σt.
+pub const TRIM_SIGMAS: f64 = 6.0;
+
+impl SignalProcessor {
+    /// An empty processor; plans are made on first use of each size and kept.
+    pub fn new() -> Self {
+        Self {
+            real: RealFftPlanner::new(),
+            complex: FftPlanner::new(),
+            input: Vec::new(),
+            spectrum: Vec::new(),
+            filtered: Vec::new(),
+            scratch: Vec::new(),
+            base: Vec::new(),
+            output: Vec::new(),
+        }
+    }
+
+    /// Analyses `y` sampled at `fs` Hz around the natural frequency `f0` Hz with a Gaussian
+    /// band of relative width `band` = σf/f0. The caller has checked `fs`, `f0` and `band`.
+    pub fn analyse(&mut self, y: &[f64], fs: f64, f0: f64, band: f64) -> AnalyticEnvelope {
+        let n = y.len();
+        let dt = 1.0 / fs;
+        let sigma_f = band * f0;
+        let sigma_t = 1.0 / (2.0 * PI * sigma_f);
+        let trim = TRIM_SIGMAS * sigma_t;
+        // Zero padding beyond the filter's reach keeps the circular convolution from wrapping
+        // one end of the record onto the other.
+        let guard = (2.0 * trim * fs).ceil() as usize;
+        let len = fast_len(n + 2 * guard);
+        let len = len + len % 2; // realfft is simplest on even lengths
+        let len = fast_len(len);
+
+        // Detrend: remove the least-squares line (mean and slow drift; the band-pass removes
+        // what curvature a drift has).
+        let (a, b) = line_fit(y);
+        self.input.clear();
+        self.input.resize(len, 0.0);
+        for (i, (dst, &v)) in self.input.iter_mut().zip(y).enumerate() {
+            *dst = v - a - b * i as f64;
+        }
+        let fwd = self.real.plan_fft_forward(len);
+        self.spectrum.resize(len / 2 + 1, Complex::new(0.0, 0.0));
+        self.scratch
+            .resize(fwd.get_scratch_len(), Complex::new(0.0, 0.0));
+        fwd.process_with_scratch(&mut self.input, &mut self.spectrum, &mut self.scratch)
+            .expect("buffer sizes come from the plan");
+
+        let df = fs / len as f64;
+        let bin = |f: f64| f / df;
+        // Centre: the power centroid of the spectrum within ±3σf of f0, so that a slightly
+        // wrong f0 does not put the signal on the filter's flank.
+        let (lo, hi) = (
+            bin(f0 - 3.0 * sigma_f).floor().max(1.0) as usize,
+            (bin(f0 + 3.0 * sigma_f).ceil() as usize).min(len / 2),
+        );
+        let (mut sw, mut swf) = (0.0, 0.0);
+        for k in lo..=hi {
+            let p = self.spectrum[k].norm_sqr();
+            sw += p;
+            swf += p * k as f64 * df;
+        }
+        let centre = if sw > 0.0 { swf / sw } else { f0 };
+        let gain = |f: f64| (-0.5 * ((f - centre) / sigma_f).powi(2)).exp();
+
+        // Noise level: median power in the flanks 10σf to 30σf from the centre, where the
+        // filter has let nothing through and the leakage of the record's abrupt ends has
+        // died down (median/ln 2 = mean of an exponential variable).
+        let mut flank: Vec<f64> = Vec::new();
+        for side in [-1.0, 1.0] {
+            let (f1, f2) = (
+                centre + side * 10.0 * sigma_f,
+                centre + side * 30.0 * sigma_f,
+            );
+            let (k1, k2) = (bin(f1.min(f2)).ceil(), bin(f1.max(f2)).floor());
+            let (k1, k2) = (k1.max(1.0) as usize, (k2 as usize).min(len / 2));
+            for k in k1..=k2 {
+                flank.push(self.spectrum[k].norm_sqr());
+            }
+        }
+        let band_lo = bin(centre - 6.0 * sigma_f).floor().max(1.0) as usize;
+        let band_hi = (bin(centre + 6.0 * sigma_f).ceil() as usize).min(len / 2);
+        let noise = if flank.is_empty() {
+            0.0
+        } else {
+            flank.sort_by(f64::total_cmp);
+            let p = flank[flank.len() / 2] / std::f64::consts::LN_2;
+            // σ² of white noise = P/n; σ_z² = σ² Σ|G_k|²/N with G = 2W on positive bins.
+            let g2: f64 = (band_lo..=band_hi)
+                .map(|k| (2.0 * gain(k as f64 * df)).powi(2))
+                .sum();
+            (p / n as f64 * g2 / len as f64).sqrt()
+        };
+
+        // Band-passed real signal at the full rate, for the per-cycle peaks.
+        self.filtered.clear();
+        self.filtered.resize(len / 2 + 1, Complex::new(0.0, 0.0));
+        for k in band_lo..=band_hi {
+            self.filtered[k] = self.spectrum[k] * gain(k as f64 * df);
+        }
+        if len / 2 == band_hi {
+            self.filtered[band_hi].im = 0.0;
+        }
+        let inv = self.real.plan_fft_inverse(len);
+        self.output.resize(len, 0.0);
+        self.scratch
+            .resize(inv.get_scratch_len(), Complex::new(0.0, 0.0));
+        inv.process_with_scratch(&mut self.filtered, &mut self.output, &mut self.scratch)
+            .expect("buffer sizes come from the plan");
+        let scale = 1.0 / len as f64;
+        let peaks = cycle_peaks(&self.output[..n], scale, dt);
+
+        // Analytic signal at baseband: bins k of the band shifted by the centre bin kc, on an
+        // m-point grid (eight points per cycle, and well above the band's width).
+        let kc = bin(centre).round() as isize;
+        let span_bins = (band_hi - band_lo + 1) as f64;
+        let t_len = len as f64 * dt;
+        let m = fast_len(((8.0 * f0 * t_len).ceil() as usize).max((2.0 * span_bins) as usize + 8));
+        self.base.clear();
+        self.base.resize(m, Complex::new(0.0, 0.0));
+        for k in band_lo..=band_hi {
+            let shift = k as isize - kc;
+            let idx = shift.rem_euclid(m as isize) as usize;
+            self.base[idx] += self.spectrum[k] * (2.0 * gain(k as f64 * df) * scale);
+        }
+        let plan = self.complex.plan_fft_inverse(m);
+        self.scratch
+            .resize(plan.get_inplace_scratch_len(), Complex::new(0.0, 0.0));
+        plan.process_with_scratch(&mut self.base, &mut self.scratch);
+        let step = t_len / m as f64;
+        let fcb = kc as f64 * df;
+        let t_end = (n - 1) as f64 * dt;
+        let count = ((t_end / step).floor() as usize + 1).min(m);
+        let t: Vec<f64> = (0..count).map(|j| j as f64 * step).collect();
+        let amplitude: Vec<f64> = self.base[..count].iter().map(|z| z.norm()).collect();
+        let frequency: Vec<f64> = (0..count)
+            .map(|j| {
+                let (a, b) = (j.saturating_sub(1), (j + 1).min(count - 1));
+                if a == b {
+                    return fcb;
+                }
+                let dphi = (self.base[b] * self.base[a].conj()).arg();
+                fcb + dphi / (2.0 * PI * step * (b - a) as f64)
+            })
+            .collect();
+        AnalyticEnvelope {
+            t,
+            amplitude,
+            frequency,
+            centre,
+            sigma_f,
+            noise,
+            trim,
+            peaks,
+        }
+    }
+}
+
+/// Least-squares line a + b·i through the samples.
+fn line_fit(y: &[f64]) -> (f64, f64) {
+    let n = y.len() as f64;
+    let xm = (n - 1.0) / 2.0;
+    let ym = y.iter().sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for (i, &v) in y.iter().enumerate() {
+        let dx = i as f64 - xm;
+        sxy += dx * (v - ym);
+        sxx += dx * dx;
+    }
+    let b = if sxx > 0.0 { sxy / sxx } else { 0.0 };
+    (ym - b * xm, b)
+}
+
+/// Local maxima of |x| (one per half cycle), refined by a parabola through the three samples.
+fn cycle_peaks(x: &[f64], scale: f64, dt: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    for i in 1..x.len().saturating_sub(1) {
+        let (a, b, c) = (x[i - 1].abs(), x[i].abs(), x[i + 1].abs());
+        if b > a
+            && b >= c
+            && x[i - 1].signum() == x[i].signum()
+            && x[i + 1].signum() == x[i].signum()
+        {
+            let den = a - 2.0 * b + c;
+            let (off, peak) = if den < 0.0 {
+                let off = 0.5 * (a - c) / den;
+                (off, b - 0.25 * (a - c) * off)
+            } else {
+                (0.0, b)
+            };
+            out.push(((i as f64 + off) * dt, peak * scale));
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fast_lengths_have_small_factors() {
+        assert_eq!(fast_len(1), 1);
+        assert_eq!(fast_len(7), 8);
+        assert_eq!(fast_len(1_000_001), 1_012_500);
+        assert_eq!(fast_len(97), 100);
+    }
+
+    #[test]
+    fn a_pure_exponential_decay_gives_its_envelope_and_frequency() {
+        // y = a e^{-αt} cos(2π f t): the Gaussian filter multiplies the envelope by a constant,
+        // so ln A has slope −α exactly, away from the ends.
+        let (fs, f, alpha) = (500.0, 7.9, 0.3);
+        let y: Vec<f64> = (0..10_000)
+            .map(|i| {
+                let t = i as f64 / fs;
+                0.003 * (-alpha * t).exp() * (2.0 * PI * f * t + 0.4).cos()
+            })
+            .collect();
+        let mut p = SignalProcessor::new();
+        let e = p.analyse(&y, fs, 7.8, 0.1);
+        let t_end = (y.len() - 1) as f64 / fs;
+        let mut worst_slope: f64 = 0.0;
+        let mut worst_f: f64 = 0.0;
+        for j in 1..e.t.len() - 1 {
+            if e.t[j] < e.trim || e.t[j] > t_end - e.trim {
+                continue;
+            }
+            let slope =
+                (e.amplitude[j + 1].ln() - e.amplitude[j - 1].ln()) / (e.t[j + 1] - e.t[j - 1]);
+            worst_slope = worst_slope.max((slope + alpha).abs());
+            worst_f = worst_f.max((e.frequency[j] - f).abs());
+            // and the amplitude itself: the Gaussian gain at f times e^{α²σt²/2}.
+            let st = 1.0 / (2.0 * PI * e.sigma_f);
+            let g = (-0.5 * ((f - e.centre) / e.sigma_f).powi(2)).exp()
+                * (0.5 * alpha * alpha * st * st).exp();
+            let exact = 0.003 * (-alpha * e.t[j]).exp() * g;
+            assert!(
+                (e.amplitude[j] / exact - 1.0).abs() < 1e-4,
+                "{} {}",
+                e.amplitude[j],
+                exact
+            );
+        }
+        assert!(worst_slope < 1e-4, "{worst_slope}");
+        assert!(worst_f < 1e-4, "{worst_f}");
+        // the per-cycle peaks lie on the envelope
+        assert!(e.peaks.len() > 2 * 150);
+        // (what the flanks hold here is the leakage of the record's abrupt start, not noise)
+        assert!(e.noise < 1e-2 * 0.003, "{}", e.noise);
+    }
+
+    #[test]
+    fn noise_level_is_estimated_from_the_flanks() {
+        let fs = 1000.0;
+        let mut rng = crate::testing::SplitMix64(7);
+        let sigma = 1e-3;
+        let y: Vec<f64> = (0..200_000)
+            .map(|i| {
+                let t = i as f64 / fs;
+                0.01 * (2.0 * PI * 8.0 * t).cos() + sigma * super::super::synthetic::gauss(&mut rng)
+            })
+            .collect();
+        let mut p = SignalProcessor::new();
+        let e = p.analyse(&y, fs, 8.0, 0.1);
+        // Filtered white noise: σ_z² = σ² Σ|G|²/N ≈ σ² · 4 · σf √π / fs (positive side only).
+        let expect = (sigma * sigma * 4.0 * e.sigma_f * PI.sqrt() / fs).sqrt();
+        assert!(
+            (e.noise / expect - 1.0).abs() < 0.1,
+            "{} {}",
+            e.noise,
+            expect
+        );
+    }
+}

@@ -1,0 +1,422 @@
+//! Identification against records integrated from a known H1* (Eq. 8, [`super::synthetic`]).
+
+use super::synthetic::{add_white_noise, Eq8};
+use super::*;
+use crate::aero::{Envelope, Term};
+use crate::response::SteadySolver;
+use std::f64::consts::PI;
+
+/// Marra-like set-up (B/D = 4 rectangle, m ≈ 7.3 kg/m, ω0 ≈ 49.5 rad/s).
+pub(crate) const SETUP: Setup = Setup {
+    mass: 7.3,
+    omega: 49.5,
+    density: 1.22,
+    depth: 0.075,
+};
+
+/// The known H1*(A): an Eq. 12 curve shaped like the B/D = 4 rectangle's.
+pub(crate) fn truth() -> Envelope {
+    Envelope::new(
+        -4.0,
+        vec![Term { p: 30.0, c: 0.015 }, Term { p: 10.0, c: 0.05 }],
+    )
+    .unwrap()
+}
+
+pub(crate) fn eq8(xi0: f64) -> Eq8 {
+    Eq8 {
+        mass: SETUP.mass,
+        omega: SETUP.omega,
+        damping: xi0,
+        density: SETUP.density,
+        depth: SETUP.depth,
+    }
+}
+
+fn record(xi0: f64, a0: f64, duration: f64, fs: f64) -> Record {
+    let e = truth();
+    let (t, y) = eq8(xi0).simulate(|a| e.h1(a), None, a0, duration, fs);
+    Record::new(&t, &y).unwrap()
+}
+
+/// Largest relative error of `c` against the truth over the middle 80 % of its range.
+fn middle_error(c: &H1Curve) -> f64 {
+    let e = truth();
+    let (lo, hi) = (c.amplitudes[0], c.amplitudes[c.amplitudes.len() - 1]);
+    let (a0, a1) = (lo + 0.1 * (hi - lo), hi - 0.1 * (hi - lo));
+    c.amplitudes
+        .iter()
+        .zip(&c.h1)
+        .filter(|(a, _)| **a >= a0 && **a <= a1)
+        .map(|(&a, &h)| ((h - e.h1(a)) / e.h1(a)).abs())
+        .fold(0.0, f64::max)
+}
+
+fn opts(bootstrap: usize) -> Options {
+    Options {
+        bootstrap,
+        ..Options::default()
+    }
+}
+
+fn noisy(xi0: f64, a0: f64, duration: f64, fs: f64, seed: u64) -> Record {
+    let e = truth();
+    let (t, mut y) = eq8(xi0).simulate(|a| e.h1(a), None, a0, duration, fs);
+    add_white_noise(&mut y, 0.01 * steady(xi0) * SETUP.depth, seed);
+    Record::new(&t, &y).unwrap()
+}
+
+/// The true steady amplitude at ξ0 (Eq. 11 on the true curve).
+fn steady(xi0: f64) -> f64 {
+    SteadySolver::new(truth())
+        .peak(SETUP.h1_per_damping() * xi0)
+        .amplitude
+}
+
+fn run(r: &Record, xi0: f64, o: &Options) -> H1Curve {
+    identify(
+        &mut SignalProcessor::new(),
+        r,
+        &SETUP,
+        &StillAir::Constant(xi0),
+        o,
+    )
+    .unwrap()
+}
+
+/// (covered, counted) amplitudes of the band.
+fn coverage(c: &H1Curve) -> (usize, usize) {
+    let e = truth();
+    let (lo, hi) = c.band().unwrap();
+    let mut n = (0, 0);
+    for k in 0..c.amplitudes.len() {
+        if lo[k].is_finite() {
+            n.1 += 1;
+            let t = e.h1(c.amplitudes[k]);
+            if lo[k] <= t && t <= hi[k] {
+                n.0 += 1;
+            }
+        }
+    }
+    n
+}
+
+/// Largest relative error of the peak amplitudes predicted from `c` (as a PCHIP curve)
+/// against those of the true curve, at damping levels whose true peak lies in the middle
+/// 80 % of the curve's range.
+fn peak_error(c: &H1Curve) -> f64 {
+    let e = truth();
+    let curve = c.curve(8.14).unwrap();
+    let solver = SteadySolver::new(&curve);
+    let (lo, hi) = (c.amplitudes[0], c.amplitudes[c.amplitudes.len() - 1]);
+    let mut worst: f64 = 0.0;
+    for k in 1..10 {
+        let a = lo + (hi - lo) * (0.1 + 0.08 * k as f64);
+        let level = e.h1(a);
+        let got = solver.peak(level).amplitude;
+        worst = worst.max((got - a).abs() / a);
+    }
+    worst
+}
+
+#[test]
+fn clean_decay_and_grow_records_give_h1_within_2_percent_and_peaks_within_3() {
+    for (xi0, a0) in [(0.005, 0.045), (0.003, 0.002)] {
+        let c = run(&record(xi0, a0, 30.0, 500.0), xi0, &opts(0));
+        let err = middle_error(&c);
+        assert!(err < 0.02, "ξ0 {xi0}: H1* error {err}");
+        let pe = peak_error(&c);
+        assert!(pe < 0.03, "ξ0 {xi0}: peak error {pe}");
+        // it reached the true steady amplitude, and says so
+        let s = c.steady_amplitudes[0];
+        assert!((s / steady(xi0) - 1.0).abs() < 0.01, "{s}");
+    }
+}
+
+#[test]
+fn noisy_records_give_h1_within_8_percent_and_bands_that_cover_the_truth() {
+    const SEEDS: u64 = 3;
+    let (mut covered, mut counted) = (0, 0);
+    for (i, (xi0, a0)) in [(0.005, 0.045), (0.003, 0.002)].into_iter().enumerate() {
+        for seed in 0..SEEDS {
+            let r = noisy(xi0, a0, 30.0, 500.0, 11 + 7 * seed + i as u64);
+            let c = run(&r, xi0, &opts(100));
+            let err = middle_error(&c);
+            assert!(err < 0.08, "ξ0 {xi0} seed {seed}: H1* error {err}");
+            let pe = peak_error(&c);
+            assert!(pe < 0.03, "ξ0 {xi0} seed {seed}: peak error {pe}");
+            let (a, b) = coverage(&c);
+            covered += a;
+            counted += b;
+        }
+    }
+    let frac = covered as f64 / counted as f64;
+    eprintln!("coverage {frac}");
+    assert!(
+        frac >= 0.85,
+        "the 90 % band covers the truth at {frac} of the amplitudes"
+    );
+}
+
+#[test]
+fn decay_and_grow_records_of_one_ur_agree_where_they_overlap() {
+    // Decay at ξ0 = 0.005 covers A ≈ 0.020–0.036, grow at ξ0 = 0.003 covers 0.004–0.028.
+    for noise in [false, true] {
+        let (d, g) = if noise {
+            (
+                noisy(0.005, 0.045, 30.0, 500.0, 3),
+                noisy(0.003, 0.002, 30.0, 500.0, 4),
+            )
+        } else {
+            (
+                record(0.005, 0.045, 30.0, 500.0),
+                record(0.003, 0.002, 30.0, 500.0),
+            )
+        };
+        let o = opts(if noise { 60 } else { 0 });
+        let cd = run(&d, 0.005, &o);
+        let cg = run(&g, 0.003, &o);
+        assert_eq!(cd.methods, ["decay"]);
+        assert_eq!(cg.methods, ["grow"]);
+        let lo = cd.amplitudes[0].max(cg.amplitudes[0]);
+        let hi = cd.amplitudes[cd.amplitudes.len() - 1].min(cg.amplitudes[cg.amplitudes.len() - 1]);
+        assert!(hi > lo + 0.005, "overlap {lo}..{hi}");
+        let tol = if noise { 0.03 } else { 0.01 };
+        for k in 0..=20 {
+            let a = lo + (hi - lo) * k as f64 / 20.0;
+            let (x, y) = (
+                interp(&cd.amplitudes, &cd.h1, a),
+                interp(&cg.amplitudes, &cg.h1, a),
+            );
+            assert!(
+                ((x - y) / y).abs() < tol,
+                "noise {noise}: A {a}: decay {x} grow {y}"
+            );
+        }
+        let m = merge(&[cd, cg]);
+        assert_eq!(m.source(), "decay+grow");
+        let err = middle_error(&m);
+        assert!(err < if noise { 0.08 } else { 0.02 }, "merged error {err}");
+        assert_eq!(m.replicates.len(), o.bootstrap);
+    }
+}
+
+#[test]
+fn sampling_from_100_hz_to_5_khz() {
+    for fs in [100.0, 5000.0] {
+        let c = run(&record(0.005, 0.045, 30.0, fs), 0.005, &opts(0));
+        let err = middle_error(&c);
+        assert!(err < 0.02, "fs {fs}: {err}");
+    }
+    // 3.2 samples per cycle of f0 = 7.88 Hz are too few for the band-pass and is refused.
+    let r = record(0.005, 0.045, 30.0, 25.0);
+    let e = damping_curve(&mut SignalProcessor::new(), &r, &SETUP, &opts(0)).unwrap_err();
+    assert!(matches!(e, IdentifyError::Undersampled { .. }), "{e}");
+}
+
+#[test]
+fn a_slow_drift_is_removed() {
+    let e = truth();
+    let (t, mut y) = eq8(0.005).simulate(|a| e.h1(a), None, 0.045, 30.0, 500.0);
+    let a = steady(0.005) * SETUP.depth;
+    for (ti, yi) in t.iter().zip(y.iter_mut()) {
+        // a trend and a slow wander of the mean, both larger than the oscillation
+        *yi += 2.0 * a * ti / 30.0 + 1.5 * a * (2.0 * PI * 0.05 * ti).sin() + 0.003;
+    }
+    let c = run(&Record::new(&t, &y).unwrap(), 0.005, &opts(0));
+    let err = middle_error(&c);
+    assert!(err < 0.02, "{err}");
+}
+
+#[test]
+fn a_second_mode_is_filtered_out_or_refused_when_it_beats() {
+    let e = truth();
+    let (t, y) = eq8(0.005).simulate(|a| e.h1(a), None, 0.045, 30.0, 500.0);
+    let f0 = SETUP.omega / (2.0 * PI);
+    let a = steady(0.005) * SETUP.depth;
+    let with_mode = |ratio: f64| {
+        let y2: Vec<f64> = t
+            .iter()
+            .zip(&y)
+            .map(|(&ti, &yi)| {
+                yi + 0.5 * a * (-0.05 * ti).exp() * (2.0 * PI * ratio * f0 * ti).sin()
+            })
+            .collect();
+        Record::new(&t, &y2).unwrap()
+    };
+    // A torsion-like mode at 2.2 f0 is far outside the band: no effect.
+    let c = run(&with_mode(2.2), 0.005, &opts(0));
+    assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
+    // A mode at 1.15 f0 falls in the default band and makes the amplitude beat: refused.
+    let err = damping_curve(
+        &mut SignalProcessor::new(),
+        &with_mode(1.15),
+        &SETUP,
+        &opts(0),
+    )
+    .unwrap_err();
+    assert!(matches!(err, IdentifyError::Beating { .. }), "{err}");
+    assert!(err.to_string().contains("bandwidth"), "{err}");
+    // With the band narrowed as the message says, it is filtered out again.
+    let narrow = Options {
+        band: 0.025,
+        ..opts(0)
+    };
+    let c = run(&with_mode(1.15), 0.005, &narrow);
+    assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
+}
+
+#[test]
+fn a_record_that_never_settles_is_used_over_its_range_with_a_warning() {
+    let c = run(&record(0.005, 0.045, 6.0, 500.0), 0.005, &opts(0));
+    assert!(c.steady_amplitudes.is_empty());
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("before reaching a steady state")),
+        "{:?}",
+        c.warnings
+    );
+    assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
+    assert!(c.amplitudes[0] > 1.2 * steady(0.005));
+}
+
+#[test]
+fn steady_and_contradicted_records_are_refused() {
+    let s = steady(0.005);
+    let r = record(0.005, s, 20.0, 500.0);
+    let e = damping_curve(&mut SignalProcessor::new(), &r, &SETUP, &opts(0)).unwrap_err();
+    assert!(matches!(e, IdentifyError::Steady { .. }), "{e}");
+    let r = record(0.005, 0.045, 20.0, 500.0);
+    let o = Options {
+        kind: Some(Kind::Grow),
+        ..opts(0)
+    };
+    let e = damping_curve(&mut SignalProcessor::new(), &r, &SETUP, &o).unwrap_err();
+    assert!(matches!(e, IdentifyError::KindMismatch { .. }), "{e}");
+    // Noise alone.
+    let mut y = vec![0.0; 20_000];
+    add_white_noise(&mut y, 1e-4, 9);
+    let t: Vec<f64> = (0..y.len()).map(|i| i as f64 / 500.0).collect();
+    let e = damping_curve(
+        &mut SignalProcessor::new(),
+        &Record::new(&t, &y).unwrap(),
+        &SETUP,
+        &opts(0),
+    );
+    assert!(e.is_err(), "{:?}", e.map(|c| c.kind));
+}
+
+#[test]
+fn bad_samples_are_refused_with_their_index() {
+    let t: Vec<f64> = (0..100).map(|i| i as f64 * 0.01).collect();
+    let y = vec![0.0; 100];
+    assert!(matches!(
+        Record::new(&t[..50], &y[..50]),
+        Err(IdentifyError::TooShort { .. })
+    ));
+    let mut y2 = y.clone();
+    y2[70] = f64::NAN;
+    assert_eq!(
+        Record::new(&t, &y2),
+        Err(IdentifyError::NotFinite {
+            sample: 70,
+            what: "y"
+        })
+    );
+    let mut t2 = t.clone();
+    t2[40] = t2[39];
+    assert!(matches!(
+        Record::new(&t2, &y),
+        Err(IdentifyError::TimeNotIncreasing { sample: 40, .. })
+    ));
+    let mut t3 = t.clone();
+    for v in &mut t3[60..] {
+        *v += 0.003;
+    }
+    assert!(matches!(
+        Record::new(&t3, &y),
+        Err(IdentifyError::UnevenSampling { sample: 60, .. })
+    ));
+}
+
+#[test]
+fn amplitude_dependent_still_air_damping_from_a_wind_off_decay() {
+    // ξ0(A) rising with amplitude (friction-like), the same in the wind-off and wind-on tests.
+    let xi0 = |a: f64| 0.003 + 0.06 * a;
+    let e = truth();
+    let (t, y) = eq8(0.0).simulate(|_| 0.0, Some(&xi0), 0.05, 40.0, 500.0);
+    let mut p = SignalProcessor::new();
+    let off = damping_curve(&mut p, &Record::new(&t, &y).unwrap(), &SETUP, &opts(0)).unwrap();
+    assert_eq!(off.kind, Kind::Decay);
+    for (a, x) in off
+        .amplitudes
+        .iter()
+        .zip(&off.xi)
+        .skip(2)
+        .take(off.amplitudes.len() - 4)
+    {
+        assert!(
+            (x / xi0(*a) - 1.0).abs() < 0.01,
+            "A {a}: ξ0 {x} vs {}",
+            xi0(*a)
+        );
+    }
+    let (t, y) = eq8(0.0).simulate(|a| e.h1(a), Some(&xi0), 0.045, 30.0, 500.0);
+    let c = identify(
+        &mut p,
+        &Record::new(&t, &y).unwrap(),
+        &SETUP,
+        &StillAir::Measured(off),
+        &opts(0),
+    )
+    .unwrap();
+    assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
+    // Taking ξ0 as a constant (its value at the steady amplitude) instead is visibly wrong.
+    let a_s = c.steady_amplitudes[0];
+    let c2 = identify(
+        &mut p,
+        &Record::new(&t, &y).unwrap(),
+        &SETUP,
+        &StillAir::Constant(xi0(a_s)),
+        &opts(0),
+    )
+    .unwrap();
+    assert!(middle_error(&c2) > 0.03, "{}", middle_error(&c2));
+}
+
+#[test]
+fn steady_points_correct_a_transient_curve_with_a_wrong_still_air_damping() {
+    // The record was made at ξ0 = 0.005 but is analysed with 0.0055 (10 % off): the
+    // transient H1* is shifted by 2m·0.0005/(ρD²) ≈ 1.06. Steady amplitudes measured at three
+    // Sc (points on the true curve, Eq. 11) put it back.
+    let r = record(0.005, 0.045, 30.0, 500.0);
+    let wrong = run(&r, 0.0055, &opts(40));
+    assert!(middle_error(&wrong) > 0.05, "{}", middle_error(&wrong));
+    let e = truth();
+    let pts: Vec<(f64, f64)> = [0.022, 0.028, 0.034, 0.05]
+        .iter()
+        .map(|&a| (a, e.h1(a)))
+        .collect();
+    let c = combine_with_steady(&wrong, &pts, 40, 1);
+    assert_eq!(c.source(), "decay+steady");
+    assert!(c.amplitudes.contains(&0.05));
+    assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
+    assert!(c
+        .warnings
+        .iter()
+        .any(|w| w.contains("differs from the steady point")));
+    let (lo, hi) = c.band().unwrap();
+    assert!(lo.iter().zip(&hi).all(|(l, h)| l.is_nan() || l <= h));
+    // Steady points alone: a curve through them with resampling replicates.
+    let s = steady_curve(&pts, 50, 2);
+    assert_eq!(s.h1.len(), 4);
+    assert_eq!(s.replicates.len(), 50);
+}
+
+#[test]
+fn a_record_of_a_million_samples_is_handled() {
+    // 200 s at 5 kHz: the analysis is a few FFTs and a small smoothing problem.
+    let c = run(&record(0.005, 0.045, 200.0, 5000.0), 0.005, &opts(0));
+    assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
+}
