@@ -174,7 +174,7 @@ impl PSplineFit {
             h,
             intervals,
         };
-        let (spline, lambda, edf) = fit.select(y);
+        let (spline, lambda, edf) = fit.select(y, None);
         fit.residuals = t
             .iter()
             .zip(y)
@@ -200,8 +200,9 @@ impl PSplineFit {
         self.d.iter().map(|di| 1.0 / (1.0 + lambda * di)).sum()
     }
 
-    /// GCV's λ (times [`UNDERSMOOTH`]) for data `y`, and the spline and edf there.
-    fn select(&self, y: &[f64]) -> (Spline, f64, f64) {
+    /// GCV's λ (times [`UNDERSMOOTH`]) for data `y`, and the spline and edf there; with
+    /// `near` (a log10 λ/scale) the search is confined to a decade either side of it.
+    fn select(&self, y: &[f64], near: Option<f64>) -> (Spline, f64, f64) {
         let nb = self.intervals + 3;
         let mut r = DVector::<f64>::zeros(nb);
         for (i, &(j, b)) in self.rows.iter().enumerate() {
@@ -231,7 +232,10 @@ impl PSplineFit {
             rss / n / (denom * denom)
         };
         // Coarse grid, then golden-section refinement around the best point.
-        let grid: Vec<f64> = (0..=28).map(|i| -8.0 + 0.5 * i as f64).collect();
+        let grid: Vec<f64> = match near {
+            None => (0..=28).map(|i| -8.0 + 0.5 * i as f64).collect(),
+            Some(c) => (0..=4).map(|i| c - 1.0 + 0.5 * i as f64).collect(),
+        };
         let vals: Vec<f64> = grid.iter().map(|&g| gcv(g)).collect();
         let ibest = (0..grid.len())
             .min_by(|&a, &b| vals[a].total_cmp(&vals[b]))
@@ -243,7 +247,7 @@ impl PSplineFit {
         let g = 0.618_033_988_749_895;
         let (mut x1, mut x2) = (bnd - g * (bnd - a), a + g * (bnd - a));
         let (mut f1, mut f2) = (gcv(x1), gcv(x2));
-        for _ in 0..12 {
+        for _ in 0..if near.is_some() { 6 } else { 12 } {
             if f1 < f2 {
                 bnd = x2;
                 x2 = x1;
@@ -296,7 +300,8 @@ impl PSplineFit {
 
     /// The spline through new data `y` at the same times and weights, λ chosen afresh.
     pub fn refit(&self, y: &[f64]) -> Spline {
-        self.select(y).0
+        let near = (self.lambda / (self.scale * UNDERSMOOTH)).log10();
+        self.select(y, Some(near)).0
     }
 }
 

@@ -1,7 +1,9 @@
 //! Synthetic free-vibration records for tests, benchmarks and the bundled example: an
 //! accurate fixed-step RK4 integration of the sectional equation of motion (paper Eq. 8),
 //!
-//!     ÿ + ω0 [2ξ0 − (ρD²/m) H1*(A)] ẏ + ω0² y = 0,   A = √(y² + (ẏ/ω0)²) / D,
+//! ```text
+//! ÿ + ω0 [2ξ0 − (ρD²/m) H1*(A)] ẏ + ω0² y = 0,   A = √(y² + (ẏ/ω0)²) / D,
+//! ```
 //!
 //! with the describing function evaluated at the instantaneous amplitude. Written here, and
 //! kept independent of the identification code, so that records made from a known H1* can
