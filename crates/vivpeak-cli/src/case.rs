@@ -45,6 +45,7 @@ struct RawAero {
     terms: Option<Spanned<toml::Value>>,
     envelope: Option<Spanned<RawEnvelope>>,
     vdp: Option<RawVdp>,
+    signal: Option<Spanned<Vec<Spanned<crate::signal::RawSignal>>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -107,6 +108,8 @@ pub struct Aero {
     pub envelope: Option<Envelope>,
     /// A van der Pol model given directly (`[aero.vdp]`).
     pub vdp: Option<VanDerPol>,
+    /// H1* identified from free-vibration records (`[[aero.signal]]`, paper Sec. 4).
+    pub signal: Option<crate::signal::Identified>,
 }
 
 /// A validated case.
@@ -171,7 +174,24 @@ impl Case {
                 "missing table; give at least one source of H1*: family, steady, peaks, [aero.envelope] or [aero.vdp]",
             )
         })?;
-        let aero = load_aero(&src, &dir, &section, ra)?;
+        let mut aero = load_aero(&src, &dir, &section, ra)?;
+        if let Some(sig) = &ra.signal {
+            if sig.get_ref().is_empty() {
+                return Err(src.error(
+                    Some(sig.span()),
+                    "[[aero.signal]]",
+                    "the list of records is empty",
+                ));
+            }
+            aero.signal = Some(crate::signal::load_signals(
+                &src,
+                &dir,
+                &section,
+                &air,
+                sig.get_ref(),
+                aero.steady.as_ref(),
+            )?);
+        }
         let scruton = raw
             .sectional
             .as_ref()
@@ -324,11 +344,12 @@ fn load_aero(
         && peaks.is_none()
         && envelope.is_none()
         && vdp.is_none()
+        && ra.signal.is_none()
     {
         return Err(src.error(
             None,
             "[aero]",
-            "no source of H1*: give family, steady, peaks, [aero.envelope] or [aero.vdp]",
+            "no source of H1*: give family, steady, peaks, [[aero.signal]], [aero.envelope] or [aero.vdp]",
         ));
     }
     Ok(Aero {
@@ -338,6 +359,7 @@ fn load_aero(
         terms,
         envelope,
         vdp,
+        signal: None,
     })
 }
 

@@ -6,4 +6,5 @@ pub mod data;
 pub mod diag;
 pub mod output;
 pub mod run;
+pub mod signal;
 pub mod table;

@@ -92,6 +92,9 @@ pub fn render(report: &Report) -> String {
                 ))
         );
     }
+    if let Some(rows) = &report.identified {
+        crate::signal::render_identified(report, rows, &mut out);
+    }
     if let Some(rows) = &report.comparison {
         let _ = writeln!(out, "Measured peak amplitudes against the models");
         let mut t = Table::new([
@@ -151,6 +154,10 @@ pub fn render(report: &Report) -> String {
         if has_df {
             head.extend(["A DF", "Ur at peak"]);
         }
+        let has_band = rows.iter().any(|r| r.amax_low.is_some());
+        if has_band {
+            head.extend(["90 % low", "90 % high"]);
+        }
         head.extend(["A van der Pol", "note"]);
         let mut t = Table::new(head);
         let step = rows.len().div_ceil(MAX_TABLE_ROWS).max(1);
@@ -165,6 +172,9 @@ pub fn render(report: &Report) -> String {
             ];
             if has_df {
                 cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
+            }
+            if has_band {
+                cells.extend([num(r.amax_low, 4), num(r.amax_high, 4)]);
             }
             let note = match (r.tail, r.extrapolated) {
                 ("unbounded", _) => "unbounded growth",

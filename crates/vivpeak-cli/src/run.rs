@@ -110,6 +110,10 @@ pub struct SectionalJson {
     pub level: f64,
     /// Envelope model peak A (Eq. 12); null without an envelope or when unbounded.
     pub amax: Option<f64>,
+    /// Lower end of the 90 % bootstrap band on `amax` (null without bands).
+    pub amax_low: Option<f64>,
+    /// Upper end of the 90 % bootstrap band on `amax` (null without bands).
+    pub amax_high: Option<f64>,
     /// DF model peak over Ur; null without a family.
     pub amax_df: Option<f64>,
     /// Ur of the DF peak.
@@ -152,7 +156,7 @@ pub struct PointJson {
     pub amplitude: f64,
     /// H1*.
     pub h1: f64,
-    /// "family", "steady" or "peaks".
+    /// "family", "steady", "identified" or "peaks".
     pub source: &'static str,
     /// Ur (family, steady) or null.
     pub ur: Option<f64>,
@@ -177,6 +181,12 @@ pub struct Report {
     pub sectional: Option<Vec<SectionalJson>>,
     /// Measured peaks against the models (null without peak data).
     pub comparison: Option<Vec<ComparisonJson>>,
+    /// H1* identified from `[[aero.signal]]` records (null without them).
+    pub identified: Option<Vec<crate::signal::IdentifiedJson>>,
+    /// The records behind `identified` (null without them).
+    pub records: Option<Vec<crate::signal::RecordJson>>,
+    /// The 90 % bootstrap band on the fitted envelope (null without bands).
+    pub envelope_band: Option<Vec<crate::signal::BandJson>>,
     /// Warnings for the user.
     pub warnings: Vec<String>,
 }
@@ -191,6 +201,9 @@ pub struct Models {
     pub envelope: Option<(Envelope, Option<fit::EnvelopeFit>)>,
     /// The van der Pol model and its fit residual, if any.
     pub vdp: Option<(VanDerPol, Option<f64>)>,
+    /// Bootstrap replicates of the fitted envelope, from the replicates of the identified
+    /// curves (empty without `[[aero.signal]]` bands).
+    pub replicates: Vec<Envelope>,
 }
 
 impl Models {
@@ -204,12 +217,24 @@ impl Models {
             curves.extend(f.curves().iter().cloned());
         }
         if let Some(s) = &aero.steady {
-            curves.extend(s.family.curves().iter().cloned());
+            // A steady curve combined into an identified one enters through the latter.
+            curves.extend(
+                s.family
+                    .curves()
+                    .iter()
+                    .filter(|c| !aero.signal.as_ref().is_some_and(|i| i.replaces(c.ur())))
+                    .cloned(),
+            );
+        }
+        if let Some(i) = &aero.signal {
+            curves.extend(i.family_curves().map_err(|e| {
+                InputError(format!("{}: [[aero.signal]]: {e}", case.path.display()))
+            })?);
         }
         let family = if curves.is_empty() {
             None
         } else {
-            let steady_only = aero.family.is_none();
+            let steady_only = aero.family.is_none() && aero.signal.is_none();
             let fam = Family::new(curves).map_err(|e| {
                 InputError(format!(
                     "{}: [aero] family and steady data: {e}; give each Ur in one file only",
@@ -248,11 +273,16 @@ impl Models {
             }
             None => None,
         };
+        let replicates = match (&aero.signal, &envelope) {
+            (Some(i), Some((_, Some(_)))) => crate::signal::replicate_envelopes(case, i),
+            _ => Vec::new(),
+        };
         Ok(Models {
             points,
             family,
             envelope,
             vdp,
+            replicates,
         })
     }
 }
@@ -331,6 +361,8 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
                     scruton: sc,
                     level,
                     amax: peak.as_ref().and_then(finite_peak),
+                    amax_low: None,
+                    amax_high: None,
                     amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
                     ur_peak: df.as_ref().and_then(|d| d.ur_peak),
                     amax_vdp: vdp.and_then(|v| vdp_amplitude(&v, level)),
@@ -351,6 +383,8 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
                 }
             })
             .collect();
+        let mut rows = rows;
+        crate::signal::peak_bands(&models.replicates, &mut rows);
         if extrapolated > 0 {
             let range = models
                 .envelope
@@ -399,6 +433,11 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
         .iter()
         .map(|p| {
             let (source, ur, scruton) = match p.source {
+                Source::Family { ur } | Source::Steady { ur }
+                    if case.aero.signal.as_ref().is_some_and(|i| i.has(ur)) =>
+                {
+                    ("identified", Some(ur), None)
+                }
                 Source::Family { ur } => ("family", Some(ur), None),
                 Source::Steady { ur } => ("steady", Some(ur), None),
                 Source::Peak { scruton } => ("peaks", None, Some(scruton)),
@@ -413,6 +452,15 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
         })
         .collect();
 
+    let (identified, records, envelope_band) = match &case.aero.signal {
+        Some(i) => {
+            warnings.extend(i.warnings.iter().cloned());
+            let (a, b, c) = crate::signal::report(i, &models);
+            (Some(a), Some(b), c)
+        }
+        None => (None, None, None),
+    };
+
     Ok(Report {
         case: case.path.display().to_string(),
         section: [section.width, section.depth],
@@ -421,6 +469,9 @@ pub fn run(case: &Case) -> Result<Report, InputError> {
         points,
         sectional,
         comparison,
+        identified,
+        records,
+        envelope_band,
         warnings,
     })
 }

@@ -345,6 +345,9 @@ pub struct DampingCurve {
     pub replicates: Vec<Vec<f64>>,
     /// The amplitude the record settles at, when it reaches a steady state.
     pub steady_amplitude: Option<f64>,
+    /// Why not, when it does not (a warning for a wind-on record; a wind-off decay is
+    /// expected to end so).
+    pub unsettled: Option<String>,
     /// Median instantaneous frequency, Hz.
     pub frequency: f64,
     /// RMS relative difference between the per-cycle peaks and the analytic amplitude.
@@ -568,17 +571,15 @@ pub fn damping_curve(
         .sum::<f64>()
         / tail as f64;
     let max_rate = rate.iter().map(|r| r.abs()).fold(0.0, f64::max);
-    let steady_amplitude = if end_rate < 0.1 * max_rate {
-        Some(a_end)
-    } else {
-        warnings.push(format!(
+    let steady_amplitude = (end_rate < 0.1 * max_rate).then_some(a_end);
+    let unsettled = steady_amplitude.is_none().then(|| {
+        format!(
             "the record ends before reaching a steady state (ξ_tot still {:.2e} at its end, {:.0} % of its largest value): H1* is known up to A = {:.5} only and the steady amplitude of this Sc is not seen",
             rate[rate.len() - 1],
             100.0 * end_rate / max_rate,
             a_end
-        ));
-        None
-    };
+        )
+    });
     // Cross-check against the per-cycle peaks of the band-passed signal.
     let (mut s2, mut np) = (0.0, 0usize);
     for &(tp, pk) in &env.peaks {
@@ -660,6 +661,7 @@ pub fn damping_curve(
         xi,
         replicates,
         steady_amplitude,
+        unsettled,
         frequency: fmed,
         peak_mismatch,
         noise_ratio: env.noise / (amax.max(f64::MIN_POSITIVE)),
@@ -756,6 +758,7 @@ pub fn identify(
     let d = damping_curve(processor, record, setup, options)?;
     let k = setup.h1_per_damping();
     let mut warnings = d.warnings.clone();
+    warnings.extend(d.unsettled.clone());
     let keep: Vec<usize> = (0..d.amplitudes.len())
         .filter(|&i| still_air.at(d.amplitudes[i], None).is_finite())
         .collect();

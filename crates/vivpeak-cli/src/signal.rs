@@ -1,0 +1,637 @@
+//! `[[aero.signal]]`: free-vibration records (decay- or grow-to-resonance) from which H1*(A)
+//! is identified at one Ur (paper Sec. 4), read, validated and run through
+//! [`vivpeak::identify`]. Records of one Ur are merged; where the case also has steady
+//! amplitudes at that Ur, the two methods are combined ([`vivpeak::identify::combine_with_steady`]).
+//!
+//! Keys of one entry (SI units; paths relative to the case file):
+//! `file` (CSV with columns t,y in s and m), `ur` or `u` (m/s), `mass` (kg/m), `omega`
+//! (rad/s) or `frequency` (Hz), `damping` (ξ0) or `still_air` (a wind-off decay CSV),
+//! optional `kind` ("decay" | "grow"; detected when absent), `bandwidth` (σf/f0 of the
+//! Gaussian band-pass, default 0.1), `points` (amplitudes reported, default 25), `bootstrap`
+//! (replicates for the 90 % bands, default 200, 0 for none) and `seed` (default 1).
+
+use crate::case::SteadyData;
+use crate::data::{read_table, Table};
+use crate::diag::{InputError, Source};
+use serde::Deserialize;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+use vivpeak::aero::Curve;
+use vivpeak::identify::signal::SignalProcessor;
+use vivpeak::identify::{
+    self, combine_with_steady, damping_curve, merge, DampingCurve, H1Curve, IdentifyError, Kind,
+    Options, Record, Setup, StillAir,
+};
+use vivpeak::section::{Air, Section};
+
+/// One `[[aero.signal]]` entry as read.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawSignal {
+    file: Spanned<String>,
+    ur: Option<Spanned<f64>>,
+    u: Option<Spanned<f64>>,
+    mass: Option<Spanned<f64>>,
+    omega: Option<Spanned<f64>>,
+    frequency: Option<Spanned<f64>>,
+    damping: Option<Spanned<f64>>,
+    still_air: Option<Spanned<String>>,
+    kind: Option<Spanned<String>>,
+    bandwidth: Option<Spanned<f64>>,
+    points: Option<Spanned<i64>>,
+    bootstrap: Option<Spanned<i64>>,
+    seed: Option<Spanned<i64>>,
+}
+
+/// Largest bootstrap count accepted.
+pub const MAX_BOOTSTRAP: i64 = 100_000;
+
+/// What one record gave, for the report.
+#[derive(Debug, Clone)]
+pub struct RecordInfo {
+    /// The record's file as given in the case.
+    pub file: String,
+    /// Reduced speed.
+    pub ur: f64,
+    /// Decay or grow (given or detected).
+    pub kind: &'static str,
+    /// The amplitude it settled at, if it did.
+    pub steady_amplitude: Option<f64>,
+    /// The amplitude range identified.
+    pub amplitude_range: [f64; 2],
+}
+
+/// The identified H1* of one Ur.
+#[derive(Debug, Clone)]
+pub struct IdentifiedCurve {
+    /// Reduced speed.
+    pub ur: f64,
+    /// The curve, with replicates.
+    pub curve: H1Curve,
+    /// The records it came from.
+    pub files: Vec<String>,
+    /// Whether the case's steady amplitudes at this Ur were combined into it.
+    pub with_steady: bool,
+}
+
+/// Everything the `[[aero.signal]]` entries gave.
+#[derive(Debug, Clone)]
+pub struct Identified {
+    /// One curve per Ur, sorted by Ur.
+    pub curves: Vec<IdentifiedCurve>,
+    /// Per record.
+    pub records: Vec<RecordInfo>,
+    /// Warnings, each naming its record.
+    pub warnings: Vec<String>,
+}
+
+impl Identified {
+    /// Whether a steady-amplitude curve of reduced speed `ur` was combined into an identified
+    /// curve (and so must not enter the family a second time).
+    pub fn replaces(&self, ur: f64) -> bool {
+        self.curves
+            .iter()
+            .any(|c| c.with_steady && same_ur(c.ur, ur))
+    }
+
+    /// Whether `ur` is the reduced speed of an identified curve.
+    pub fn has(&self, ur: f64) -> bool {
+        self.curves.iter().any(|c| same_ur(c.ur, ur))
+    }
+
+    /// The PCHIP curves, for the family.
+    pub fn family_curves(&self) -> vivpeak::Result<Vec<Curve>> {
+        self.curves.iter().map(|c| c.curve.curve(c.ur)).collect()
+    }
+
+    /// Number of bootstrap replicates every curve has (0 when one has none).
+    pub fn replicates(&self) -> usize {
+        self.curves
+            .iter()
+            .map(|c| c.curve.replicates.len())
+            .min()
+            .unwrap_or(0)
+    }
+}
+
+/// The records of one Ur: (Ur, curves with their files, bootstrap count, seed).
+type UrGroup = (f64, Vec<(H1Curve, String)>, usize, u64);
+
+fn same_ur(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
+}
+
+fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
+    let x = *v.get_ref();
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(src.error(
+            Some(v.span()),
+            key,
+            format!("must be a positive number, got {x}"),
+        ))
+    }
+}
+
+fn count(
+    src: &Source,
+    v: &Option<Spanned<i64>>,
+    key: &str,
+    default: i64,
+    range: std::ops::RangeInclusive<i64>,
+) -> Result<i64, InputError> {
+    match v {
+        None => Ok(default),
+        Some(s) if range.contains(s.get_ref()) => Ok(*s.get_ref()),
+        Some(s) => Err(src.error(
+            Some(s.span()),
+            key,
+            format!(
+                "must be a whole number from {} to {}, got {}",
+                range.start(),
+                range.end(),
+                s.get_ref()
+            ),
+        )),
+    }
+}
+
+/// Maps a record error to a message naming the file and, for a sample, its line.
+fn record_error(t: &Table, e: IdentifyError) -> InputError {
+    match e {
+        IdentifyError::TimeNotIncreasing { sample, t: ti, previous } => t.error_at(
+            sample,
+            "t",
+            format!("time {ti} does not increase (previous {previous}); times must be strictly increasing"),
+        ),
+        IdentifyError::UnevenSampling { sample, dt, expected } => t.error_at(
+            sample,
+            "t",
+            format!("time step {dt} s differs from the record's step {expected} s by more than 5 %: resample the record uniformly"),
+        ),
+        IdentifyError::NotFinite { sample, what } => {
+            t.error_at(sample, what, "not a finite number")
+        }
+        other => InputError(format!("{}: {other}", t.path.display())),
+    }
+}
+
+fn read_record(path: &Path, what: &str) -> Result<(Table, Record), InputError> {
+    let t = read_table(path, what, &["t", "y"], &[])?;
+    let r = Record::new(t.column("t"), t.column("y")).map_err(|e| record_error(&t, e))?;
+    Ok((t, r))
+}
+
+/// Reads, validates and identifies every `[[aero.signal]]` entry; combines with the steady
+/// amplitudes of the same Ur when `steady` has them.
+pub fn load_signals(
+    src: &Source,
+    dir: &Path,
+    section: &Section,
+    air: &Air,
+    raw: &[Spanned<RawSignal>],
+    steady: Option<&SteadyData>,
+) -> Result<Identified, InputError> {
+    let mut processor = SignalProcessor::new();
+    let mut still_cache: HashMap<PathBuf, DampingCurve> = HashMap::new();
+    let mut per_ur: Vec<UrGroup> = Vec::new();
+    let mut records = Vec::new();
+    let mut warnings = Vec::new();
+    for (i, entry) in raw.iter().enumerate() {
+        let s = entry.get_ref();
+        let key = |k: &str| format!("[[aero.signal]] #{} {k}", i + 1);
+        let span = Some(entry.span());
+        let mass = match &s.mass {
+            Some(m) => positive(src, m, &key("mass"))?,
+            None => {
+                return Err(src.error(
+                    span,
+                    &key("mass"),
+                    "missing key; give the mass per unit span (kg/m)",
+                ))
+            }
+        };
+        let omega = match (&s.omega, &s.frequency) {
+            (Some(o), None) => positive(src, o, &key("omega"))?,
+            (None, Some(f)) => 2.0 * std::f64::consts::PI * positive(src, f, &key("frequency"))?,
+            (Some(o), Some(_)) => {
+                return Err(src.error(
+                    Some(o.span()),
+                    &key("omega"),
+                    "give omega (rad/s) or frequency (Hz), not both",
+                ))
+            }
+            (None, None) => {
+                return Err(src.error(
+                    span,
+                    &key("omega"),
+                    "missing key; give omega (rad/s) or frequency (Hz)",
+                ))
+            }
+        };
+        let f0 = omega / (2.0 * std::f64::consts::PI);
+        let ur = match (&s.ur, &s.u) {
+            (Some(u), None) => positive(src, u, &key("ur"))?,
+            (None, Some(u)) => section.reduced_speed(positive(src, u, &key("u"))?, f0),
+            (Some(u), Some(_)) => {
+                return Err(src.error(Some(u.span()), &key("ur"), "give ur or u (m/s), not both"))
+            }
+            (None, None) => {
+                return Err(src.error(
+                    span,
+                    &key("ur"),
+                    "missing key; give ur (reduced speed U/(f0 D)) or u (wind speed, m/s)",
+                ))
+            }
+        };
+        let kind = match &s.kind {
+            None => None,
+            Some(k) => match k.get_ref().as_str() {
+                "decay" => Some(Kind::Decay),
+                "grow" => Some(Kind::Grow),
+                other => {
+                    return Err(src.error(
+                        Some(k.span()),
+                        &key("kind"),
+                        format!("must be \"decay\" or \"grow\", got \"{other}\""),
+                    ))
+                }
+            },
+        };
+        let band = match &s.bandwidth {
+            None => 0.1,
+            Some(b) => {
+                let v = *b.get_ref();
+                if !(v.is_finite() && (0.005..=0.3).contains(&v)) {
+                    return Err(src.error(
+                        Some(b.span()),
+                        &key("bandwidth"),
+                        format!("must be between 0.005 and 0.3 (σf/f0 of the band-pass), got {v}"),
+                    ));
+                }
+                v
+            }
+        };
+        let options = Options {
+            band,
+            points: count(src, &s.points, &key("points"), 25, 3..=1000)? as usize,
+            bootstrap: count(src, &s.bootstrap, &key("bootstrap"), 200, 0..=MAX_BOOTSTRAP)?
+                as usize,
+            seed: count(src, &s.seed, &key("seed"), 1, 0..=i64::MAX)? as u64,
+            kind,
+        };
+        let setup = Setup {
+            mass,
+            omega,
+            density: air.density,
+            depth: section.depth,
+        };
+        let still = match (&s.damping, &s.still_air) {
+            (Some(d), None) => {
+                let x = *d.get_ref();
+                if !(x.is_finite() && (0.0..0.5).contains(&x)) {
+                    return Err(src.error(Some(d.span()), &key("damping"), format!("must be a damping ratio from 0 to 0.5, got {x}")));
+                }
+                StillAir::Constant(x)
+            }
+            (None, Some(f)) => {
+                let path = dir.join(f.get_ref());
+                let curve = match still_cache.get(&path) {
+                    Some(c) => c.clone(),
+                    None => {
+                        let (t, rec) = read_record(&path, "still-air record")?;
+                        let o = Options { kind: None, ..options };
+                        let c = damping_curve(&mut processor, &rec, &setup, &o)
+                            .map_err(|e| record_error(&t, e))?;
+                        if c.kind != Kind::Decay {
+                            let e = IdentifyError::StillAirGrows {
+                                a_start: c.amplitudes[0],
+                                a_end: c.amplitudes[c.amplitudes.len() - 1],
+                            };
+                            return Err(InputError(format!("{}: {e}", path.display())));
+                        }
+                        for w in &c.warnings {
+                            warnings.push(format!("{}: {w}", path.display()));
+                        }
+                        still_cache.insert(path.clone(), c.clone());
+                        c
+                    }
+                };
+                StillAir::Measured(curve)
+            }
+            (Some(d), Some(_)) => {
+                return Err(src.error(Some(d.span()), &key("damping"), "give damping (ξ0) or still_air (a wind-off decay record), not both"))
+            }
+            (None, None) => {
+                return Err(src.error(span, &key("damping"), "missing key; give damping (the still-air damping ratio ξ0) or still_air = \"wind-off.csv\""))
+            }
+        };
+        let path = dir.join(s.file.get_ref());
+        let (t, rec) = read_record(&path, "signal record")?;
+        let curve = identify::identify(&mut processor, &rec, &setup, &still, &options).map_err(
+            |e| match e {
+                IdentifyError::StillAirRange { .. } => src.error(
+                    s.still_air.as_ref().map(|x| x.span()),
+                    &key("still_air"),
+                    format!("{}: {e}", path.display()),
+                ),
+                other => record_error(&t, other),
+            },
+        )?;
+        for w in &curve.warnings {
+            warnings.push(format!("{}: {w}", path.display()));
+        }
+        records.push(RecordInfo {
+            file: s.file.get_ref().clone(),
+            ur,
+            kind: curve.methods[0],
+            steady_amplitude: curve.steady_amplitudes.first().copied(),
+            amplitude_range: [
+                curve.amplitudes[0],
+                curve.amplitudes[curve.amplitudes.len() - 1],
+            ],
+        });
+        match per_ur.iter_mut().find(|g| same_ur(g.0, ur)) {
+            Some(g) => {
+                g.1.push((curve, s.file.get_ref().clone()));
+                g.2 = g.2.min(options.bootstrap);
+            }
+            None => per_ur.push((
+                ur,
+                vec![(curve, s.file.get_ref().clone())],
+                options.bootstrap,
+                options.seed,
+            )),
+        }
+    }
+    per_ur.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mut curves = Vec::new();
+    for (ur, group, nboot, seed) in per_ur {
+        let files: Vec<String> = group.iter().map(|g| g.1.clone()).collect();
+        let merged = merge(&group.into_iter().map(|g| g.0).collect::<Vec<_>>());
+        let points: Vec<(f64, f64)> = steady
+            .map(|s| {
+                s.rows
+                    .iter()
+                    .filter(|r| same_ur(r.0, ur))
+                    .map(|r| (r.2, section.damping_level(r.1)))
+                    .collect()
+            })
+            .unwrap_or_default();
+        let with_steady = !points.is_empty();
+        let curve = if with_steady {
+            let c = combine_with_steady(&merged, &points, nboot, seed);
+            for w in c.warnings.iter().skip(merged.warnings.len()) {
+                warnings.push(format!("Ur = {ur}: {w}"));
+            }
+            c
+        } else {
+            merged
+        };
+        curves.push(IdentifiedCurve {
+            ur,
+            curve,
+            files,
+            with_steady,
+        });
+    }
+    Ok(Identified {
+        curves,
+        records,
+        warnings,
+    })
+}
+
+/// One identified point in the JSON (`"identified"` rows).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct IdentifiedJson {
+    /// Reduced speed.
+    pub ur: f64,
+    /// A = y/D.
+    pub amplitude: f64,
+    /// H1*(A) at that Ur.
+    pub h1: f64,
+    /// Lower end of the 90 % band (null without bootstrap).
+    pub h1_low: Option<f64>,
+    /// Upper end of the 90 % band (null without bootstrap).
+    pub h1_high: Option<f64>,
+    /// The methods: "decay", "grow", "decay+grow", "decay+steady", …
+    pub source: String,
+    /// The records it came from.
+    pub records: Vec<String>,
+}
+
+/// One record in the JSON (`"records"` rows).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RecordJson {
+    /// The file as given.
+    pub file: String,
+    /// Reduced speed.
+    pub ur: f64,
+    /// "decay" or "grow".
+    pub kind: &'static str,
+    /// The amplitude it settled at (null when it never did).
+    pub steady_amplitude: Option<f64>,
+    /// The amplitude range identified from it.
+    pub amplitude_range: [f64; 2],
+}
+
+/// The band on the fitted envelope at one amplitude (`"envelope_band"` rows).
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct BandJson {
+    /// A = y/D.
+    pub amplitude: f64,
+    /// The fitted envelope H1*max(A).
+    pub h1: f64,
+    /// Lower end of the 90 % band.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// The Eq. 12 envelope refitted to every bootstrap replicate of the identified curves (the
+/// case's other curves and peaks held fixed); replicates whose fit fails are left out.
+pub fn replicate_envelopes(
+    case: &crate::case::Case,
+    identified: &Identified,
+) -> Vec<vivpeak::aero::Envelope> {
+    let aero = &case.aero;
+    let mut fixed: Vec<Curve> = Vec::new();
+    if let Some(f) = &aero.family {
+        fixed.extend(f.curves().iter().cloned());
+    }
+    if let Some(s) = &aero.steady {
+        fixed.extend(
+            s.family
+                .curves()
+                .iter()
+                .filter(|c| !identified.replaces(c.ur()))
+                .cloned(),
+        );
+    }
+    let peaks = aero
+        .peaks
+        .as_ref()
+        .map(|p| vivpeak::fit::peak_points(&case.section, &p.rows))
+        .unwrap_or_default();
+    (0..identified.replicates())
+        .filter_map(|b| {
+            let mut curves = fixed.clone();
+            for c in &identified.curves {
+                curves.push(c.curve.replicate_curve(c.ur, b)?);
+            }
+            let fam = vivpeak::aero::Family::new(curves).ok()?;
+            let mut points = vivpeak::fit::boundary_points(&fam, false);
+            points.extend(peaks.iter().copied());
+            vivpeak::fit::fit_envelope(&points, aero.terms)
+                .ok()
+                .map(|f| f.envelope)
+        })
+        .collect()
+}
+
+/// Fills `amax_low`/`amax_high` of the sectional rows from the replicate envelopes (the
+/// bias-corrected, widened band of [`vivpeak::identify::bootstrap::corrected_band`]).
+pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut [crate::run::SectionalJson]) {
+    if replicates.len() < vivpeak::identify::bootstrap::MIN_REPLICATES {
+        return;
+    }
+    let solvers: Vec<_> = replicates
+        .iter()
+        .map(vivpeak::response::SteadySolver::new)
+        .collect();
+    let est: Vec<f64> = rows.iter().map(|r| r.amax.unwrap_or(f64::NAN)).collect();
+    let reps: Vec<Vec<f64>> = solvers
+        .iter()
+        .map(|s| {
+            rows.iter()
+                .map(|r| {
+                    let a = s.peak(r.level).amplitude;
+                    if a.is_finite() {
+                        a
+                    } else {
+                        f64::NAN
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let (lo, hi) = vivpeak::identify::bootstrap::corrected_band(
+        &est,
+        &reps,
+        vivpeak::identify::bootstrap::LEVEL,
+    );
+    for (k, r) in rows.iter_mut().enumerate() {
+        if r.amax.is_some() {
+            r.amax_low = finite(lo[k]).map(|v| v.max(0.0));
+            r.amax_high = finite(hi[k]);
+        }
+    }
+}
+
+/// The JSON rows of the identified curves, the records and the envelope band.
+pub fn report(
+    i: &Identified,
+    models: &crate::run::Models,
+) -> (Vec<IdentifiedJson>, Vec<RecordJson>, Option<Vec<BandJson>>) {
+    let mut rows = Vec::new();
+    for c in &i.curves {
+        let band = c.curve.band();
+        for (k, (&a, &h)) in c.curve.amplitudes.iter().zip(&c.curve.h1).enumerate() {
+            rows.push(IdentifiedJson {
+                ur: c.ur,
+                amplitude: a,
+                h1: h,
+                h1_low: band.as_ref().and_then(|b| finite(b.0[k])),
+                h1_high: band.as_ref().and_then(|b| finite(b.1[k])),
+                source: c.curve.source(),
+                records: c.files.clone(),
+            });
+        }
+    }
+    let records = i
+        .records
+        .iter()
+        .map(|r| RecordJson {
+            file: r.file.clone(),
+            ur: r.ur,
+            kind: r.kind,
+            steady_amplitude: r.steady_amplitude,
+            amplitude_range: r.amplitude_range,
+        })
+        .collect();
+    let band = match (&models.envelope, models.replicates.len()) {
+        (Some((e, Some(fit))), n) if n >= vivpeak::identify::bootstrap::MIN_REPLICATES => {
+            use vivpeak::aero::AeroDamping;
+            let (lo, hi) = fit.amplitude_range;
+            let grid: Vec<f64> = (0..25).map(|k| lo + (hi - lo) * k as f64 / 24.0).collect();
+            let est: Vec<f64> = grid.iter().map(|&a| e.h1(a)).collect();
+            let reps: Vec<Vec<f64>> = models
+                .replicates
+                .iter()
+                .map(|r| grid.iter().map(|&a| r.h1(a)).collect())
+                .collect();
+            let (l, h) = vivpeak::identify::bootstrap::corrected_band(
+                &est,
+                &reps,
+                vivpeak::identify::bootstrap::LEVEL,
+            );
+            Some(
+                grid.iter()
+                    .enumerate()
+                    .map(|(k, &a)| BandJson {
+                        amplitude: a,
+                        h1: est[k],
+                        low: l[k],
+                        high: h[k],
+                    })
+                    .collect(),
+            )
+        }
+        _ => None,
+    };
+    (rows, records, band)
+}
+
+/// The text table of the identified curves (part of `vivpeak run`'s output).
+pub fn render_identified(report: &crate::run::Report, rows: &[IdentifiedJson], out: &mut String) {
+    use crate::table::{num, Table};
+    use std::fmt::Write;
+    let _ = writeln!(
+        out,
+        "H1*(A) identified from records (Sec. 4: H1* = 2m[ξ0(A) − ξ_tot(A)]/(ρD²), ξ_tot = −(dA/dt)/(ω0 A))"
+    );
+    if let Some(recs) = &report.records {
+        let mut t = Table::new(["record", "Ur", "kind", "A from", "A to", "settles at"]);
+        for r in recs {
+            t.row(vec![
+                r.file.clone(),
+                num(Some(r.ur), 4),
+                r.kind.to_string(),
+                num(Some(r.amplitude_range[0]), 4),
+                num(Some(r.amplitude_range[1]), 4),
+                num(r.steady_amplitude, 4),
+            ]);
+        }
+        t.render(out);
+    }
+    let mut t = Table::new(["Ur", "A", "H1*", "90 % low", "90 % high", "source"]);
+    for r in rows {
+        t.row(vec![
+            num(Some(r.ur), 4),
+            num(Some(r.amplitude), 4),
+            num(Some(r.h1), 5),
+            num(r.h1_low, 5),
+            num(r.h1_high, 5),
+            r.source.clone(),
+        ]);
+    }
+    t.render(out);
+    out.push('\n');
+}

@@ -1,0 +1,417 @@
+//! `[[aero.signal]]` from the command line: identification of H1* from records, its JSON,
+//! and bad records refused with messages that name the file and the line or key.
+//!
+//! `cargo test --test identify -- --ignored write_example_records` regenerates the synthetic
+//! records of `examples/identification/` (see its SOURCE.md).
+
+use std::f64::consts::PI;
+use std::path::Path;
+use std::process::Command;
+use vivpeak::aero::{AeroDamping, Envelope, Term};
+use vivpeak::identify::synthetic::{add_white_noise, Eq8};
+use vivpeak::response::SteadySolver;
+
+const MASS: f64 = 7.3;
+const OMEGA: f64 = 49.5;
+const RHO: f64 = 1.22;
+const D: f64 = 0.075;
+const B: f64 = 0.3;
+
+/// The known H1*(A) at Ur = 8.14 of the example (an Eq. 12 curve).
+fn truth_814() -> Envelope {
+    Envelope::new(
+        -4.0,
+        vec![Term { p: 30.0, c: 0.015 }, Term { p: 10.0, c: 0.05 }],
+    )
+    .unwrap()
+}
+
+/// The known H1*(A) at Ur = 9.0.
+fn truth_900() -> Envelope {
+    Envelope::new(
+        -3.0,
+        vec![Term { p: 22.0, c: 0.02 }, Term { p: 6.0, c: 0.06 }],
+    )
+    .unwrap()
+}
+
+/// Amplitude-dependent still-air damping of the Ur = 9.0 tests.
+fn xi_still(a: f64) -> f64 {
+    0.0035 + 0.02 * a
+}
+
+fn eq8(xi0: f64) -> Eq8 {
+    Eq8 {
+        mass: MASS,
+        omega: OMEGA,
+        damping: xi0,
+        density: RHO,
+        depth: D,
+    }
+}
+
+fn level(xi0: f64) -> f64 {
+    2.0 * MASS * xi0 / (RHO * D * D)
+}
+
+fn write_csv(path: &Path, t: &[f64], y: &[f64]) {
+    let mut s = String::from("t,y\n");
+    for (a, b) in t.iter().zip(y) {
+        s.push_str(&format!("{a:.2},{b:.4e}\n"));
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// Writes the records of a case like the example into `dir`: 100 Hz, white noise of 1 % of
+/// the steady amplitude.
+fn write_records(dir: &Path) {
+    let fs = 100.0;
+    let noisy =
+        |xi0: f64, h: &Envelope, xi: Option<&dyn Fn(f64) -> f64>, a0: f64, dur: f64, seed: u64| {
+            let (t, mut y) = eq8(xi0).simulate(|a| h.h1(a), xi, a0, dur, fs);
+            let a_s = SteadySolver::new(h)
+                .peak(level(xi.map_or(xi0, |f| f(0.02))))
+                .amplitude;
+            add_white_noise(&mut y, 0.01 * a_s * D, seed);
+            (t, y)
+        };
+    let h = truth_814();
+    let (t, y) = noisy(0.005, &h, None, 0.045, 25.0, 1);
+    write_csv(&dir.join("decay-8.14.csv"), &t, &y);
+    let (t, y) = noisy(0.003, &h, None, 0.002, 25.0, 2);
+    write_csv(&dir.join("grow-8.14.csv"), &t, &y);
+    let zero = Envelope::new(0.0, vec![]).unwrap();
+    let (t, y) = noisy(0.0, &zero, Some(&xi_still), 0.05, 25.0, 3);
+    write_csv(&dir.join("wind-off.csv"), &t, &y);
+    let (t, y) = noisy(0.0, &truth_900(), Some(&xi_still), 0.05, 25.0, 4);
+    write_csv(&dir.join("decay-9.00.csv"), &t, &y);
+    // Steady amplitudes at Ur = 8.14 and three Scruton numbers (Eq. 11 on the true curve).
+    let mut s = String::from("ur,scruton,amplitude\n");
+    for xi0 in [0.004, 0.0055, 0.007] {
+        let sc = 4.0 * PI * MASS * xi0 / (RHO * B * D);
+        let a = SteadySolver::new(&h).peak(level(xi0)).amplitude;
+        s.push_str(&format!("8.14,{sc:.4},{a:.6}\n"));
+    }
+    std::fs::write(dir.join("steady.csv"), s).unwrap();
+}
+
+#[test]
+#[ignore = "writes examples/identification/*.csv"]
+fn write_example_records() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/identification");
+    write_records(&dir);
+}
+
+fn vivpeak(dir: &Path, args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const HEAD: &str =
+    "[air]\ndensity = 1.22\n[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nterms = 1\n";
+
+fn signal(file: &str, extra: &str) -> String {
+    format!("[[aero.signal]]\nfile = \"{file}\"\nur = 8.14\nmass = 7.3\nomega = 49.5\n{extra}\n")
+}
+
+/// A temp dir with the example's records, and a case file `text` in it.
+fn case_dir(text: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    write_records(dir.path());
+    std::fs::write(dir.path().join("case.toml"), text).unwrap();
+    dir
+}
+
+fn fails_with(text: &str, files: &[(&str, &str)], needles: &[&str]) {
+    let dir = case_dir(text);
+    for (name, body) in files {
+        std::fs::write(dir.path().join(name), body).unwrap();
+    }
+    let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+    assert!(!ok, "should fail: {text}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn the_example_identifies_h1_with_bands_and_peak_bands() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/identification");
+    let dir = tempfile::tempdir().unwrap();
+    for f in std::fs::read_dir(&src).unwrap() {
+        let f = f.unwrap().path();
+        std::fs::copy(&f, dir.path().join(f.file_name().unwrap())).unwrap();
+    }
+    // fewer replicates than the example's 50: the debug binary refits Eq. 12 for each
+    let case = std::fs::read_to_string(dir.path().join("case.toml"))
+        .unwrap()
+        .replace("bootstrap = 50", "bootstrap = 12");
+    std::fs::write(dir.path().join("case.toml"), case).unwrap();
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = r["identified"].as_array().unwrap();
+    let (t1, t2) = (truth_814(), truth_900());
+    let mut worst: f64 = 0.0;
+    for row in rows {
+        let (ur, a, h) = (
+            row["ur"].as_f64().unwrap(),
+            row["amplitude"].as_f64().unwrap(),
+            row["h1"].as_f64().unwrap(),
+        );
+        let truth = if ur == 8.14 { t1.h1(a) } else { t2.h1(a) };
+        // the outer ends of each curve are edge-affected; judge 0.006 < A < 0.034
+        if (0.006..0.034).contains(&a) {
+            worst = worst.max(((h - truth) / truth).abs());
+        }
+        for k in ["h1_low", "h1_high", "source", "records"] {
+            assert!(row.get(k).is_some(), "{k}");
+        }
+    }
+    assert!(worst < 0.08, "identified H1* off the truth by {worst}");
+    let sources: Vec<&str> = rows.iter().map(|x| x["source"].as_str().unwrap()).collect();
+    assert!(sources.contains(&"decay+grow+steady"), "{sources:?}");
+    assert!(sources.contains(&"decay"), "{sources:?}");
+    let kinds: Vec<&str> = r["records"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(kinds, ["decay", "grow", "decay"]);
+    // Peaks at Sc 10–30 lie in the data; each has a band around it, and the truth's
+    // DF peak (Ur 8.14 dominates there) is inside the band or within 3 %.
+    for s in r["sectional"].as_array().unwrap() {
+        let sc = s["scruton"].as_f64().unwrap();
+        if sc < 10.0 {
+            continue;
+        }
+        let (a, lo, hi) = (
+            s["amax"].as_f64().unwrap(),
+            s["amax_low"].as_f64().unwrap(),
+            s["amax_high"].as_f64().unwrap(),
+        );
+        assert!(lo <= a && a <= hi, "Sc {sc}: {lo} {a} {hi}");
+        let level = sc * B / (2.0 * PI * D);
+        let truth = SteadySolver::new(&t1)
+            .peak(level)
+            .amplitude
+            .max(SteadySolver::new(&t2).peak(level).amplitude);
+        assert!((a - truth).abs() / truth < 0.03, "Sc {sc}: {a} vs {truth}");
+    }
+    assert!(r["envelope_band"].as_array().unwrap().len() > 5);
+    // and the text tables
+    let (ok, text, _) = vivpeak(dir.path(), &["run", "case.toml", "-q"]);
+    assert!(ok);
+    assert!(text.contains("identified from records"), "{text}");
+    assert!(text.contains("90 % low"), "{text}");
+}
+
+#[test]
+fn without_records_the_bands_are_null() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/marra2015");
+    let (ok, out, err) = vivpeak(&dir, &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert!(r["identified"].is_null());
+    for s in r["sectional"].as_array().unwrap() {
+        assert!(s["amax_low"].is_null() && s["amax_high"].is_null());
+    }
+}
+
+#[test]
+fn u_and_frequency_may_replace_ur_and_omega() {
+    // U = Ur f0 D: 8.14 · 7.8781 · 0.075 m/s
+    let u = 8.14 * OMEGA / (2.0 * PI) * D;
+    let text = format!(
+        "{HEAD}[[aero.signal]]\nfile = \"decay-8.14.csv\"\nu = {u}\nmass = 7.3\nfrequency = {}\ndamping = 0.005\nbootstrap = 0\n",
+        OMEGA / (2.0 * PI)
+    );
+    let dir = case_dir(&text);
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let ur = r["identified"][0]["ur"].as_f64().unwrap();
+    assert!((ur - 8.14).abs() < 1e-9, "{ur}");
+    assert!(r["identified"][0]["h1_low"].is_null());
+}
+
+#[test]
+fn bad_records_are_refused_with_file_and_line() {
+    let case = format!(
+        "{HEAD}{}",
+        signal("rec.csv", "damping = 0.005\nbootstrap = 0")
+    );
+    let rows = |f: &dyn Fn(usize) -> String| -> String {
+        let mut s = String::from("t,y\n");
+        for i in 0..400 {
+            s.push_str(&f(i));
+        }
+        s
+    };
+    let wave = |i: usize| 0.001 * (0.5 * i as f64).sin();
+    fails_with(
+        &case,
+        &[("rec.csv", "t\n0\n0.01\n")],
+        &["rec.csv", "missing column `y`"],
+    );
+    fails_with(
+        &case,
+        &[("rec.csv", "t,y,z\n0,1,2\n")],
+        &["rec.csv", "unknown column `z`"],
+    );
+    let body = rows(&|i| {
+        format!(
+            "{},{}\n",
+            if i == 100 { 0.98 } else { i as f64 * 0.01 },
+            wave(i)
+        )
+    });
+    fails_with(
+        &case,
+        &[("rec.csv", &body)],
+        &["rec.csv", "line 102", "column `t`", "does not increase"],
+    );
+    let body = rows(&|i| {
+        format!(
+            "{},{}\n",
+            i as f64 * 0.01 + if i >= 200 { 0.002 } else { 0.0 },
+            wave(i)
+        )
+    });
+    fails_with(
+        &case,
+        &[("rec.csv", &body)],
+        &["rec.csv", "line 202", "column `t`", "resample"],
+    );
+    let body = rows(&|i| {
+        format!(
+            "{},{}\n",
+            i as f64 * 0.01,
+            if i == 7 {
+                "NaN".into()
+            } else {
+                wave(i).to_string()
+            }
+        )
+    });
+    fails_with(
+        &case,
+        &[("rec.csv", &body)],
+        &["rec.csv", "line 9", "not a finite number"],
+    );
+    fails_with(
+        &case,
+        &[("rec.csv", "t,y\n0,0\n0.01,0.1\n0.02,0\n")],
+        &["rec.csv", "too short", "64"],
+    );
+    fails_with(&case, &[("rec.csv", "t,y\n")], &["rec.csv", "no data rows"]);
+    let case2 = format!("{HEAD}{}", signal("missing.csv", "damping = 0.005"));
+    fails_with(&case2, &[], &["missing.csv", "no such file"]);
+}
+
+#[test]
+fn records_that_cannot_be_identified_say_why() {
+    // Two seconds: too short once the filter's ends are trimmed.
+    let short = {
+        let (t, y) = eq8(0.005).simulate(|a| truth_814().h1(a), None, 0.04, 2.0, 100.0);
+        let mut s = String::from("t,y\n");
+        for (a, b) in t.iter().zip(&y) {
+            s.push_str(&format!("{a},{b}\n"));
+        }
+        s
+    };
+    let case = format!("{HEAD}{}", signal("short.csv", "damping = 0.005"));
+    fails_with(
+        &case,
+        &[("short.csv", &short)],
+        &["short.csv", "too short", "cycles"],
+    );
+    // A decay record said to grow.
+    let case = format!(
+        "{HEAD}{}",
+        signal("decay-8.14.csv", "damping = 0.005\nkind = \"grow\"")
+    );
+    fails_with(&case, &[], &["decay-8.14.csv", "kind = \"grow\"", "falls"]);
+    // A wind-on record used as the still-air record: it grows.
+    let case = format!(
+        "{HEAD}{}",
+        signal("decay-8.14.csv", "still_air = \"grow-8.14.csv\"")
+    );
+    fails_with(&case, &[], &["grow-8.14.csv", "still-air record grows"]);
+    // Sampled too slowly for f0 = 7.9 Hz (every fourth sample of 100 Hz: 25 Hz).
+    let text = std::fs::read_to_string(case_dir("").path().join("decay-8.14.csv")).unwrap();
+    let slow: String = text
+        .lines()
+        .enumerate()
+        .filter(|(i, _)| *i == 0 || (i - 1) % 4 == 0)
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    let case = format!("{HEAD}{}", signal("slow.csv", "damping = 0.005"));
+    fails_with(&case, &[("slow.csv", &slow)], &["slow.csv", "too slow"]);
+}
+
+#[test]
+fn bad_keys_are_refused_with_line_and_key() {
+    let k = |extra: &str| format!("{HEAD}{}", signal("decay-8.14.csv", extra));
+    fails_with(
+        &k("damping = 0.005\nbandwith = 0.1"),
+        &[],
+        &[
+            "case.toml",
+            "line",
+            "unknown key `bandwith`",
+            "did you mean `bandwidth`",
+        ],
+    );
+    fails_with(&k(""), &[], &["case.toml", "damping", "still_air"]);
+    fails_with(
+        &k("damping = 0.005\nstill_air = \"wind-off.csv\""),
+        &[],
+        &["case.toml", "line", "not both"],
+    );
+    fails_with(
+        &k("damping = 0.005\nkind = \"decaying\""),
+        &[],
+        &["case.toml", "line 14", "kind", "\"decay\" or \"grow\""],
+    );
+    fails_with(
+        &k("damping = -0.1"),
+        &[],
+        &["case.toml", "line 13", "damping", "damping ratio"],
+    );
+    fails_with(
+        &k("damping = 0.005\nbandwidth = 0.9"),
+        &[],
+        &["case.toml", "bandwidth", "0.005 and 0.3"],
+    );
+    fails_with(
+        &k("damping = 0.005\nbootstrap = -3"),
+        &[],
+        &["case.toml", "bootstrap", "whole number"],
+    );
+    fails_with(
+        &k("damping = 0.005\nu = 4.8"),
+        &[],
+        &["case.toml", "ur", "not both"],
+    );
+    fails_with(
+        &format!("{HEAD}[[aero.signal]]\nfile = \"decay-8.14.csv\"\nur = 8.14\nomega = 49.5\ndamping = 0.005\n"),
+        &[],
+        &["case.toml", "mass", "missing key"],
+    );
+    fails_with(
+        &format!("{HEAD}[[aero.signal]]\nfile = \"decay-8.14.csv\"\nur = 8.14\nmass = 7.3\nomega = 49.5\nfrequency = 7.9\ndamping = 0.005\n"),
+        &[],
+        &["case.toml", "omega", "not both"],
+    );
+}
