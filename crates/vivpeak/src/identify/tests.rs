@@ -135,7 +135,7 @@ fn clean_decay_and_grow_records_give_h1_within_2_percent_and_peaks_within_3() {
 
 #[test]
 fn noisy_records_give_h1_within_8_percent_and_bands_that_cover_the_truth() {
-    const SEEDS: u64 = 2;
+    const SEEDS: u64 = 4;
     let (mut covered, mut counted) = (0, 0);
     for (i, (xi0, a0)) in [(0.005, 0.045), (0.003, 0.002)].into_iter().enumerate() {
         for seed in 0..SEEDS {
