@@ -455,34 +455,48 @@ fn finite(x: f64) -> Option<f64> {
     x.is_finite().then_some(x)
 }
 
-/// The Eq. 12 envelope refitted to every bootstrap replicate of the identified curves (the
-/// case's other curves and peaks held fixed); replicates whose fit fails are left out.
+/// The Eq. 12 envelope refitted to every bootstrap replicate of the identified curves, with
+/// the case's other steady-amplitude curves resampled by points (steady method) and its
+/// family and peaks held fixed; replicates whose fit fails are left out.
 pub fn replicate_envelopes(
     case: &crate::case::Case,
     identified: &Identified,
 ) -> Vec<vivpeak::aero::Envelope> {
     let aero = &case.aero;
+    let nrep = identified.replicates();
     let mut fixed: Vec<Curve> = Vec::new();
     if let Some(f) = &aero.family {
         fixed.extend(f.curves().iter().cloned());
     }
+    // Steady curves not combined with a record: point-resampling replicates of their own.
+    let mut resampled: Vec<(Curve, H1Curve)> = Vec::new();
     if let Some(s) = &aero.steady {
-        fixed.extend(
-            s.family
-                .curves()
+        for c in s.family.curves() {
+            if identified.replaces(c.ur()) {
+                continue;
+            }
+            let pts: Vec<(f64, f64)> = c
+                .amplitudes()
                 .iter()
-                .filter(|c| !identified.replaces(c.ur()))
-                .cloned(),
-        );
+                .copied()
+                .zip(c.values().iter().copied())
+                .collect();
+            let seed = c.ur().to_bits();
+            resampled.push((c.clone(), identify::steady_curve(&pts, nrep, seed)));
+        }
     }
     let peaks = aero
         .peaks
         .as_ref()
         .map(|p| vivpeak::fit::peak_points(&case.section, &p.rows))
         .unwrap_or_default();
-    (0..identified.replicates())
+    (0..nrep)
         .filter_map(|b| {
             let mut curves = fixed.clone();
+            for (c, h) in &resampled {
+                // a resample with fewer than two distinct amplitudes keeps the curve itself
+                curves.push(h.replicate_curve(c.ur(), b).unwrap_or_else(|| c.clone()));
+            }
             for c in &identified.curves {
                 curves.push(c.curve.replicate_curve(c.ur, b)?);
             }

@@ -415,3 +415,39 @@ fn bad_keys_are_refused_with_line_and_key() {
         &["case.toml", "omega", "not both"],
     );
 }
+
+#[test]
+fn steady_curves_at_other_ur_enter_the_envelope_and_its_band() {
+    // Steady amplitudes at Ur = 9.5 only (no record there): four Sc on the Ur = 9.0 curve.
+    let mut steady = String::from("ur,scruton,amplitude\n");
+    for xi0 in [0.002, 0.003, 0.004, 0.005] {
+        let sc = 4.0 * PI * MASS * xi0 / (RHO * B * D);
+        let a = SteadySolver::new(truth_900()).peak(level(xi0)).amplitude;
+        steady.push_str(&format!("9.5,{sc},{a}\n"));
+    }
+    let text = format!(
+        "{}steady = \"other.csv\"\n{}[sectional]\nscruton = [12.0, 20.0]\n",
+        HEAD,
+        signal("decay-8.14.csv", "damping = 0.005\nbootstrap = 12")
+    );
+    let dir = case_dir(&text);
+    std::fs::write(dir.path().join("other.csv"), steady).unwrap();
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let r: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let sources: Vec<&str> = r["points"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["source"].as_str().unwrap())
+        .collect();
+    assert!(sources.contains(&"identified"), "{sources:?}");
+    for s in r["sectional"].as_array().unwrap() {
+        let (lo, a, hi) = (
+            s["amax_low"].as_f64().unwrap(),
+            s["amax"].as_f64().unwrap(),
+            s["amax_high"].as_f64().unwrap(),
+        );
+        assert!(lo <= a && a <= hi && hi > lo, "{lo} {a} {hi}");
+    }
+}
