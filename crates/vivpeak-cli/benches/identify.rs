@@ -46,6 +46,16 @@ fn bench(c: &mut Criterion) {
     g.bench_function("1e6 samples, record validation", |b| {
         b.iter(|| black_box(Record::new(&t, &y).unwrap()))
     });
+    let o = Options {
+        bootstrap: 0,
+        ..Options::default()
+    };
+    g.bench_function("1e6 samples, validation + identify, bootstrap 0", |b| {
+        b.iter(|| {
+            let r = Record::new(&t, &y).unwrap();
+            black_box(identify(&mut processor, &r, &setup, &still, &o).unwrap())
+        })
+    });
     g.finish();
 }
 

@@ -169,7 +169,7 @@ fn record_error(t: &Table, e: IdentifyError) -> InputError {
         IdentifyError::UnevenSampling { sample, dt, expected } => t.error_at(
             sample,
             "t",
-            format!("time step {dt} s differs from the record's step {expected} s by more than 5 %: resample the record uniformly"),
+            format!("time step {dt} s differs from the record's mean step {expected} s by more than 5 %: resample the record uniformly"),
         ),
         IdentifyError::NotFinite { sample, what } => {
             t.error_at(sample, what, "not a finite number")

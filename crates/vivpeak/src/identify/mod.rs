@@ -77,13 +77,13 @@ pub enum IdentifyError {
         previous: f64,
     },
     /// Uneven sampling.
-    #[error("sample {sample}: time step {dt} s differs from the record's step {expected} s by more than 5 %: resample the record uniformly")]
+    #[error("sample {sample}: time step {dt} s differs from the record's mean step {expected} s by more than 5 %: resample the record uniformly")]
     UnevenSampling {
         /// Index of the sample.
         sample: usize,
         /// The step that ends there.
         dt: f64,
-        /// The median step.
+        /// The mean step of the record.
         expected: f64,
     },
     /// Sampling too slow for the frequency.
@@ -214,7 +214,7 @@ pub struct Record {
 
 impl Record {
     /// Validates a record: finite values, strictly increasing and uniform time (steps within
-    /// 5 % of the median step), at least 64 samples.
+    /// 5 % of the mean step), at least 64 samples.
     pub fn new(t: &[f64], y: &[f64]) -> Result<Self> {
         if t.len() != y.len() {
             return Err(IdentifyError::TooShort {
@@ -234,40 +234,39 @@ impl Record {
                 ),
             });
         }
-        for (i, (&a, &b)) in t.iter().zip(y).enumerate() {
-            if !a.is_finite() {
+        // One pass: finite, increasing, and steps within 5 % of the mean step (a gap or a
+        // jitter shows up as one step far from it).
+        let n = t.len();
+        let mean = (t[n - 1] - t[0]) / (n - 1) as f64;
+        for i in 0..n {
+            if !t[i].is_finite() {
                 return Err(IdentifyError::NotFinite {
                     sample: i,
                     what: "t",
                 });
             }
-            if !b.is_finite() {
+            if !y[i].is_finite() {
                 return Err(IdentifyError::NotFinite {
                     sample: i,
                     what: "y",
                 });
             }
-        }
-        for i in 1..t.len() {
-            if t[i] <= t[i - 1] {
-                return Err(IdentifyError::TimeNotIncreasing {
-                    sample: i,
-                    t: t[i],
-                    previous: t[i - 1],
-                });
-            }
-        }
-        let mut steps: Vec<f64> = t.windows(2).map(|w| w[1] - w[0]).collect();
-        let median = bootstrap::quantile(&mut steps.clone(), 0.5);
-        steps.clear();
-        for i in 1..t.len() {
-            let dt = t[i] - t[i - 1];
-            if (dt - median).abs() > 0.05 * median {
-                return Err(IdentifyError::UnevenSampling {
-                    sample: i,
-                    dt,
-                    expected: median,
-                });
+            if i > 0 {
+                let dt = t[i] - t[i - 1];
+                if dt <= 0.0 {
+                    return Err(IdentifyError::TimeNotIncreasing {
+                        sample: i,
+                        t: t[i],
+                        previous: t[i - 1],
+                    });
+                }
+                if (dt - mean).abs() > 0.05 * mean {
+                    return Err(IdentifyError::UnevenSampling {
+                        sample: i,
+                        dt,
+                        expected: mean,
+                    });
+                }
             }
         }
         let fs = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
