@@ -10,5 +10,6 @@ pub mod examples;
 pub mod output;
 pub mod report;
 pub mod run;
+pub mod signal;
 pub mod simulate;
 pub mod table;

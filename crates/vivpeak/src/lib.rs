@@ -23,6 +23,8 @@
 //! - [`response`]: steady amplitudes, stability and peaks (Eq. 10a), the DF model, and a
 //!   flexible deck's modes through their shapes (Eq. 10b).
 //! - [`modes`]: mode shapes, their quadrature and span averages, girder finite elements.
+//! - [`identify`]: H1*(A, K) from wind-tunnel records: decay/grow signals, steady amplitudes,
+//!   still-air damping, bootstrap bands (Sec. 4).
 //! - [`simulate`]: time-domain integration of the sectional and single-mode equations
 //!   (Eqs. 5, 7, 10b) and van der Pol, to check the steady amplitudes and make records.
 
@@ -31,6 +33,7 @@
 pub mod aero;
 pub mod error;
 pub mod fit;
+pub mod identify;
 pub mod modes;
 pub mod response;
 pub mod section;
