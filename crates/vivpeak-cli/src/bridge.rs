@@ -41,7 +41,7 @@ use vivpeak::response::flexible::{
     correction_factor, describing_function_flexible, df_solvers, required_level, span_solver,
     span_solver_held,
 };
-use vivpeak::response::rigid::{describing_function, family_solvers};
+use vivpeak::response::rigid::family_solvers;
 use vivpeak::response::{SteadySolver, Tail};
 use vivpeak::section::scruton;
 
@@ -674,7 +674,18 @@ pub fn run_bridge(
             let df = flex_df
                 .as_ref()
                 .map(|s| describing_function_flexible(s, level));
-            let dfr = rigid_df.as_ref().map(|s| describing_function(s, level));
+            // Rigid DF: only the peak of each curve is needed here.
+            let dfr = rigid_df.as_ref().map(|s| {
+                s.iter()
+                    .map(|c| c.peak(level))
+                    .filter(|p| p.amplitude > 0.0)
+                    .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                    .unwrap_or(vivpeak::response::Peak {
+                        amplitude: 0.0,
+                        tail: Tail::Settles,
+                        extrapolated: false,
+                    })
+            });
             let pv = flex_vdp.as_ref().map(|s| s.peak(level));
             let rv = vdp.map(|v| SteadySolver::new(v).peak(level));
             let amax = pe.as_ref().and_then(settled);
@@ -730,7 +741,7 @@ pub fn run_bridge(
                 },
                 amax_df: df.as_ref().and_then(|x| settled(&x.peak)),
                 lambda_df: match (&df, &dfr) {
-                    (Some(a), Some(b)) => correction_factor(&a.peak, &b.peak),
+                    (Some(a), Some(b)) => correction_factor(&a.peak, b),
                     _ => None,
                 },
                 amax_vdp: pv.as_ref().and_then(settled),
@@ -746,7 +757,7 @@ pub fn run_bridge(
                 damping_required,
                 mass: mode.mass,
                 level,
-                amax_rigid_df: dfr.as_ref().and_then(|x| settled(&x.peak)),
+                amax_rigid_df: dfr.as_ref().and_then(settled),
                 amax_rigid_vdp: rv.as_ref().and_then(settled),
                 ur_peak: df.and_then(|x| x.ur_peak),
                 u_peak_source: source,

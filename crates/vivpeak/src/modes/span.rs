@@ -47,7 +47,7 @@ const DIRECT_NODES: usize = 8;
 
 /// Bins of the reduced rule (two nodes each): uniform in √s, finer near the nodes of the
 /// mode where a steep H(a s) varies fastest.
-const BINS: usize = 160;
+const BINS: usize = 96;
 
 impl SpanDistribution {
     /// The distribution of `shape`.
@@ -166,13 +166,20 @@ impl SpanDistribution {
         let k0 = c.knots[0];
         if a <= 0.0 {
             let (h, d) = c.eval(0.0f64.max(k0));
-            return if k0 > 0.0 { (h, 0.0) } else { (h, d * self.moment(1)) };
+            return if k0 > 0.0 {
+                (h, 0.0)
+            } else {
+                (h, d * self.moment(1))
+            };
         }
         let mut lo = bounds[0];
         let mut h = c.eval(k0).0 * self.prefix[0][lo];
         let mut dh = 0.0;
         let last = c.coef.len() - 1;
         for (i, e) in c.coef.iter().enumerate() {
+            if lo >= n {
+                break; // every node is placed: the remaining pieces are empty
+            }
             let hi = if i == last { n } else { bounds[i + 1] };
             if hi > lo {
                 let len = c.knots[i + 1] - c.knots[i];
@@ -346,8 +353,8 @@ enum Exact {
 
 /// Grid sizes of the table: uniform points on a finite domain, geometric ones on an
 /// infinite one (relative spacing 2.3 %, fine enough for the steep first term of Eq. 12).
-const UNIFORM_POINTS: usize = 192;
-const GEOMETRIC_POINTS: usize = 500;
+const UNIFORM_POINTS: usize = 64;
+const GEOMETRIC_POINTS: usize = 240;
 const GEOMETRIC_SPAN: f64 = 1e5;
 /// Refinement of the table: passes, tolerance relative to max |H̄|, and a cap on its size.
 const REFINE_PASSES: usize = 6;
@@ -451,7 +458,10 @@ impl<M: AeroDamping> SpanAverage<M> {
         // Adaptive refinement: halve every interval whose Hermite midpoint misses the exact
         // value by more than REFINE_TOLERANCE of the table's scale; only the halves of split
         // intervals are looked at again (a few passes, capped).
-        let scale = values.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-300);
+        let scale = values
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()))
+            .max(1e-300);
         let mut todo = vec![true; grid.len().saturating_sub(1)];
         for _ in 0..REFINE_PASSES {
             if grid.len() >= MAX_TABLE_POINTS || !todo.iter().any(|&t| t) {

@@ -1,0 +1,226 @@
+//! `vivpeak run` with a `[bridge]` table: the real binary in a temporary directory.
+
+use std::f64::consts::PI;
+use std::path::Path;
+use std::process::Command;
+
+fn vivpeak(dir: &Path, args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("vivpeak runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+const HEAD: &str = r#"
+[section]
+width = 24.0
+depth = 6.0
+strouhal = 0.12
+[aero.envelope]
+p0 = -0.6
+terms = [ { p = 40.0, c = 0.008 }, { p = 30.0, c = 0.03 } ]
+[aero.vdp]
+h0 = 31.88
+epsilon = 1137.6
+"#;
+
+fn sine_csv(n: usize, len: f64) -> String {
+    let mut s = String::from("x,phi\n");
+    for i in 0..n {
+        let x = len * i as f64 / (n - 1) as f64;
+        s.push_str(&format!("{x},{}\n", -2.0 * (PI * x / len).sin()));
+    }
+    s
+}
+
+fn write(dir: &Path, name: &str, text: &str) {
+    std::fs::write(dir.join(name), text).unwrap();
+}
+
+#[test]
+fn a_sine_mode_end_to_end_with_the_designers_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "m1.csv", &sine_csv(1001, 1000.0));
+    write(
+        dir.path(),
+        "case.toml",
+        &format!(
+            "{HEAD}\n[bridge]\ndamping = [0.002, 0.004]\n[[bridge.mode]]\nname = \"m1\"\nfrequency = 0.2\nmass = 30.0e3\nshape = \"m1.csv\"\n"
+        ),
+    );
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["modes"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for key in [
+        "name",
+        "omega",
+        "frequency_hz",
+        "damping",
+        "scruton",
+        "amax",
+        "amax_rigid",
+        "lambda",
+        "amax_df",
+        "lambda_df",
+        "amax_vdp",
+        "lambda_vdp",
+        "amax_m",
+        "acceleration",
+        "u_peak",
+        "allowable_m",
+        "passes",
+        "damping_required",
+    ] {
+        assert!(rows[0].get(key).is_some(), "missing key {key}");
+    }
+    let r = &rows[0];
+    let f = r["frequency_hz"].as_f64().unwrap();
+    assert!((r["omega"].as_f64().unwrap() - 2.0 * PI * 0.2).abs() < 1e-12);
+    // Sc = 4π m ξ/(ρ B D) with the standard air.
+    let sc = 4.0 * PI * 30.0e3 * 0.002 / (1.225 * 24.0 * 6.0);
+    assert!((r["scruton"].as_f64().unwrap() - sc).abs() < 1e-9 * sc);
+    let a = r["amax"].as_f64().unwrap();
+    assert!((r["amax_m"].as_f64().unwrap() - 6.0 * a).abs() < 1e-12);
+    let w = r["omega"].as_f64().unwrap();
+    assert!((r["acceleration"].as_f64().unwrap() - w * w * 6.0 * a).abs() < 1e-9);
+    // No family: U from the Strouhal number, U = f D / St.
+    assert!((r["u_peak"].as_f64().unwrap() - f * 6.0 / 0.12).abs() < 1e-9);
+    assert_eq!(r["u_peak_source"], "strouhal");
+    // JTG/T 3360-01-2018: 0.04/f m.
+    assert!((r["allowable_m"].as_f64().unwrap() - 0.04 / f).abs() < 1e-12);
+    assert_eq!(r["passes"].as_bool().unwrap(), 6.0 * a <= 0.04 / f);
+    // λ_vdP of a sine, from the van der Pol path.
+    assert!((r["lambda_vdp"].as_f64().unwrap() - (4.0f64 / 3.0).sqrt()).abs() < 1e-6);
+    assert!(r["lambda"].as_f64().unwrap() > 1.0);
+    // At the damping required the envelope peak is the allowable amplitude: H̄(a_allow)
+    // equals that damping's level; check by running at it.
+    let xi = r["damping_required"].as_f64().unwrap();
+    write(
+        dir.path(),
+        "req.toml",
+        &format!(
+            "{HEAD}\n[bridge]\ndamping = [{xi}]\n[[bridge.mode]]\nname = \"m1\"\nfrequency = 0.2\nmass = 30.0e3\nshape = \"m1.csv\"\n"
+        ),
+    );
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "req.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let got = v["modes"][0]["amax_m"].as_f64().unwrap();
+    assert!((got - 0.04 / f).abs() < 1e-5 * got, "{got} vs {}", 0.04 / f);
+    // Text output names the mode and has its table.
+    let (ok, out, _) = vivpeak(dir.path(), &["run", "case.toml"]);
+    assert!(ok);
+    assert!(
+        out.contains("Mode \"m1\"") && out.contains("λ vdP"),
+        "{out}"
+    );
+}
+
+#[test]
+fn a_girder_alone_gives_its_modes() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "case.toml",
+        &format!(
+            "{HEAD}\n[bridge]\ndamping = [0.003]\nallowable_acceleration = 0.5\n[bridge.girder]\nspans = [400.0]\nstiffness = 2.0e12\nmass = 3.0e4\nmodes = 2\nelements = 60\n"
+        ),
+    );
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["modes"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for (n, r) in rows.iter().enumerate() {
+        let k = (n + 1) as f64 * PI / 400.0;
+        let exact = k * k * (2.0e12f64 / 3.0e4).sqrt();
+        let w = r["omega"].as_f64().unwrap();
+        assert!((w - exact).abs() < 1e-5 * exact, "{w} vs {exact}");
+        assert!((r["mass"].as_f64().unwrap() - 3.0e4).abs() < 1e-6);
+        assert!((r["allowable_m"].as_f64().unwrap() - 0.5 / (w * w)).abs() < 1e-12);
+    }
+}
+
+/// The bad-input table: each case must fail with exit code 2, naming file, line and problem.
+#[test]
+fn bad_bridge_inputs_get_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write(d, "ok.csv", &sine_csv(11, 100.0));
+    write(d, "two.csv", "x,phi\n0,0\n1,1\n");
+    write(d, "back.csv", "x,phi\n0,0\n2,1\n1,0.5\n3,0\n");
+    write(d, "zero.csv", "x,phi\n0,0\n1,0\n2,0\n");
+    write(d, "text.csv", "x,phi\n0,0\n1,abc\n2,0\n");
+    write(d, "badmass.csv", "x,phi,mass\n0,0,1\n1,1,-3\n2,0,1\n");
+    let mode = |extra: &str| {
+        format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[[bridge.mode]]\nname = \"m\"\n{extra}\n")
+    };
+    let cases: Vec<(&str, String, &[&str])> = vec![
+        ("two points", mode("omega = 1.0\nmass = 3e4\nshape = \"two.csv\""), &["two.csv", "at least 3"]),
+        ("x back", mode("omega = 1.0\nmass = 3e4\nshape = \"back.csv\""), &["back.csv", "line 4", "strictly increasing"]),
+        ("zero", mode("omega = 1.0\nmass = 3e4\nshape = \"zero.csv\""), &["zero.csv", "zero everywhere"]),
+        ("text", mode("omega = 1.0\nmass = 3e4\nshape = \"text.csv\""), &["text.csv", "line 3", "not a number"]),
+        ("bad mass col", mode("omega = 1.0\nshape = \"badmass.csv\""), &["badmass.csv", "line 3", "mass"]),
+        ("missing file", mode("omega = 1.0\nmass = 3e4\nshape = \"nope.csv\""), &["nope.csv", "no such file"]),
+        ("no omega", mode("mass = 3e4\nshape = \"ok.csv\""), &["case.toml", "omega", "missing"]),
+        ("both omega", mode("omega = 1.0\nfrequency = 0.2\nmass = 3e4\nshape = \"ok.csv\""), &["line", "not both"]),
+        ("no mass", mode("omega = 1.0\nshape = \"ok.csv\""), &["mass", "missing"]),
+        ("neg mass", mode("omega = 1.0\nmass = -3\nshape = \"ok.csv\""), &["line", "mass", "positive"]),
+        ("no shape", mode("omega = 1.0\nmass = 3e4"), &["shape", "missing"]),
+        ("girder_mode no girder", mode("omega = 1.0\nmass = 3e4\ngirder_mode = 1"), &["girder_mode", "[bridge.girder]"]),
+        ("typo", mode("omega = 1.0\nmass = 3e4\nshap = \"ok.csv\""), &["line", "unknown key `shap`", "did you mean `shape`"]),
+        ("damping 5", format!("{HEAD}\n[bridge]\ndamping = [5.0]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "damping", "between 0 and 1"]),
+        ("empty damping", format!("{HEAD}\n[bridge]\ndamping = []\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["damping", "empty"]),
+        ("no modes", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n"), &["no modes"]),
+        ("neg span", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[bridge.girder]\nspans = [100.0, -5.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "spans", "positive"]),
+        ("ei per span", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[bridge.girder]\nspans = [100.0, 50.0]\nstiffness = [1e10, 1e10, 1e10]\nmass = 1e4\n"), &["line", "stiffness", "3 values for 2 spans"]),
+        ("neg tension", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\ntension = -1.0\n"), &["line", "tension"]),
+        ("modes 0", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\nmodes = 0\n"), &["line", "modes", "from 1"]),
+        ("too many modes", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\nmodes = 50\nelements = 4\n"), &["degrees of freedom"]),
+        ("below_data", format!("{HEAD}\n[bridge]\ndamping = [0.002]\nbelow_data = \"clamp\"\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "below_data", "hold"]),
+        ("both limits", format!("{HEAD}\n[bridge]\ndamping = [0.002]\nallowable = 0.1\nallowable_acceleration = 0.3\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "not both"]),
+    ];
+    for (what, text, needles) in cases {
+        write(d, "case.toml", &text);
+        let (ok, _, err) = vivpeak(d, &["run", "case.toml"]);
+        assert!(!ok, "{what}: should fail");
+        assert!(!err.contains("panicked"), "{what}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{what}: `{n}` not in: {err}");
+        }
+    }
+}
+
+#[test]
+fn the_bundled_bridges_run_and_the_envelope_is_above_df() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for case in [
+        "examples/cable-stayed/case.toml",
+        "examples/suspension/case.toml",
+    ] {
+        let (ok, out, err) = vivpeak(&root, &["run", case, "--json", "-q"]);
+        assert!(ok, "{case}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let rows = v["modes"].as_array().unwrap();
+        assert_eq!(rows.len(), 5 * 8);
+        for r in rows {
+            if let (Some(e), Some(d)) = (r["amax"].as_f64(), r["amax_df"].as_f64()) {
+                // The family's upper boundary equals the envelope at its tabulated amplitudes;
+                // between them PCHIP may differ slightly, hence the small margin.
+                assert!(
+                    e >= d * 0.99,
+                    "{case} {}: envelope {e} below DF {d}",
+                    r["name"]
+                );
+            }
+        }
+    }
+}
