@@ -33,7 +33,20 @@ pub struct SpanDistribution {
     /// prefix[q][k] = Σ_{j<k} W_j s_j^q, q = 0..=3.
     prefix: [Vec<f64>; 4],
     nodes: Vec<(f64, f64)>,
+    bins: Vec<Bin>,
     peaks: Vec<f64>,
+}
+
+/// One bin of the reduced rule: its points `start..end` of the sorted s (values `lo..=hi`),
+/// their weight, and its nodes `nodes.0..nodes.1` of the rule.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Bin {
+    lo: f64,
+    hi: f64,
+    start: usize,
+    end: usize,
+    weight: f64,
+    nodes: (usize, usize),
 }
 
 /// Most local maxima of |φ| whose images a = knot / max get table points of their own.
@@ -73,7 +86,7 @@ impl SpanDistribution {
                 pre.push(acc);
             }
         }
-        let nodes = reduce(&s, &w);
+        let (nodes, bins) = reduce(&s, &w);
         // Local extrema of |φ| (other than its zeros): there the density of s is singular,
         // so H̄ is not smooth at a = (model break) / (extremum); those a get table points.
         let ph = shape.phi();
@@ -99,6 +112,7 @@ impl SpanDistribution {
             w,
             prefix,
             nodes,
+            bins,
             peaks,
         }
     }
@@ -217,8 +231,9 @@ impl SpanDistribution {
 
 /// Two nodes per bin (bins uniform in √s) matching Σ W (s − c)^q, q = 0..3, about the bin
 /// centre c: the two-point Gauss rule of the bin's own weight distribution.
-fn reduce(s: &[f64], w: &[f64]) -> Vec<(f64, f64)> {
+fn reduce(s: &[f64], w: &[f64]) -> (Vec<(f64, f64)>, Vec<Bin>) {
     let mut out = Vec::with_capacity(2 * BINS);
+    let mut bins = Vec::with_capacity(BINS);
     let mut j = 0;
     for b in 0..BINS {
         let top = ((b + 1) as f64 / BINS as f64).powi(2);
@@ -241,10 +256,22 @@ fn reduce(s: &[f64], w: &[f64]) -> Vec<(f64, f64)> {
         }
         let var = m[0] * m[2] - m[1] * m[1];
         let width = top - bottom;
+        let first = out.len();
+        let mut bin = Bin {
+            lo: s[start],
+            hi: s[j - 1],
+            start,
+            end: j,
+            weight: m[0],
+            nodes: (first, first + 1),
+        };
         if j - start == 1 || var <= 1e-14 * m[0] * m[0] * width * width {
             out.push((c + m[1] / m[0], m[0]));
+            bins.push(bin);
             continue;
         }
+        bin.nodes.1 = first + 2;
+        bins.push(bin);
         // Monic orthogonal quadratic x² + p x + q: its roots are the Gauss nodes.
         let p = (m[1] * m[2] - m[0] * m[3]) / var;
         let q = (m[1] * m[3] - m[2] * m[2]) / var;
@@ -255,7 +282,7 @@ fn reduce(s: &[f64], w: &[f64]) -> Vec<(f64, f64)> {
         out.push((c + x1, w1));
         out.push((c + x2, w2));
     }
-    out
+    (out, bins)
 }
 
 /// A piecewise cubic in A: on [knots[i], knots[i+1]] it is Σ_p e_p t^p with
@@ -356,7 +383,7 @@ enum Exact {
 const UNIFORM_POINTS: usize = 64;
 const GEOMETRIC_POINTS: usize = 240;
 const GEOMETRIC_SPAN: f64 = 1e5;
-/// Refinement of the table: passes, tolerance relative to max |H̄|, and a cap on its size.
+/// Refinement of the table: passes, tolerance relative to the local |H̄|, and a cap on its size.
 const REFINE_PASSES: usize = 6;
 const REFINE_TOLERANCE: f64 = 1e-7;
 const MAX_TABLE_POINTS: usize = 2500;
@@ -369,6 +396,10 @@ pub struct SpanAverage<M> {
     model: M,
     hold: Option<(f64, f64)>,
     nodes: Vec<(f64, f64)>,
+    bins: Vec<Bin>,
+    /// The sorted (s, W) of every point, kept only under the hold rule (for the bins that
+    /// straddle the hold's kink).
+    raw: (Vec<f64>, Vec<f64>),
     grid: Vec<f64>,
     values: Vec<f64>,
     slopes: Vec<f64>,
@@ -429,7 +460,10 @@ impl<M: AeroDamping> SpanAverage<M> {
         // The model's own breaks seen through each local maximum of |φ| (with max |φ| = 1
         // this includes the breaks themselves, so a rigid "mode" reproduces the model).
         let top = grid[grid.len() - 1];
-        let breaks = model.monotone_breaks();
+        let mut breaks = model.monotone_breaks();
+        if let Some((l, _)) = hold {
+            breaks.push(l); // the kink of the hold rule
+        }
         for &p in &dist.peaks {
             grid.extend(breaks.iter().map(|b| b / p).filter(|&b| b > lo && b < top));
         }
@@ -439,6 +473,12 @@ impl<M: AeroDamping> SpanAverage<M> {
             model,
             hold,
             nodes: dist.nodes.clone(),
+            bins: dist.bins.clone(),
+            raw: if hold.is_some() && matches!(exact, Exact::Nodes) {
+                (dist.s.clone(), dist.w.clone())
+            } else {
+                (Vec::new(), Vec::new())
+            },
             grid: Vec::new(),
             values: Vec::new(),
             slopes: Vec::new(),
@@ -456,12 +496,9 @@ impl<M: AeroDamping> SpanAverage<M> {
             Exact::Nodes => grid.iter().map(|&a| exact_at(a)).unzip(),
         };
         // Adaptive refinement: halve every interval whose Hermite midpoint misses the exact
-        // value by more than REFINE_TOLERANCE of the table's scale; only the halves of split
+        // value by more than REFINE_TOLERANCE of the local |H̄| (at least 1, since H1* and
+        // the damping levels that matter are of order 1 to 100); only the halves of split
         // intervals are looked at again (a few passes, capped).
-        let scale = values
-            .iter()
-            .fold(0.0f64, |m, v| m.max(v.abs()))
-            .max(1e-300);
         let mut todo = vec![true; grid.len().saturating_sub(1)];
         for _ in 0..REFINE_PASSES {
             if grid.len() >= MAX_TABLE_POINTS || !todo.iter().any(|&t| t) {
@@ -504,7 +541,8 @@ impl<M: AeroDamping> SpanAverage<M> {
                     len * slopes[i + 1],
                 );
                 let guess = e[0] + 0.5 * (e[1] + 0.5 * (e[2] + 0.5 * e[3]));
-                if (h - guess).abs() > REFINE_TOLERANCE * scale
+                let local = values[i].abs().max(values[i + 1].abs()).max(1.0);
+                if (h - guess).abs() > REFINE_TOLERANCE * local
                     && mid > grid[i]
                     && mid < grid[i + 1]
                 {
@@ -563,10 +601,41 @@ impl<M: AeroDamping> SpanAverage<M> {
 
     fn nodes_average(&self, a: f64) -> (f64, f64) {
         let (mut h, mut d) = (0.0, 0.0);
-        for &(s, w) in &self.nodes {
-            let (hv, dv) = self.held(a * s);
-            h += w * hv;
-            d += w * s * dv;
+        let mut add = |nodes: &[(f64, f64)]| {
+            for &(s, w) in nodes {
+                let (hv, dv) = self.held(a * s);
+                h += w * hv;
+                d += w * s * dv;
+            }
+        };
+        match self.hold {
+            Some((lo, h_lo)) if !self.raw.0.is_empty() => {
+                if a <= 0.0 {
+                    return (h_lo, 0.0);
+                }
+                // The hold rule's kink sits at s = lo/a: bins below it are held whole, the
+                // one across it is summed point by point, the others use their nodes.
+                let t = lo / a;
+                let mut held = 0.0;
+                for b in &self.bins {
+                    if b.hi < t {
+                        held += b.weight;
+                    } else if b.lo >= t {
+                        add(&self.nodes[b.nodes.0..b.nodes.1]);
+                    } else {
+                        for k in b.start..b.end {
+                            let s = self.raw.0[k];
+                            if s < t {
+                                held += self.raw.1[k];
+                            } else {
+                                add(&[(s, self.raw.1[k])]);
+                            }
+                        }
+                    }
+                }
+                h += held * h_lo;
+            }
+            _ => add(&self.nodes),
         }
         (h, d)
     }

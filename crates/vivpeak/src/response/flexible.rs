@@ -3,7 +3,9 @@
 //! With z(x, t) = φ(x) q(t), max |φ| = 1 and a the amplitude of q over D, harmonic balance
 //! gives 2 ξ0 M = ρ D² ∫ H(a|φ|) φ² dx; with M = m_eq ∫φ² this is
 //!
-//!     H̄(a) = ∫ H(a|φ|) φ² dx / ∫ φ² dx = Sc·B/(2πD),   Sc from m_eq,
+//! ```text
+//! H̄(a) = ∫ H(a|φ|) φ² dx / ∫ φ² dx = Sc·B/(2πD),   Sc from m_eq,
+//! ```
 //!
 //! the rigid-section condition (Eq. 11) with H replaced by its span average H̄
 //! ([`SpanAverage`]). So every solver of [`super::rigid`] applies unchanged; the deck's peak
