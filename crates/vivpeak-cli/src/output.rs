@@ -278,6 +278,12 @@ pub fn render_modes(report: &Report) -> String {
                 )
             })
             .unwrap_or_default();
+        if has_df && mode.iter().any(|r| r.amax_df.is_none()) {
+            let _ = writeln!(
+                out,
+                "  A DF \"—\": the DF peak lies above the family's largest amplitude (not known from the data)"
+            );
+        }
         let _ = writeln!(
             out,
             "  A = y/D at the deck's largest deflection; λ = A flexible / A rigid at the same Sc; allowable: {}; {src}{lock}\n",
