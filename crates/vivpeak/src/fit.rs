@@ -155,7 +155,7 @@ fn check_points(points: &[EnvelopePoint]) -> Result<(Vec<f64>, Vec<f64>)> {
 /// dense solver spends more time allocating than computing at this size. A column that is
 /// (numerically) a combination of the others makes the problem singular: `None`, and the
 /// grid point is skipped.
-fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
+fn unconstrained_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
     let m = a.len();
     let k = c.len() + 1;
     let mut q = vec![0.0; m * k];
@@ -226,6 +226,39 @@ fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
 /// Smallest ratio between two decay scales: closer terms are nearly collinear, and least
 /// squares would pair them with huge opposite P's (a derivative in disguise, not Eq. 12).
 const MIN_SCALE_RATIO: f64 = 1.2;
+
+/// Least-squares P's for fixed scales `c` with P_i ≥ 0 for the exponential terms (P0 free):
+/// Eq. 12 as an envelope that falls with amplitude, the shape of every envelope in the paper.
+/// Without the bound, data that Eq. 12 does not suit are met by pairs of nearly equal scales
+/// with huge opposite P's, whose limit P0 then lies above the data (unbounded growth).
+/// The bound is enforced by trying every subset of terms (at most seven for three terms):
+/// exact, and cheap at this size.
+fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
+    let feasible = |p: &[f64]| p[1..].iter().all(|&x| x >= 0.0);
+    if let Some(full) = unconstrained_solve(a, h, c) {
+        if feasible(&full.0) {
+            return Some(full);
+        }
+    }
+    let n = c.len();
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for mask in 1u32..(1 << n) - 1 {
+        let kept: Vec<usize> = (0..n).filter(|i| mask >> i & 1 == 1).collect();
+        let sub: Vec<f64> = kept.iter().map(|&i| c[i]).collect();
+        let Some((p, rss)) = unconstrained_solve(a, h, &sub) else {
+            continue;
+        };
+        if feasible(&p) && best.as_ref().is_none_or(|b| rss < b.1) {
+            let mut full = vec![0.0; n + 1];
+            full[0] = p[0];
+            for (k, &i) in kept.iter().enumerate() {
+                full[i + 1] = p[k + 1];
+            }
+            best = Some((full, rss));
+        }
+    }
+    best
+}
 
 fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64]) -> Option<Vec<f64>> {
     let mut sorted = theta.to_vec();
@@ -374,9 +407,11 @@ fn increasing_tuples(len: usize, n: usize) -> Vec<Vec<usize>> {
 fn envelope_from(a: &[f64], h: &[f64], c: &[f64]) -> Result<Envelope> {
     let (p, _) =
         linear_solve(a, h, c).ok_or_else(|| Error::Fit("singular least-squares problem".into()))?;
+    // A term held at P = 0 by the bound has no scale worth reporting: leave it out.
     let mut terms: Vec<Term> = c
         .iter()
         .zip(&p[1..])
+        .filter(|(_, &p)| p > 0.0)
         .map(|(&c, &p)| Term { p, c })
         .collect();
     terms.sort_by(|x, y| x.c.total_cmp(&y.c));
@@ -579,6 +614,27 @@ mod tests {
         assert_eq!(fam.curves().len(), 2);
         assert_relative_eq!(fam.curves()[0].values()[0], s.damping_level(20.0));
         assert!(steady_family(&s, &[(8.0, 10.0, 0.03), (8.0, 20.0, 0.03)]).is_err());
+    }
+
+    #[test]
+    fn the_fitted_terms_are_never_negative() {
+        // Data with a hump Eq. 12 cannot follow: without the bound, least squares pairs two
+        // nearly equal scales with huge opposite P's.
+        let a: Vec<f64> = (0..20).map(|i| 0.004 + 0.0018 * i as f64).collect();
+        let p: Vec<EnvelopePoint> = a
+            .iter()
+            .map(|&x| EnvelopePoint {
+                amplitude: x,
+                h1: 30.0 * (-x / 0.02).exp() + 4.0 * (-((x - 0.02) / 0.006).powi(2)).exp(),
+                source: Source::Peak { scruton: 0.0 },
+            })
+            .collect();
+        for terms in [Terms::Fixed(2), Terms::Fixed(3), Terms::Auto] {
+            let fit = fit_envelope(&p, terms).unwrap();
+            assert!(fit.envelope.terms().iter().all(|t| t.p > 0.0), "{:?}", fit.envelope);
+            // A falling envelope: its limit lies below every data point.
+            assert!(fit.envelope.p0() < p.iter().map(|q| q.h1).fold(f64::INFINITY, f64::min));
+        }
     }
 
     #[test]
