@@ -6,8 +6,8 @@ use std::hint::black_box;
 use vivpeak::aero::{Envelope, Term, VanDerPol};
 use vivpeak::section::{Air, Structure};
 use vivpeak::simulate::{
-    simulate, simulate_lanes, CachedEnvelope, EnvelopeLanes, Forcing, Lift, Oscillator, Sectional,
-    Settings, VanDerPolDeck,
+    simulate, simulate_lanes, simulate_tabulated, CachedEnvelope, EnvelopeLanes, Forcing, Lift,
+    Oscillator, Sectional, Settings, TabulatedEnvelope, VanDerPolDeck,
 };
 use vivpeak::testing::lock_in_family;
 
@@ -64,6 +64,25 @@ fn bench(c: &mut Criterion) {
     .unwrap();
     g.bench_function("sectional_cached_envelope_eq12_rk4", |b| {
         b.iter(|| run(&cached, st.omega))
+    });
+    // The single-trajectory kernel (what `vivpeak simulate` runs for Eq. 12 by default):
+    // one trajectory, Eq. 12 with n = 2 tabulated in A², one million steps, observer off.
+    let table = TabulatedEnvelope::new(env.clone()).unwrap();
+    assert!(table.is_accurate());
+    let tab = Sectional::new(table, &st, &air, depth).unwrap();
+    g.bench_function("sectional_tabulated_envelope_eq12_rk4_single", |b| {
+        b.iter(|| {
+            simulate_tabulated(
+                &tab,
+                black_box(1e-4),
+                0.0,
+                &settings(st.omega),
+                u64::MAX,
+                |_, _, _, _| {},
+            )
+            .unwrap()
+            .steady_amplitude
+        })
     });
     let one = Envelope::new(-0.8, vec![Term { p: 45.0, c: 0.012 }]).unwrap();
     let sys1 = Sectional::new(&one, &st, &air, depth).unwrap();

@@ -36,13 +36,19 @@ mod cached;
 pub mod excitation;
 pub mod integrate;
 mod lanes;
+mod single;
+pub mod tabulated;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_tabulated;
 
 pub use cached::CachedEnvelope;
 pub use excitation::{Buffeting, Excitation, Forcing, Gaussian, Lift, Quiet};
 pub use integrate::{dormand_prince, rk4_step, rk4_step_lanes, AdaptiveSummary, Tolerance};
 pub use lanes::EnvelopeLanes;
+pub use single::simulate_tabulated;
+pub use tabulated::TabulatedEnvelope;
 
 use crate::aero::{AeroDamping, VanDerPol};
 use crate::response::SteadySolver;
