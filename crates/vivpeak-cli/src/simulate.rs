@@ -5,7 +5,8 @@
 //! The keys are a contract shared with other tools: add, never rename. Contract keys:
 //! `scruton` (or `mode` + `damping`), `mass`, `omega` (or `frequency`), `initial_amplitude`,
 //! `duration`. Optional: `dt`, `model`, `outside`, `output_interval`, `noise`, `lift`,
-//! `lift_phase`, `wind_speed`, `ur`, `h4`, `buffeting`, `buffeting_time`, `seed`.
+//! `lift_phase`, `wind_speed`, `ur`, `h4`, `buffeting`, `buffeting_time`, `seed`, `check`,
+//! `kernel`.
 
 use crate::case::Case;
 use crate::diag::{InputError, Source};
@@ -18,9 +19,9 @@ use vivpeak::aero::{AeroDamping, Curve, UpperEnvelope, VanDerPol};
 use vivpeak::response::SteadySolver;
 use vivpeak::section::{damping_for_scruton, Air, Section, Structure};
 use vivpeak::simulate::{
-    dormand_prince, reached_amplitude, simulate, AdaptiveSummary, Buffeting, CachedEnvelope,
-    Forcing, Gaussian, Lift, Oscillator, Outside, Quiet, Sectional, Settings, SimulationError,
-    Summary, Tolerance, VanDerPolDeck,
+    dormand_prince, reached_amplitude, simulate, simulate_tabulated, AdaptiveSummary, Buffeting,
+    CachedEnvelope, Excitation, Forcing, Gaussian, Lift, Oscillator, Outside, Quiet, Sectional,
+    Settings, SimulationError, Summary, TabulatedEnvelope, Tolerance, VanDerPolDeck,
 };
 
 /// Default RK4 steps per natural period (ω0h = 0.098: RK4's numerical damping ≈ 10⁻⁸, far
@@ -61,6 +62,19 @@ pub struct RawSimulate {
     buffeting_time: Option<Spanned<toml::Value>>,
     seed: Option<Spanned<toml::Value>>,
     check: Option<Spanned<toml::Value>>,
+    kernel: Option<Spanned<toml::Value>>,
+}
+
+/// How the Eq. 12 envelope is evaluated in the time integration (`kernel`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum KernelChoice {
+    /// `"auto"` (default): the tabulated kernel when the model is the envelope and its
+    /// table's error is below 1e-9 of the H1* scale, else the exact model.
+    Auto,
+    /// `"tabulated"`: the tabulated kernel, or an error when it does not apply.
+    Tabulated,
+    /// `"exact"`: the model as it is (for the envelope, its exponentials to rounding).
+    Exact,
 }
 
 /// Which aerodynamic model drives the simulation (`model`).
@@ -119,6 +133,10 @@ pub struct SimulateSpec {
     pub seed: u64,
     /// Check the RK4 record against an adaptive Dormand–Prince 5(4) run (`check = true`).
     pub check: bool,
+    /// How Eq. 12 is evaluated (`kernel`).
+    pub kernel: KernelChoice,
+    /// `file: line N: [simulate] kernel` (or the table), for errors found when it is used.
+    pub kernel_at: String,
     /// Air density, kg/m³.
     pub density: f64,
     /// Depth D, m.
@@ -466,6 +484,26 @@ pub fn validate(
             )
         })?,
     };
+    let kernel = match &raw.kernel {
+        None => KernelChoice::Auto,
+        Some(v) => match text(src, v, &key("kernel"))?.trim() {
+            "auto" => KernelChoice::Auto,
+            "tabulated" => KernelChoice::Tabulated,
+            "exact" => KernelChoice::Exact,
+            other => {
+                return Err(src.error(
+                    Some(v.span()),
+                    &key("kernel"),
+                    format!("must be \"auto\", \"tabulated\" (Eq. 12 from a table in A², the fast path) or \"exact\", got \"{other}\""),
+                ))
+            }
+        },
+    };
+    let kernel_at = match &raw.kernel {
+        Some(k) => src.error(Some(k.span()), &key("kernel"), "").0,
+        None => src.error(None, "[simulate]", "").0,
+    };
+    let kernel_at = kernel_at.trim_end_matches(": ").to_string();
     let damping = damping_for_scruton(scruton, mass, air, section);
     if damping >= 1.0 {
         return Err(src.error(
@@ -494,6 +532,8 @@ pub fn validate(
         buffeting,
         seed,
         check,
+        kernel,
+        kernel_at,
         density: air.density,
         depth: section.depth,
     })
@@ -523,6 +563,12 @@ pub struct SimulationJson {
     pub dt: f64,
     /// "envelope", "vdp" or "ur:<Ur>".
     pub model: String,
+    /// How the model was evaluated: "tabulated" (Eq. 12 from its table in A², the fast
+    /// single-trajectory kernel) or "exact".
+    pub kernel: String,
+    /// With "tabulated", the table's largest error found, relative to the H1* scale
+    /// |P0| + Σ|P_i|; else null.
+    pub table_error: Option<f64>,
     /// Harmonic balance's steady amplitude reached from the initial amplitude (Eq. 11):
     /// null when there is none (growth beyond the data, or unbounded).
     pub algebraic_amplitude: Option<f64>,
@@ -724,10 +770,41 @@ struct Outcome {
     check: Option<AdaptiveSummary>,
 }
 
+/// An RK4 driver: (system, y0, settings, every, observe) → summary, with observe called at
+/// step 0 and every `every` steps.
+type Observer<'a> = &'a mut dyn FnMut(u64, f64, f64, f64);
+
+/// The generic driver ([`simulate`]), observing every `every`-th step.
+fn generic<S: Oscillator>(
+    s: &S,
+    y0: f64,
+    settings: &Settings,
+    every: u64,
+    observe: Observer,
+) -> Result<Summary, SimulationError> {
+    simulate(s, y0, 0.0, settings, |i, t, y, v| {
+        if i % every == 0 {
+            observe(i, t, y, v)
+        }
+    })
+}
+
+/// The tabulated single-trajectory kernel ([`simulate_tabulated`]).
+fn tabulated<E: Excitation>(
+    s: &Sectional<TabulatedEnvelope, E>,
+    y0: f64,
+    settings: &Settings,
+    every: u64,
+    observe: Observer,
+) -> Result<Summary, SimulationError> {
+    simulate_tabulated(s, y0, 0.0, settings, every, observe)
+}
+
 fn integrate<S: Oscillator>(
     system: &S,
     spec: &SimulateSpec,
     out: Option<&Path>,
+    driver: impl FnOnce(&S, f64, &Settings, u64, Observer) -> Result<Summary, SimulationError>,
 ) -> Result<Result<Outcome, SimulationError>, InputError> {
     let settings = Settings {
         dt: spec.dt,
@@ -740,16 +817,16 @@ fn integrate<S: Oscillator>(
     // A noise stream of its own, so that adding noise does not change the buffeting.
     let mut noise = Gaussian::new(spec.seed ^ 0x6E6F_6973_65AA_5500);
     let sigma = spec.noise * spec.depth;
-    let result = simulate(system, y0, 0.0, &settings, |i, t, y, v| {
+    // Without a series nothing is observed: the drivers then skip the observer.
+    let every = if writer.is_some() { every } else { u64::MAX };
+    let result = driver(system, y0, &settings, every, &mut |_, t, y, v| {
         if let Some(w) = writer.as_mut() {
-            if i % every == 0 {
-                let y = if sigma > 0.0 {
-                    y + sigma * noise.sample()
-                } else {
-                    y
-                };
-                w.row(t, y, v);
-            }
+            let y = if sigma > 0.0 {
+                y + sigma * noise.sample()
+            } else {
+                y
+            };
+            w.row(t, y, v);
         }
     });
     let checked = result.and_then(|summary| {
@@ -829,8 +906,29 @@ fn run_model<M: AeroDamping>(
         Err(e) => return Ok(Err(e)),
     };
     match excitation(spec) {
-        Ok(None) => integrate(&base.with_excitation(Quiet), spec, out),
-        Ok(Some(f)) => integrate(&base.with_excitation(f), spec, out),
+        Ok(None) => integrate(&base.with_excitation(Quiet), spec, out, generic),
+        Ok(Some(f)) => integrate(&base.with_excitation(f), spec, out, generic),
+        Err(e) => Ok(Err(e)),
+    }
+}
+
+/// [`run_model`] for the tabulated envelope, through its own kernel.
+fn run_tabulated(
+    model: TabulatedEnvelope,
+    structure: &Structure,
+    spec: &SimulateSpec,
+    air: &Air,
+    out: Option<&Path>,
+) -> Result<Result<Outcome, SimulationError>, InputError> {
+    let base = match Sectional::new(model, structure, air, spec.depth)
+        .and_then(|s| s.with_stiffness(spec.h4))
+    {
+        Ok(s) => s,
+        Err(e) => return Ok(Err(e)),
+    };
+    match excitation(spec) {
+        Ok(None) => integrate(&base.with_excitation(Quiet), spec, out, tabulated),
+        Ok(Some(f)) => integrate(&base.with_excitation(f), spec, out, tabulated),
         Err(e) => Ok(Err(e)),
     }
 }
@@ -849,8 +947,8 @@ fn run_vdp(
         Err(e) => return Ok(Err(e)),
     };
     match excitation(spec) {
-        Ok(None) => integrate(&base.with_excitation(Quiet), spec, out),
-        Ok(Some(f)) => integrate(&base.with_excitation(f), spec, out),
+        Ok(None) => integrate(&base.with_excitation(Quiet), spec, out, generic),
+        Ok(Some(f)) => integrate(&base.with_excitation(f), spec, out, generic),
         Err(e) => Ok(Err(e)),
     }
 }
@@ -899,19 +997,59 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
         .map_err(|e| InputError(format!("{}: [simulate]: {e}", case.path.display())))?;
     let level = case.section.damping_level(spec.scruton);
     let mut warnings = Vec::new();
+    let kernel_refused = |why: String| {
+        InputError(format!(
+            "{}: kernel \"tabulated\": {why}; use kernel = \"exact\" (or \"auto\")",
+            spec.kernel_at
+        ))
+    };
+    if spec.kernel == KernelChoice::Tabulated && !matches!(chosen, Chosen::Envelope(_)) {
+        return Err(kernel_refused(format!(
+            "only the Eq. 12 envelope has a tabulated kernel, the model is \"{name}\""
+        )));
+    }
+    let mut kernel = "exact";
+    let mut table_error = None;
     let (result, (algebraic, tau), data_range) = match chosen {
         Chosen::Envelope(e) => {
-            // Eq. 12 with its exponentials taken from the last ones computed (the same
-            // H1* to rounding, faster), for the usual one to three terms.
             let (c, air) = (&structure, &case.air);
-            let run = match e.terms().len() {
-                1 => CachedEnvelope::<1>::new(e.clone()).map(|m| run_model(m, c, spec, air, out)),
-                2 => CachedEnvelope::<2>::new(e.clone()).map(|m| run_model(m, c, spec, air, out)),
-                3 => CachedEnvelope::<3>::new(e.clone()).map(|m| run_model(m, c, spec, air, out)),
-                _ => None,
+            // The fast path: Eq. 12 from a table in A², when its error is below 1e-9 of the
+            // H1* scale (see vivpeak::simulate::tabulated).
+            let table = match spec.kernel {
+                KernelChoice::Exact => None,
+                _ => TabulatedEnvelope::new(e.clone()),
+            };
+            let accurate = table.as_ref().is_some_and(|t| t.is_accurate());
+            if spec.kernel == KernelChoice::Tabulated && !accurate {
+                return Err(kernel_refused(match &table {
+                    None => "the envelope has no exponential terms to tabulate".to_string(),
+                    Some(t) => format!(
+                        "the table of this envelope errs by {:.2e} of its H1* scale, above the 1e-9 bound",
+                        t.max_error()
+                    ),
+                }));
             }
-            .unwrap_or_else(|| run_model(&e, c, spec, air, out))?;
-            (run, algebra(&e, spec, level), e.data_range())
+            if let Some(t) = table.filter(|_| accurate) {
+                kernel = "tabulated";
+                table_error = Some(t.max_error());
+                let run = run_tabulated(t, c, spec, air, out)?;
+                (run, algebra(&e, spec, level), e.data_range())
+            } else {
+                // Eq. 12 with its exponentials taken from the last ones computed (the same
+                // H1* to rounding, faster), for the usual one to three terms.
+                let run =
+                    match e.terms().len() {
+                        1 => CachedEnvelope::<1>::new(e.clone())
+                            .map(|m| run_model(m, c, spec, air, out)),
+                        2 => CachedEnvelope::<2>::new(e.clone())
+                            .map(|m| run_model(m, c, spec, air, out)),
+                        3 => CachedEnvelope::<3>::new(e.clone())
+                            .map(|m| run_model(m, c, spec, air, out)),
+                        _ => None,
+                    }
+                    .unwrap_or_else(|| run_model(&e, c, spec, air, out))?;
+                (run, algebra(&e, spec, level), e.data_range())
+            }
         }
         Chosen::Upper(u) => (
             run_model(&u, &structure, spec, &case.air, out)?,
@@ -994,6 +1132,8 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             duration: s.duration,
             dt: s.dt,
             model: name,
+            kernel: kernel.to_string(),
+            table_error,
             algebraic_amplitude: algebraic,
             relative_difference,
             drift: s.drift,
@@ -1036,6 +1176,13 @@ pub fn render(r: &SimulationReport) -> String {
     let mut t = Table::new(["quantity", "value"]);
     let mut row = |k: &str, v: String| t.row(vec![k.to_string(), v]);
     row("model", s.model.clone());
+    row(
+        "kernel",
+        match s.table_error {
+            Some(e) => format!("{} (table error {e:.1e})", s.kernel),
+            None => s.kernel.clone(),
+        },
+    );
     row("Scruton number Sc", num(Some(s.scruton), 4));
     row("damping ratio ξ0", num(Some(s.damping), 4));
     row("damping level Sc·B/(2πD)", num(Some(s.level), 4));
