@@ -22,7 +22,9 @@
 //! Speed: one trajectory is latency-bound (every stage waits on √ and the exponentials of
 //! the stage before). [`CachedEnvelope`] evaluates Eq. 12 from the last exponentials
 //! computed; [`simulate_lanes`] runs several trajectories of any model together and
-//! [`EnvelopeLanes`] is the vectorised kernel for Eq. 12 sweeps.
+//! [`EnvelopeLanes`] is the vectorised kernel for Eq. 12 sweeps. For ONE trajectory with
+//! Eq. 12, [`simulate_tabulated`] with a [`TabulatedEnvelope`] (H1* tabulated in A², within
+//! 1e-9 of its scale) takes the square root and the exponentials off the chain.
 //!
 //! **Outside a model's data.** A tabulated [`crate::aero::Curve`] gives H1* = −∞ outside its
 //! amplitude range, which would make the equation meaningless. The models clamp A to the

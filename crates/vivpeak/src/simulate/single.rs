@@ -3,8 +3,8 @@
 //! operations from one stage to the next is as short as possible.
 //!
 //! A single trajectory is latency-bound: stage k + 1 cannot start before H1* of stage k is
-//! known. What is on that chain, and what was done about it (cycle counts measured with
-//! `perf stat`, see `docs/README-sim.md`):
+//! known. What is on that chain, and what was done about it (speeds measured in
+//! `docs/README-sim.md`):
 //! - the square root of A: gone; the stages work in s = A² and the table is in s
 //!   ([`TabulatedEnvelope`]);
 //! - the exponentials: gone; a cubic from the table;
@@ -15,8 +15,9 @@
 //!   α, β computed from what is already known while H1* is being evaluated, and so is s_{k+1}
 //!   = (y_{k+1}/D)² + (α' + β' H1*)²: two multiply-adds after H1* instead of the whole force.
 //!
-//! What remains per stage is: two multiply-adds to s, one subtraction, the cubic (three
-//! multiply-adds deep). The observer is called only on the steps asked for, and the
+//! What remains per stage is: one multiply-add to w = ẏ/(ω0 D), one to d = w² + (base − lo)
+//! (the offset in the interval, without forming s), the cubic by Estrin (two deep). The
+//! observer is called only on the steps asked for, and the
 //! amplitude itself (√s) is taken only where it is used: in the averaging window.
 
 // `!(s <= max)` is meant: NaN must count as diverged.
@@ -75,7 +76,7 @@ pub fn simulate_tabulated<E: Excitation>(
 }
 
 /// [`run`] with fused multiply-adds: each is one operation on the chain where a·b + c is
-/// two (measured: about 20 % faster per step).
+/// two (with the folded s − lo, 16 → 21.7 M steps/s of CPU time here).
 ///
 /// # Safety
 /// Only on a processor with FMA.
