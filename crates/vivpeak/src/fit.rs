@@ -631,7 +631,11 @@ mod tests {
             .collect();
         for terms in [Terms::Fixed(2), Terms::Fixed(3), Terms::Auto] {
             let fit = fit_envelope(&p, terms).unwrap();
-            assert!(fit.envelope.terms().iter().all(|t| t.p > 0.0), "{:?}", fit.envelope);
+            assert!(
+                fit.envelope.terms().iter().all(|t| t.p > 0.0),
+                "{:?}",
+                fit.envelope
+            );
             // A falling envelope: its limit lies below every data point.
             assert!(fit.envelope.p0() < p.iter().map(|q| q.h1).fold(f64::INFINITY, f64::min));
         }
