@@ -43,13 +43,27 @@ pub const EXAMPLES: &[Example] = &[
     Example {
         name: "cable-stayed",
         about: "the paper's cable-stayed bridge (Table 2): five vertical modes, envelope, DF and van der Pol models, designer's numbers (girder-model shapes and a synthetic family: approximations)",
-        files: &[file!("cable-stayed", "case.toml")],
+        files: &[file!("cable-stayed", "case.toml"), file!("cable-stayed", "SOURCE.md")],
         runs: true,
     },
     Example {
         name: "suspension",
         about: "the paper's suspension bridge (Table 3), the same way",
-        files: &[file!("suspension", "case.toml")],
+        files: &[file!("suspension", "case.toml"), file!("suspension", "SOURCE.md")],
+        runs: true,
+    },
+    Example {
+        name: "identification",
+        about: "H1*(A, K) identified from decay and grow records (synthetic, 1 % noise), a wind-off decay and steady amplitudes, with 90 % bootstrap bands",
+        files: &[
+            file!("identification", "case.toml"),
+            file!("identification", "decay-8.14.csv"),
+            file!("identification", "grow-8.14.csv"),
+            file!("identification", "decay-9.00.csv"),
+            file!("identification", "wind-off.csv"),
+            file!("identification", "steady.csv"),
+            file!("identification", "SOURCE.md"),
+        ],
         runs: true,
     },
     Example {

@@ -226,6 +226,23 @@ fn example_writes_every_bundled_report_and_an_index() {
         );
         assert!(html.contains("ξ0 required [%]"));
     }
+    // The identification example: every record with its envelope, and H1* with its bands.
+    let idir = d.path("ex/identification");
+    let results: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(idir.join("results.json")).unwrap()).unwrap();
+    let records = results["records"].as_array().unwrap();
+    for i in 1..=records.len() {
+        check_figure_count(&idir, &format!("record-{i}"), "t [s]", "y/D", 3);
+    }
+    let mut urs: Vec<f64> = results["identified"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["ur"].as_f64().unwrap())
+        .collect();
+    urs.dedup();
+    // A band and a line per Ur, then the envelope's band and the envelope.
+    check_figure_count(&idir, "identified-h1", "A = y/D", "H1*", 2 * urs.len() + 2);
     // No partial files left behind.
     let partial = walk(&d.path("ex"))
         .into_iter()

@@ -50,6 +50,7 @@ pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
         sectional::h1_figure(models),
         sectional::peak_figure(case, models, report),
         sectional::lock_in_figure(report),
+        sectional::identified_figure(report, models),
         bridge::peak_figure(&rows, case.section.depth),
         bridge::lambda_figure(&rows),
         bridge::aero_damping_figure(case, models, &rows),
@@ -78,37 +79,40 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
     std::fs::create_dir_all(&fig_dir)
         .map_err(|e| InputError(format!("{}: cannot create: {e}", fig_dir.display())))?;
     let mut files = Vec::new();
-    let figs = figures(case, &models, &report);
     let mut blocks = Vec::new();
-    for f in &figs {
-        let svg = f
-            .svg()
-            .map_err(|e| InputError(format!("figure {}: {e}", f.id)))?;
-        let svg_path = fig_dir.join(format!("{}.svg", f.id));
-        write_atomic(&svg_path, svg.as_bytes())?;
-        let png_path = fig_dir.join(format!("{}.png", f.id));
-        f.png(&png_path)
-            .map_err(|e| InputError(format!("figure {}: {e}", f.id)))?;
-        files.extend([svg_path, png_path]);
-        blocks.push(html::figure(f, &svg));
+    for f in &figures(case, &models, &report) {
+        blocks.push(emit(f, &fig_dir, &mut files)?);
         tick(&f.id);
     }
     let mut extra_sections = Vec::new();
+    if let Some(records) = &report.records {
+        let base = case.path.parent().unwrap_or(Path::new(""));
+        let mut body = String::new();
+        for (i, r) in records.iter().enumerate() {
+            let table = crate::data::read_table(&base.join(&r.file), "record", &["t", "y"], &[])?;
+            let fig = records::measured_record_figure(
+                &format!("record-{}", i + 1),
+                &format!("Record {} ({}, Ur = {})", r.file, r.kind, r.ur),
+                table.column("t"),
+                table.column("y"),
+                case.section.depth,
+                r.steady_amplitude,
+            );
+            body.push_str(&emit(&fig, &fig_dir, &mut files)?);
+            tick(&fig.id);
+        }
+        extra_sections.push(Section {
+            title: "Wind-tunnel records".into(),
+            body,
+        });
+    }
     if case.simulate.is_some() {
         let (fig, section, mut f) = simulation(case, dir)?;
-        let svg = fig
-            .svg()
-            .map_err(|e| InputError(format!("figure {}: {e}", fig.id)))?;
-        let svg_path = fig_dir.join(format!("{}.svg", fig.id));
-        write_atomic(&svg_path, svg.as_bytes())?;
-        let png_path = fig_dir.join(format!("{}.png", fig.id));
-        fig.png(&png_path)
-            .map_err(|e| InputError(format!("figure {}: {e}", fig.id)))?;
-        files.extend([svg_path, png_path]);
+        let block = emit(&fig, &fig_dir, &mut files)?;
         files.append(&mut f);
         extra_sections.push(Section {
             title: section.title,
-            body: format!("{}{}", section.body, html::figure(&fig, &svg)),
+            body: format!("{}{block}", section.body),
         });
         tick(&fig.id);
     }
@@ -121,11 +125,12 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         write_atomic(&p, csv.as_bytes())?;
         files.push(p);
     }
-    let page = html::page(
-        &format!("vivpeak report — {}", case.path.display()),
-        &intro(case, &report),
-        &sections(&report, &blocks),
-    );
+    let mut all_sections = sections(&report, &blocks);
+    let files_section = all_sections.pop();
+    all_sections.extend(extra_sections);
+    all_sections.extend(files_section);
+    let title = format!("vivpeak report — {}", case.path.display());
+    let page = html::page(&title, &intro(case, &report), &all_sections);
     let html_path = dir.join("report.html");
     write_atomic(&html_path, page.as_bytes())?;
     files.push(html_path.clone());
@@ -135,6 +140,18 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         files,
         report,
     })
+}
+
+/// Writes `fig` as SVG and PNG into `fig_dir`, records the files, and returns its HTML block.
+fn emit(fig: &Figure, fig_dir: &Path, files: &mut Vec<PathBuf>) -> Result<String, InputError> {
+    let fail = |e: String| InputError(format!("figure {}: {e}", fig.id));
+    let svg = fig.svg().map_err(fail)?;
+    let svg_path = fig_dir.join(format!("{}.svg", fig.id));
+    write_atomic(&svg_path, svg.as_bytes())?;
+    let png_path = fig_dir.join(format!("{}.png", fig.id));
+    fig.png(&png_path).map_err(fail)?;
+    files.extend([svg_path, png_path]);
+    Ok(html::figure(fig, &svg))
 }
 
 /// Runs the case's `[simulate]` table, writing `series.csv` and `simulation.json` into `dir`;

@@ -94,6 +94,65 @@ pub fn record_figure(
     }
 }
 
+/// The peaks of |y| between zero crossings: one per half cycle, the cross-check envelope of a
+/// record.
+pub fn half_cycle_peaks(t: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let mut best: Option<(f64, f64)> = None;
+    for i in 0..y.len() {
+        if i > 0 && (y[i] >= 0.0) != (y[i - 1] >= 0.0) {
+            out.extend(best.take());
+        }
+        if best.is_none_or(|b| y[i].abs() > b.1) {
+            best = Some((t[i], y[i].abs()));
+        }
+    }
+    out.extend(best);
+    out
+}
+
+/// A measured record y(t) with its half-cycle peak envelope, both over D (the paper's Fig. 3b).
+pub fn measured_record_figure(
+    id: &str,
+    title: &str,
+    t: &[f64],
+    y: &[f64],
+    depth: f64,
+    steady: Option<f64>,
+) -> Figure {
+    let yd: Vec<f64> = y.iter().map(|v| v / depth).collect();
+    let peaks = half_cycle_peaks(t, &yd);
+    let step = peaks.len().div_ceil(400).max(1);
+    let mut series = vec![
+        Series::new(
+            "displacement y/D",
+            min_max_decimate(t, &yd, 1500),
+            Style::Thin,
+        ),
+        Series::new(
+            "half-cycle peaks |y|/D",
+            peaks.into_iter().step_by(step).collect(),
+            Style::Markers,
+        ),
+    ];
+    if let (Some(s), Some(&t0), Some(&t1)) = (steady, t.first(), t.last()) {
+        series.push(Series::new(
+            "steady amplitude of the record",
+            vec![(t0, s), (t1, s)],
+            Style::Dashed,
+        ));
+    }
+    Figure {
+        id: id.into(),
+        title: title.into(),
+        caption: "A free-vibration record and its envelope (cf. the paper's Fig. 3b); the identification uses the analytic-signal amplitude, of which the half-cycle peaks are a cross-check.".into(),
+        x_label: "time t [s]".into(),
+        y_label: "y/D [–]".into(),
+        x_log: false,
+        series,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

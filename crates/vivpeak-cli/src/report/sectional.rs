@@ -204,3 +204,67 @@ pub fn lock_in_figure(report: &Report) -> Option<Figure> {
         series,
     })
 }
+
+/// H1* identified from records at each Ur with its 90 % band, and the band on the fitted
+/// envelope (Sec. 4 of the paper).
+pub fn identified_figure(report: &Report, models: &Models) -> Option<Figure> {
+    let ident = report.identified.as_ref()?;
+    let mut urs: Vec<f64> = ident.iter().map(|p| p.ur).collect();
+    urs.dedup();
+    let mut series = Vec::new();
+    for (k, ur) in urs.iter().enumerate() {
+        let pts: Vec<_> = ident.iter().filter(|p| p.ur == *ur).collect();
+        let lows: Vec<(f64, f64)> = pts
+            .iter()
+            .filter_map(|p| Some((p.amplitude, p.h1_low?)))
+            .collect();
+        let highs: Vec<(f64, f64)> = pts
+            .iter()
+            .filter_map(|p| Some((p.amplitude, p.h1_high?)))
+            .collect();
+        if !lows.is_empty() && lows.len() == highs.len() {
+            let mut band =
+                Series::new(format!("90 % band, Ur = {ur}"), lows, Style::Band).in_colour(k);
+            band.upper = highs;
+            series.push(band);
+        }
+        series.push(
+            Series::new(
+                format!("identified H1*, Ur = {ur}"),
+                pts.iter().map(|p| (p.amplitude, p.h1)).collect(),
+                Style::Line,
+            )
+            .in_colour(k),
+        );
+    }
+    let k = urs.len();
+    if let Some(band) = &report.envelope_band {
+        let mut b = Series::new(
+            "90 % band of the Eq. 12 fit",
+            band.iter().map(|p| (p.amplitude, p.low)).collect(),
+            Style::Band,
+        )
+        .in_colour(k);
+        b.upper = band.iter().map(|p| (p.amplitude, p.high)).collect();
+        series.push(b);
+    }
+    if let Some((e, _)) = &models.envelope {
+        let lo = ident
+            .iter()
+            .map(|p| p.amplitude)
+            .fold(f64::INFINITY, f64::min);
+        let hi = ident.iter().map(|p| p.amplitude).fold(0.0, f64::max);
+        series.push(
+            Series::new("H1*max, Eq. 12", sample(e, lo, hi, 200), Style::Dashed).in_colour(k),
+        );
+    }
+    Some(Figure {
+        id: "identified-h1".into(),
+        title: "H1* identified from the records".into(),
+        caption: "H1*(A) at each reduced speed from the decay and grow records (combined with steady amplitudes where given), their 90 % bootstrap bands, and the band of the Eq. 12 envelope fitted to them (cf. the paper's Figs. 4 and 9).".into(),
+        x_label: "amplitude A = y/D [–]".into(),
+        y_label: "H1* [–]".into(),
+        x_log: false,
+        series,
+    })
+}
