@@ -8,12 +8,13 @@ use vivpeak_cli::case::Case;
 
 /// Peak vertical vortex-induced vibration (VIV) amplitude of bridge decks, from wind-tunnel
 /// data to the full bridge (Zhang, Xu & Yu's envelope model, Eq. 12).
-///
-/// Start with `vivpeak example`: it runs every bundled example and writes an HTML report to
-/// ./vivpeak-report/. Then write a case file of your own (see README.md) and run
-/// `vivpeak run CASE.toml` or `vivpeak report CASE.toml --out DIR`.
 #[derive(Parser, Debug)]
-#[command(name = "vivpeak", version, about, long_about = None, arg_required_else_help = true)]
+#[command(
+    name = "vivpeak",
+    version,
+    arg_required_else_help = true,
+    after_help = "Start here: `vivpeak example` runs every bundled example and writes an HTML report to\n./vivpeak-report/ (open index.html). Then write a case file of your own (README.md,\n\"The case file\") and run `vivpeak run CASE.toml` or `vivpeak report CASE.toml --out DIR`."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

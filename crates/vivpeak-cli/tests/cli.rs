@@ -16,8 +16,15 @@ fn bare_vivpeak_says_what_to_do() {
     let out = Dir::new().run(&[]);
     assert_ne!(out.code, 0);
     let all = format!("{}{}", out.stdout, out.stderr);
-    assert!(all.contains("run"), "{all}");
     assert!(all.contains("Usage"), "{all}");
+    assert!(
+        all.contains("Peak vertical vortex-induced vibration"),
+        "{all}"
+    );
+    assert!(all.contains("Start here: `vivpeak example`"), "{all}");
+    for sub in ["example", "run", "report", "simulate"] {
+        assert!(all.contains(sub), "{sub}: {all}");
+    }
 }
 
 #[test]
