@@ -207,15 +207,16 @@ impl Case {
             .as_ref()
             .map(|s| scruton_list(&src, &s.scruton))
             .transpose()?;
-        let simulate = raw
-            .simulate
-            .as_ref()
-            .map(|r| crate::simulate::validate(&src, r, &air, &section))
-            .transpose()?;
         let bridge = raw
             .bridge
             .as_ref()
             .map(|b| crate::bridge::load(&src, &dir, b))
+            .transpose()?;
+        // After [bridge]: `[simulate] mode` names one of its modes.
+        let simulate = raw
+            .simulate
+            .as_ref()
+            .map(|r| crate::simulate::validate(&src, r, &air, &section, bridge.as_ref()))
             .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),

@@ -35,14 +35,17 @@ pub const MAX_ROWS: f64 = 2e7;
 /// Relative drift of the mean amplitude over the last 10 % above which a record is "not settled".
 pub const SETTLED_DRIFT: f64 = 1e-3;
 
+#[path = "simulate_mode.rs"]
+pub mod mode;
+
 /// `[simulate]` as written.
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSimulate {
     scruton: Option<Spanned<toml::Value>>,
     mode: Option<Spanned<toml::Value>>,
     damping: Option<Spanned<toml::Value>>,
-    mass: Spanned<toml::Value>,
+    mass: Option<Spanned<toml::Value>>,
     omega: Option<Spanned<toml::Value>>,
     frequency: Option<Spanned<toml::Value>>,
     initial_amplitude: Spanned<toml::Value>,
@@ -123,6 +126,8 @@ pub struct SimulateSpec {
     pub density: f64,
     /// Depth D, m.
     pub depth: f64,
+    /// The `[bridge]` mode simulated (Eq. 10b), or `None` for a section.
+    pub mode: Option<mode::SimMode>,
 }
 
 fn number(src: &Source, v: &Spanned<toml::Value>, key: &str) -> Result<f64, InputError> {
@@ -168,6 +173,7 @@ pub fn validate(
     raw: &RawSimulate,
     air: &Air,
     section: &Section,
+    bridge: Option<&crate::bridge::Bridge>,
 ) -> Result<SimulateSpec, InputError> {
     let key = |k: &str| format!("[simulate] {k}");
     let positive = |v: &Spanned<toml::Value>, k: &str| {
@@ -186,35 +192,7 @@ pub fn validate(
                 "give either scruton (a section) or mode and damping (a bridge mode), not both",
             ))
         }
-        (None, Some(m), d) => {
-            let name = text(src, m, &key("mode"))?;
-            if name.trim().is_empty() {
-                return Err(src.error(
-                    Some(m.span()),
-                    &key("mode"),
-                    "must name a mode, e.g. \"mode 1\"",
-                ));
-            }
-            let d = d.as_ref().ok_or_else(|| {
-                src.error(
-                    Some(m.span()),
-                    &key("mode"),
-                    "a mode needs `damping` (its damping ratio ξ0) as well",
-                )
-            })?;
-            check(
-                src,
-                d,
-                &key("damping"),
-                |x| (0.0..1.0).contains(&x),
-                "must be a damping ratio from 0 to 1 (not a percentage)",
-            )?;
-            return Err(src.error(
-                Some(m.span()),
-                &key("mode"),
-                format!("mode simulation needs [bridge] modes, which this version of vivpeak does not read yet; for the mode \"{name}\" use a section (scruton) for now"),
-            ));
-        }
+        (None, Some(_), _) => return mode::validate_mode(src, raw, air, section, bridge),
         (None, None, Some(d)) => {
             return Err(src.error(
                 Some(d.span()),
@@ -230,7 +208,10 @@ pub fn validate(
             ))
         }
     };
-    let mass = positive(&raw.mass, "mass")?;
+    let mass = match &raw.mass {
+        Some(m) => positive(m, "mass")?,
+        None => return Err(src.error(None, "[simulate]", "missing key `mass` (kg/m)")),
+    };
     let omega = match (&raw.omega, &raw.frequency) {
         (Some(w), None) => positive(w, "omega")?,
         (None, Some(f)) => positive(f, "frequency")? * std::f64::consts::TAU,
@@ -496,6 +477,7 @@ pub fn validate(
         check,
         density: air.density,
         depth: section.depth,
+        mode: None,
     })
 }
 
@@ -565,6 +547,9 @@ pub struct SimulationJson {
     pub samples: Option<u64>,
     /// The adaptive Dormand–Prince check of the record (`check = true`), else null.
     pub check: Option<CheckJson>,
+    /// The `[bridge]` mode simulated (Eq. 10b: A is the antinode amplitude over D, mass
+    /// and omega are the mode's), or null for a section.
+    pub mode: Option<String>,
 }
 
 /// The same record by adaptive Dormand–Prince 5(4) (relative tolerance 1e-10).
@@ -843,6 +828,7 @@ fn run_vdp(
     out: Option<&Path>,
 ) -> Result<Result<Outcome, SimulationError>, InputError> {
     let base = match VanDerPolDeck::new(model, structure, air, spec.depth)
+        .and_then(|s| s.with_mode_shape_factor(mode::shape_factor(spec)))
         .and_then(|s| s.with_stiffness(spec.h4))
     {
         Ok(s) => s,
@@ -900,6 +886,9 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
     let level = case.section.damping_level(spec.scruton);
     let mut warnings = Vec::new();
     let (result, (algebraic, tau), data_range) = match chosen {
+        c if spec.mode.is_some() => {
+            mode::run_mode(c, case, spec, &structure, level, out, &mut warnings)?
+        }
         Chosen::Envelope(e) => {
             // Eq. 12 with its exponentials taken from the last ones computed (the same
             // H1* to rounding, faster), for the usual one to three terms.
@@ -1024,6 +1013,7 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
                 accepted: c.accepted,
                 rejected: c.rejected,
             }),
+            mode: spec.mode.as_ref().map(|m| m.name.clone()),
         },
         warnings,
     })
@@ -1068,6 +1058,9 @@ pub fn render(r: &SimulationReport) -> String {
                 c.relative_difference
             ),
         );
+    }
+    if let Some(m) = &s.mode {
+        row("bridge mode (A at its antinode)", m.clone());
     }
     if let Some(p) = &s.series {
         row("series", format!("{p} ({} rows)", s.samples.unwrap_or(0)));

@@ -283,7 +283,7 @@ fn bad_simulate_tables_are_refused_with_the_line_and_the_key() {
         (
             "scruton = 21.7",
             "mode = \"mode 1\"\ndamping = 0.002",
-            "mode simulation needs [bridge] modes",
+            "has no [bridge]",
             Some("mode ="),
         ),
         (

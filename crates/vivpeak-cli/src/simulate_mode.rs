@@ -1,0 +1,225 @@
+//! `[simulate] mode = "..."` with `damping = ξ0`: the single-mode flexible deck (Eq. 10b) of
+//! one `[bridge]` mode, integrated in time.
+//!
+//! The generalised coordinate q of the mode (max|φ| = 1, so the antinode amplitude is a·D)
+//! obeys the sectional equation with H1* replaced by the span average H̄(a) and m by the
+//! mode's equivalent mass m_eq; Sc comes from m_eq and ξ0. H̄ is built exactly as the
+//! `[bridge]` job builds it (same constructors, same `below_data` hold rule for the
+//! envelope; tabulated curves are always held below their data), so the record's steady
+//! amplitude is set beside the bridge job's own algebra. Van der Pol runs with its true
+//! cubic force, ε scaled by ∫φ⁴/∫φ².
+//!
+//! The mode's ω and m_eq are used. `mass`, `omega` or `frequency` in `[simulate]` may be
+//! left out; when given they must agree with the mode's within [`AGREE`] (a check that the
+//! user simulates the mode they think), else the case is refused.
+//!
+//! A child module of [`super`] (the `simulate` job), so that it shares its private helpers.
+
+use super::{
+    algebra, number, run_model, run_vdp, text, validate, Chosen, Outcome, RawSimulate, SimulateSpec,
+};
+use crate::bridge::{Bridge, BridgeMode};
+use crate::case::Case;
+use crate::diag::{did_you_mean, InputError, Source};
+use toml::Spanned;
+use vivpeak::aero::AeroDamping;
+use vivpeak::modes::SpanAverage;
+use vivpeak::section::{scruton, Air, Section, Structure};
+use vivpeak::simulate::SimulationError;
+
+/// Largest relative difference accepted between `[simulate] mass`/`omega`/`frequency` and
+/// the mode's own values (they are printed rounded elsewhere, e.g. by the bridge tables).
+pub const AGREE: f64 = 1e-3;
+
+/// The bridge mode a `[simulate]` table runs.
+#[derive(Debug, Clone)]
+pub struct SimMode {
+    /// Its name in `[bridge]`.
+    pub name: String,
+    /// The mode (ω, m_eq, shape with max|φ| = 1).
+    pub mode: BridgeMode,
+    /// `[bridge] below_data = "hold"`: the envelope is held at its value at the data's
+    /// smallest amplitude below it, as in the bridge job.
+    pub hold_envelope: bool,
+    /// ∫φ⁴/∫φ² (van der Pol's cubic term on the mode).
+    pub shape_factor: f64,
+}
+
+/// The van der Pol shape factor of `spec`: ∫φ⁴/∫φ² for a mode, 1 for a section.
+pub fn shape_factor(spec: &SimulateSpec) -> f64 {
+    spec.mode.as_ref().map_or(1.0, |m| m.shape_factor)
+}
+
+/// Validates a `[simulate]` table with `mode` (and `damping`) against the case's `bridge`.
+pub(super) fn validate_mode(
+    src: &Source,
+    raw: &RawSimulate,
+    air: &Air,
+    section: &Section,
+    bridge: Option<&Bridge>,
+) -> Result<SimulateSpec, InputError> {
+    let key = |k: &str| format!("[simulate] {k}");
+    let m = raw.mode.as_ref().expect("called with a mode");
+    let name = text(src, m, &key("mode"))?.trim().to_string();
+    if name.is_empty() {
+        return Err(src.error(
+            Some(m.span()),
+            &key("mode"),
+            "must name a mode, e.g. \"mode 1\"",
+        ));
+    }
+    let d = raw.damping.as_ref().ok_or_else(|| {
+        src.error(
+            Some(m.span()),
+            &key("mode"),
+            "a mode needs `damping` (its damping ratio ξ0) as well",
+        )
+    })?;
+    let xi = number(src, d, &key("damping"))?;
+    if !(xi > 0.0 && xi < 1.0) {
+        return Err(src.error(
+            Some(d.span()),
+            &key("damping"),
+            format!("must be a damping ratio from 0 to 1, both excluded (e.g. 0.002 for 0.2 %, not a percentage), got {xi}"),
+        ));
+    }
+    let Some(bridge) = bridge else {
+        return Err(src.error(
+            Some(m.span()),
+            &key("mode"),
+            format!("the case has no [bridge] to take the mode \"{name}\" from: add [[bridge.mode]] entries or a [bridge.girder], or simulate a section with `scruton`"),
+        ));
+    };
+    let names: Vec<&str> = bridge.modes.iter().map(|b| b.name.as_str()).collect();
+    let Some(mode) = bridge.modes.iter().find(|b| b.name == name) else {
+        let hint = did_you_mean(&name, names.iter().copied())
+            .map(|n| format!(" did you mean \"{n}\"?"))
+            .unwrap_or_default();
+        let list: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+        return Err(src.error(
+            Some(m.span()),
+            &key("mode"),
+            format!(
+                "[bridge] has no mode named \"{name}\";{hint} (its modes: {})",
+                list.join(", ")
+            ),
+        ));
+    };
+    // The mode's own ω and m_eq; the keys of [simulate], when given, only have to agree.
+    let agree = |v: &Option<Spanned<toml::Value>>, k: &str, scale: f64, want: f64, unit: &str| {
+        let Some(v) = v else { return Ok(()) };
+        let x = number(src, v, &key(k))? * scale;
+        if (x - want).abs() <= AGREE * want.abs() {
+            Ok(())
+        } else {
+            Err(src.error(
+                Some(v.span()),
+                &key(k),
+                format!(
+                    "{} {unit} disagrees with the mode \"{name}\" of [bridge] ({} {unit}); leave `{k}` out (the mode's value is used) or make it agree within {} %",
+                    x / scale,
+                    want / scale,
+                    100.0 * AGREE
+                ),
+            ))
+        }
+    };
+    agree(&raw.mass, "mass", 1.0, mode.mass, "kg/m")?;
+    agree(&raw.omega, "omega", 1.0, mode.omega, "rad/s")?;
+    agree(
+        &raw.frequency,
+        "frequency",
+        std::f64::consts::TAU,
+        mode.omega,
+        "Hz",
+    )?;
+    // Every other key is validated as for a section of mass m_eq, frequency ω and the
+    // mode's Scruton number (values placed at the `mode` key, for the line of any error).
+    let at = |x: f64| Some(Spanned::new(m.span(), toml::Value::Float(x)));
+    let mut r = raw.clone();
+    r.mode = None;
+    r.damping = None;
+    r.scruton = at(scruton(mode.mass, xi, air, section));
+    r.mass = at(mode.mass);
+    r.omega = at(mode.omega);
+    r.frequency = None;
+    let mut spec = validate(src, &r, air, section, Some(bridge))?;
+    spec.damping = xi;
+    spec.mode = Some(SimMode {
+        name,
+        mode: mode.clone(),
+        hold_envelope: bridge.hold_envelope,
+        shape_factor: mode.shape.phi4_integral() / mode.shape.phi2_integral(),
+    });
+    Ok(spec)
+}
+
+/// What the run gives back: the record, (algebraic amplitude, time constant), data range.
+pub(super) type ModeRun = (
+    Result<Outcome, SimulationError>,
+    (Option<f64>, Option<f64>),
+    Option<(f64, f64)>,
+);
+
+/// Simulates the mode of `spec` with the model `chosen` span-averaged over its shape, and
+/// the bridge job's algebra on the same H̄.
+pub(super) fn run_mode(
+    chosen: Chosen,
+    case: &Case,
+    spec: &SimulateSpec,
+    structure: &Structure,
+    level: f64,
+    out: Option<&std::path::Path>,
+    warnings: &mut Vec<String>,
+) -> Result<ModeRun, InputError> {
+    let sim = spec.mode.as_ref().expect("a mode spec");
+    let dist = sim.mode.shape.distribution();
+    let air = &case.air;
+    fn go<M: AeroDamping>(
+        hbar: SpanAverage<M>,
+        structure: &Structure,
+        spec: &SimulateSpec,
+        air: &Air,
+        level: f64,
+        out: Option<&std::path::Path>,
+    ) -> Result<ModeRun, InputError> {
+        let run = run_model(&hbar, structure, spec, air, out)?;
+        Ok((run, algebra(&hbar, spec, level), hbar.data_range()))
+    }
+    match chosen {
+        // As `bridge::run_bridge`: held below the data's smallest amplitude under the
+        // hold rule, Eq. 12 as it is otherwise (or without a data range).
+        Chosen::Envelope(e) => {
+            let hbar = match (e.data_range(), sim.hold_envelope) {
+                (Some((lo, _)), true) => SpanAverage::held_below(e, lo, &dist),
+                _ => SpanAverage::new(e, &dist),
+            };
+            go(hbar, structure, spec, air, level, out)
+        }
+        Chosen::Curve(c) => go(
+            SpanAverage::of_curve(c, &dist),
+            structure,
+            spec,
+            air,
+            level,
+            out,
+        ),
+        Chosen::Upper(u) => go(
+            SpanAverage::of_upper_envelope(u, &dist),
+            structure,
+            spec,
+            air,
+            level,
+            out,
+        ),
+        Chosen::VanDerPol(v) => {
+            if v.h0 > level && v.epsilon <= 0.0 {
+                warnings.push(format!("the van der Pol model has ε = {} ≤ 0: it has no limit cycle, the response grows without bound", v.epsilon));
+            }
+            // The true cubic force with ε·∫φ⁴/∫φ² (run_vdp reads the factor from spec),
+            // beside the bridge job's span-averaged describing function.
+            let run = run_vdp(v, structure, spec, air, out)?;
+            Ok((run, algebra(SpanAverage::new(v, &dist), spec, level), None))
+        }
+    }
+}
