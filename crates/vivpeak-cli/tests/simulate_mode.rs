@@ -325,3 +325,67 @@ fn bad_mode_inputs_get_clear_errors() {
         assert!(r.stderr.contains("[simulate]"), "{}", r.stderr);
     }
 }
+
+#[test]
+fn family_curve_mode_grows_and_decays_to_the_bridge_jobs_algebra() {
+    // One curve, Ur = 8: H1*(A) = 50 e^(−A/0.015) − 0.5 tabulated on [0.002, 0.08].
+    let h = |a: f64| 50.0 * (-a / 0.015f64).exp() - 0.5;
+    let mut fam = String::from("ur,amplitude,h1\n");
+    for i in 0..40 {
+        let a = 0.002 + 0.002 * i as f64;
+        fam.push_str(&format!("8.0,{a},{}\n", h(a)));
+    }
+    // Independent: H held below the data (A < 0.002), midpoint rule over the sine, bisection.
+    let n = 20_000;
+    let hbar = |a: f64| {
+        (0..n)
+            .map(|i| {
+                let s = (PI * (i as f64 + 0.5) / n as f64).sin();
+                h((a * s).max(0.002)) * s * s
+            })
+            .sum::<f64>()
+            * 2.0
+            / n as f64
+    };
+    let (mut lo, mut hi) = (0.002, 0.08);
+    for _ in 0..60 {
+        let m = 0.5 * (lo + hi);
+        if hbar(m) > level() {
+            lo = m
+        } else {
+            hi = m
+        }
+    }
+    let expected = lo;
+    let case = CASE.replace(
+        "[aero.envelope]",
+        "[aero]\nfamily = \"family.csv\"\n\n[aero.envelope]",
+    );
+    let dir = setup(&case);
+    std::fs::write(dir.path().join("family.csv"), &fam).unwrap();
+    let amax_df = json(dir.path(), "run")["modes"][0]["amax_df"]
+        .as_f64()
+        .unwrap();
+    // (the PCHIP of 40 samples against the exponential itself)
+    assert!(close(amax_df, expected, 1e-3), "{amax_df} vs {expected}");
+    for a0 in ["0.003", "0.075"] {
+        let dir = setup(
+            &case
+                .replace(
+                    "initial_amplitude = 0.001",
+                    &format!("initial_amplitude = {a0}"),
+                )
+                .replace("duration = 100.0", "duration = 100.0\nmodel = \"ur:8\""),
+        );
+        std::fs::write(dir.path().join("family.csv"), &fam).unwrap();
+        let s = &json(dir.path(), "simulate")["simulation"];
+        assert_eq!(s["mode"], "mode 1");
+        assert_eq!(s["model"], "ur:8");
+        assert_eq!(s["settled"], true, "{s}");
+        let got = s["steady_amplitude"].as_f64().unwrap();
+        let alg = s["algebraic_amplitude"].as_f64().unwrap();
+        assert!(close(alg, amax_df, 1e-9), "{alg} vs {amax_df}");
+        assert!(close(got, alg, 5e-3), "from {a0}: {got} vs {alg}");
+        assert!(close(got, expected, 5e-3), "from {a0}: {got} vs {expected}");
+    }
+}
