@@ -28,6 +28,7 @@
 
 use crate::case::Case;
 use crate::data::read_table;
+use crate::diag::positive;
 use crate::diag::{InputError, Source};
 use crate::run::Models;
 use serde::{Deserialize, Serialize};
@@ -137,19 +138,6 @@ pub struct Bridge {
     /// Below the envelope's data range, hold H1*max at its value at the lowest data
     /// amplitude (`below_data = "hold"`, the default) or use Eq. 12 as it is ("extrapolate").
     pub hold_envelope: bool,
-}
-
-fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
-    let x = *v.get_ref();
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(src.error(
-            Some(v.span()),
-            key,
-            format!("must be a positive number, got {x}"),
-        ))
-    }
 }
 
 fn numbers(src: &Source, v: &Spanned<toml::Value>, key: &str) -> Result<Vec<f64>, InputError> {

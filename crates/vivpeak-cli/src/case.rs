@@ -4,7 +4,7 @@
 //! The keys are a contract shared with other tools: add, never rename.
 
 use crate::data::{read_table, read_text, Table};
-use crate::diag::{reword_unknown_field, InputError, Source};
+use crate::diag::{finite, positive, reword_unknown_field, InputError, Source};
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -228,32 +228,6 @@ impl Case {
             simulate,
             bridge,
         })
-    }
-}
-
-fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
-    let x = *v.get_ref();
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(src.error(
-            Some(v.span()),
-            key,
-            format!("must be a positive number, got {x}"),
-        ))
-    }
-}
-
-fn finite(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
-    let x = *v.get_ref();
-    if x.is_finite() {
-        Ok(x)
-    } else {
-        Err(src.error(
-            Some(v.span()),
-            key,
-            format!("must be a finite number, got {x}"),
-        ))
     }
 }
 

@@ -46,6 +46,34 @@ impl Source<'_> {
     }
 }
 
+/// The value of `v` if it is a positive, finite number; else an error at its line naming `key`.
+pub fn positive(src: &Source, v: &toml::Spanned<f64>, key: &str) -> Result<f64, InputError> {
+    let x = *v.get_ref();
+    if x.is_finite() && x > 0.0 {
+        Ok(x)
+    } else {
+        Err(src.error(
+            Some(v.span()),
+            key,
+            format!("must be a positive number, got {x}"),
+        ))
+    }
+}
+
+/// The value of `v` if it is finite; else an error at its line naming `key`.
+pub fn finite(src: &Source, v: &toml::Spanned<f64>, key: &str) -> Result<f64, InputError> {
+    let x = *v.get_ref();
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(src.error(
+            Some(v.span()),
+            key,
+            format!("must be a finite number, got {x}"),
+        ))
+    }
+}
+
 /// The candidate closest to `word` by edit distance, when it is close enough to be a typo.
 pub fn did_you_mean<'a>(
     word: &str,

@@ -12,6 +12,7 @@
 
 use crate::case::SteadyData;
 use crate::data::{read_table, Table};
+use crate::diag::positive;
 use crate::diag::{InputError, Source};
 use serde::Deserialize;
 use std::collections::HashMap;
@@ -120,19 +121,6 @@ type UrGroup = (f64, Vec<(H1Curve, String)>, usize, u64);
 
 fn same_ur(a: f64, b: f64) -> bool {
     (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
-}
-
-fn positive(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
-    let x = *v.get_ref();
-    if x.is_finite() && x > 0.0 {
-        Ok(x)
-    } else {
-        Err(src.error(
-            Some(v.span()),
-            key,
-            format!("must be a positive number, got {x}"),
-        ))
-    }
 }
 
 fn count(
