@@ -23,6 +23,7 @@
 
 use super::ModeShape;
 use crate::aero::{AeroDamping, Curve, UpperEnvelope};
+use std::sync::Arc;
 
 /// The φ²-weighted distribution of s = |φ| over the deck: W_j = w_j φ_j² / Σ w φ² with the
 /// shape's quadrature weights w_j, sorted by s, with prefix sums of its moments.
@@ -35,6 +36,14 @@ pub struct SpanDistribution {
     nodes: Vec<(f64, f64)>,
     bins: Vec<Bin>,
     peaks: Vec<f64>,
+    /// Bucket index of s: lut[j] = #{s < j·top/NB} for j ≤ NB (top = the largest s, or
+    /// 1), lut[NB + 1] = n, and `lut_scale` = NB/top. It narrows the
+    /// search for the node count below a knot to a bucket or two (the searches for every
+    /// knot at every table point were most of the time of a bridge run).
+    lut: Vec<u32>,
+    lut_scale: f64,
+    /// (s_j, Σ_{i≤j} W_i), thinned: the below-data shares of every table of this mode.
+    share: Arc<[(f64, f64)]>,
 }
 
 /// One bin of the reduced rule: its points `start..end` of the sorted s (values `lo..=hi`),
@@ -107,6 +116,8 @@ impl SpanDistribution {
         peaks.sort_by(|a, b| b.total_cmp(a));
         peaks.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * *b);
         peaks.truncate(MAX_PEAKS);
+        let (lut, lut_scale) = bucket_index(&s);
+        let share = share_table(&s, &prefix[0]).into();
         Self {
             s,
             w,
@@ -114,7 +125,50 @@ impl SpanDistribution {
             nodes,
             bins,
             peaks,
+            lut,
+            lut_scale,
+            share,
         }
+    }
+
+    /// The number of nodes with a·s < k: the same as `s.partition_point(|&x| a * x < k)`
+    /// (the same predicate decides, so the same index, bit for bit), searched only within
+    /// the buckets of s around k/a.
+    #[inline]
+    fn count_below(&self, a: f64, k: f64) -> usize {
+        self.count_below_from(a, k, 0)
+    }
+
+    /// [`Self::count_below`] when it is known to be at least `from` (the count of a smaller
+    /// knot at the same a).
+    #[inline]
+    fn count_below_from(&self, a: f64, k: f64, from: usize) -> usize {
+        let n = self.s.len();
+        let t = k / a;
+        if !(a > 0.0 && t > 0.0 && t.is_finite()) {
+            return self.s.partition_point(|&x| a * x < k);
+        }
+        let nb = self.lut.len() - 2;
+        // With h = top/NB and j = ⌊t/h⌋: every s below (j−1)h ≤ t − h has a·s < k, and every
+        // s from (j+2)h ≥ t + h on has a·s ≥ k (the margins h dwarf any rounding); no s
+        // exceeds top, so j ≥ NB + 2 means all of them.
+        // t > 0, so the (saturating) cast is the floor.
+        let j = (t * self.lut_scale) as usize;
+        if j > nb + 2 {
+            return n;
+        }
+        let lo = if j == 0 {
+            0
+        } else {
+            self.lut[(j - 1).min(nb + 1)] as usize
+        }
+        .max(from);
+        let hi = if j + 2 > nb + 1 {
+            n
+        } else {
+            self.lut[j + 2] as usize
+        };
+        lo + self.s[lo..hi].partition_point(|&x| a * x < k)
     }
 
     /// The sorted values s = |φ| (points where φ = 0 carry no weight and are dropped).
@@ -150,29 +204,33 @@ impl SpanDistribution {
 
     /// Exact H̄ and dH̄/da of a piecewise cubic at `a` (hold rule below its first knot).
     fn cubic_average(&self, c: &PiecewiseCubic, a: f64) -> (f64, f64) {
-        let bounds: Vec<usize> = c
-            .knots
-            .iter()
-            .map(|&k| self.s.partition_point(|&x| a * x < k))
-            .collect();
-        self.cubic_average_at(c, a, &bounds)
+        // The node index of each knot; on the stack for the usual curve sizes.
+        const STACK: usize = 128;
+        let m = c.knots.len();
+        if m <= STACK {
+            let mut bounds = [0usize; STACK];
+            let n = self.s.len();
+            let top = self.s.last().copied().unwrap_or(0.0);
+            let mut from = 0;
+            for (i, &k) in c.knots.iter().enumerate() {
+                if a > 0.0 && a * top < k {
+                    // a·s ≤ a·top < k for every node, here and at every later (larger) knot.
+                    bounds[i..m].fill(n);
+                    break;
+                }
+                from = self.count_below_from(a, k, from);
+                bounds[i] = from;
+            }
+            self.cubic_average_at(c, a, &bounds[..m])
+        } else {
+            let bounds: Vec<usize> = c.knots.iter().map(|&k| self.count_below(a, k)).collect();
+            self.cubic_average_at(c, a, &bounds)
+        }
     }
 
-    /// [`Self::cubic_average`] at every point of the ascending `grid`, with the node index of
-    /// each knot (the count of a·s below it) walked down as a grows, instead of searched.
+    /// [`Self::cubic_average`] at every point of `grid`.
     fn cubic_average_sorted(&self, c: &PiecewiseCubic, grid: &[f64]) -> Vec<(f64, f64)> {
-        let n = self.s.len();
-        let mut bounds = vec![n; c.knots.len()];
-        grid.iter()
-            .map(|&a| {
-                for (b, &k) in bounds.iter_mut().zip(&c.knots) {
-                    while *b > 0 && a * self.s[*b - 1] >= k {
-                        *b -= 1;
-                    }
-                }
-                self.cubic_average_at(c, a, &bounds)
-            })
-            .collect()
+        grid.iter().map(|&a| self.cubic_average(c, a)).collect()
     }
 
     fn cubic_average_at(&self, c: &PiecewiseCubic, a: f64, bounds: &[usize]) -> (f64, f64) {
@@ -227,6 +285,26 @@ impl SpanDistribution {
         }
         (h, dh)
     }
+}
+
+/// The bucket index of the sorted `s` (≥ 0) and NB/top: NB = 2n buckets (at least 16) over
+/// [0, top], top = the largest s (1 for a normalised shape), entry j = #{s < j·top/NB} for
+/// j ≤ NB, then n.
+fn bucket_index(s: &[f64]) -> (Vec<u32>, f64) {
+    let n = s.len();
+    let nb = (2 * n).max(16);
+    let top = s.last().copied().filter(|&x| x > 0.0).unwrap_or(1.0);
+    let mut lut = Vec::with_capacity(nb + 2);
+    let mut i = 0;
+    for j in 0..=nb {
+        let edge = top * (j as f64 / nb as f64);
+        while i < n && s[i] < edge {
+            i += 1;
+        }
+        lut.push(i as u32);
+    }
+    lut.push(n as u32);
+    (lut, nb as f64 / top)
 }
 
 /// Two nodes per bin (bins uniform in √s) matching Σ W (s − c)^q, q = 0..3, about the bin
@@ -407,7 +485,8 @@ pub struct SpanAverage<M> {
     breaks: Vec<f64>,
     domain: (f64, f64),
     data_lo: Option<f64>,
-    s_sorted_share: Vec<(f64, f64)>,
+    /// Shared by every table of the mode (built once with the distribution).
+    s_sorted_share: Arc<[(f64, f64)]>,
 }
 
 impl<M: AeroDamping> SpanAverage<M> {
@@ -486,7 +565,7 @@ impl<M: AeroDamping> SpanAverage<M> {
             breaks: Vec::new(),
             domain: (lo, hi),
             data_lo,
-            s_sorted_share: Vec::new(),
+            s_sorted_share: dist.share.clone(),
         };
         let exact_at = |a: f64| match &exact {
             Exact::Cubic(c) => dist.cubic_average(c, a),
@@ -510,10 +589,6 @@ impl<M: AeroDamping> SpanAverage<M> {
                 .map(|i| 0.5 * (grid[i] + grid[i + 1]))
                 .collect();
             let exact_mid: Vec<(f64, f64)> = match &exact {
-                // Few points: a binary search per knot beats walking over all n points.
-                Exact::Cubic(c) if mids.len() * 16 < dist.s.len() => {
-                    mids.iter().map(|&a| dist.cubic_average(c, a)).collect()
-                }
                 Exact::Cubic(c) => dist.cubic_average_sorted(c, &mids),
                 Exact::Nodes => mids.iter().map(|&a| exact_at(a)).collect(),
             };
@@ -582,7 +657,6 @@ impl<M: AeroDamping> SpanAverage<M> {
                 }
             }
         }
-        me.s_sorted_share = share_table(dist);
         me.grid = grid;
         me.values = values;
         me.slopes = slopes;
@@ -750,12 +824,12 @@ impl<M: AeroDamping> SpanAverage<M> {
 }
 
 /// (s_j, Σ_{i≤j} W_i) of the distribution, thinned to at most a few thousand entries.
-fn share_table(dist: &SpanDistribution) -> Vec<(f64, f64)> {
-    let n = dist.s.len();
+fn share_table(s: &[f64], prefix0: &[f64]) -> Vec<(f64, f64)> {
+    let n = s.len();
     let step = n.div_ceil(4096).max(1);
     (0..n)
         .filter(|i| i % step == step - 1 || *i == n - 1)
-        .map(|i| (dist.s[i], dist.prefix[0][i + 1]))
+        .map(|i| (s[i], prefix0[i + 1]))
         .collect()
 }
 
@@ -950,6 +1024,61 @@ mod tests {
                     let r = naive(&shape, c, b);
                     assert!(close(sc.h1(b), r, 3e-6), "curve a={b}: {} vs {r}", sc.h1(b));
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn bucketed_counts_match_the_plain_search() {
+        // The fast path of the node counts against the plain binary search over all nodes,
+        // at random and at awkward (knot, a) pairs: exactly the same index.
+        for seed in 0..4u64 {
+            let shape = random_shape(seed, 300 + 211 * seed as usize);
+            let dist = shape.distribution();
+            let s = dist.s();
+            let mut rng = SplitMix64(seed + 7);
+            let check = |a: f64, k: f64| {
+                let plain = s.partition_point(|&x| a * x < k);
+                assert_eq!(dist.count_below(a, k), plain, "a={a} k={k}");
+            };
+            for _ in 0..2000 {
+                check(rng.uniform(1e-4, 0.2), rng.uniform(0.0, 0.1));
+            }
+            for &x in s.iter().step_by(7) {
+                for a in [0.01, 0.037, 0.1, 1.0, 3.3] {
+                    // k exactly at a node's image and one ulp either side
+                    let k = a * x;
+                    for kk in [k, f64::from_bits(k.to_bits() + 1), k * (1.0 - 1e-16)] {
+                        check(a, kk);
+                    }
+                }
+            }
+            for (a, k) in [
+                (0.0, 0.01),
+                (0.0, 0.0),
+                (1e-300, 1.0),
+                (5.0, 0.0),
+                (1.0, 2.0),
+                (1.0, 1.0),
+            ] {
+                check(a, k);
+            }
+            // The whole evaluation (bounds of every knot, early exits) against the plain
+            // searches, through a random piecewise cubic.
+            let knots: Vec<f64> = (0..30).map(|i| 0.002 + 0.003 * i as f64).collect();
+            let values: Vec<f64> = knots.iter().map(|&k| 40.0 * (-k / 0.02).exp()).collect();
+            let slopes: Vec<f64> = knots.iter().map(|&k| -2000.0 * (-k / 0.02).exp()).collect();
+            let c = PiecewiseCubic::hermite(&knots, &values, &slopes);
+            for _ in 0..300 {
+                let a = rng.uniform(0.0, 0.2);
+                let bounds: Vec<usize> = knots
+                    .iter()
+                    .map(|&k| s.partition_point(|&x| a * x < k))
+                    .collect();
+                assert_eq!(
+                    dist.cubic_average(&c, a),
+                    dist.cubic_average_at(&c, a, &bounds)
+                );
             }
         }
     }
