@@ -370,16 +370,17 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
     let sectional = case.scruton.as_ref().map(|list| {
         let mut extrapolated = 0usize;
         let mut unbounded = 0usize;
+        let mut cursor = env_solver.as_ref().map(|s| s.cursor());
         let rows: Vec<SectionalJson> = list
             .iter()
             .map(|&sc| {
                 let level = section.damping_level(sc);
-                let (states, peak) = match &env_solver {
-                    Some(s) => {
-                        let (st, p) = s.solve(level);
+                let (states, peak) = match (&env_solver, cursor.as_mut()) {
+                    (Some(s), Some(c)) => {
+                        let (st, p) = s.solve_near(level, c);
                         (Some(st), Some(p))
                     }
-                    None => (None, None),
+                    _ => (None, None),
                 };
                 if peak.is_some_and(|p| p.extrapolated) {
                     extrapolated += 1;

@@ -1,6 +1,6 @@
 //! The upper envelope of H1*, fitted with a constant plus a sum of exponentials (Eq. 12).
 
-use super::{zeros_on_monotone_pieces, AeroDamping};
+use super::{zeros_on_monotone_pieces, AeroDamping, SubGrid};
 use crate::error::{finite, positive, Result};
 
 /// One term `P_i exp(−A / c_i)` of Eq. 12.
@@ -132,6 +132,14 @@ impl AeroDamping for Envelope {
     }
     fn data_range(&self) -> Option<(f64, f64)> {
         self.data_range
+    }
+    /// Refined to one evaluation per root: Eq. 12 is the model of long Scruton sweeps
+    /// (10^5 levels), where the solver's set-up (≈ 0.2 ms) is soon repaid.
+    fn sub_grid(&self) -> SubGrid {
+        SubGrid {
+            initial: 1024,
+            max: 16384,
+        }
     }
 }
 

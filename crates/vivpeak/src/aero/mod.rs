@@ -43,6 +43,36 @@ pub trait AeroDamping {
         let (lo, hi) = self.domain();
         hi.is_finite().then_some((lo, hi))
     }
+
+    /// How densely a [`crate::response::SteadySolver`] should tabulate the model to start
+    /// its root searches close to each root. The default suits a model that is cheap to
+    /// evaluate and solved at a modest number of levels.
+    fn sub_grid(&self) -> SubGrid {
+        SubGrid::UNIFORM
+    }
+}
+
+/// The sub-grid a steady-state solver tabulates over a model's monotone pieces: `initial`
+/// nodes spread uniformly over the pieces (at least the piece ends), then intervals split
+/// until the inverse-Hermite start is within 1e-9 of the root everywhere, or `max` nodes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SubGrid {
+    /// Nodes spread uniformly over the pieces before any refinement.
+    pub initial: usize,
+    /// Largest number of nodes after refinement (no refinement when ≤ `initial`).
+    pub max: usize,
+}
+
+impl SubGrid {
+    /// 1024 uniform nodes, no refinement: a few kB per solver, two or three evaluations of
+    /// the model per root.
+    pub const UNIFORM: SubGrid = SubGrid {
+        initial: 1024,
+        max: 1024,
+    };
+    /// Only the ends of the pieces: for models that are themselves dense piecewise-cubic
+    /// tables, whose pieces already are a fine sub-grid.
+    pub const PIECE_ENDS: SubGrid = SubGrid { initial: 0, max: 0 };
 }
 
 impl<T: AeroDamping + ?Sized> AeroDamping for &T {
@@ -63,6 +93,9 @@ impl<T: AeroDamping + ?Sized> AeroDamping for &T {
     }
     fn data_range(&self) -> Option<(f64, f64)> {
         (**self).data_range()
+    }
+    fn sub_grid(&self) -> SubGrid {
+        (**self).sub_grid()
     }
 }
 

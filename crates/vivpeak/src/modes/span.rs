@@ -22,7 +22,7 @@
 //! it is, and [`SpanAverage::below_data_excess`] says how much its extrapolation adds.
 
 use super::ModeShape;
-use crate::aero::{AeroDamping, Curve, UpperEnvelope};
+use crate::aero::{AeroDamping, Curve, SubGrid, UpperEnvelope};
 use std::sync::Arc;
 
 /// The φ²-weighted distribution of s = |φ| over the deck: W_j = w_j φ_j² / Σ w φ² with the
@@ -896,6 +896,10 @@ impl<M: AeroDamping> AeroDamping for SpanAverage<M> {
     }
     fn data_range(&self) -> Option<(f64, f64)> {
         self.model.data_range()
+    }
+    /// The table's pieces are already short cubics: a solver needs no sub-grid of its own.
+    fn sub_grid(&self) -> SubGrid {
+        SubGrid::PIECE_ENDS
     }
 }
 

@@ -305,10 +305,18 @@ mod tests {
             let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
             let level = hmin + t * (hmax - hmin);
-            let env = SteadySolver::new(SpanAverage::of_upper_envelope(upper, &dist)).peak(level);
+            let table = SteadySolver::new(SpanAverage::of_upper_envelope(upper, &dist));
+            let env = table.peak(level);
             let df = describing_function_flexible(&df_solvers(&fam, &dist), level);
-            // Both sides are solved on tables of H̄ refined to ~1e-6: equal up to that.
-            prop_assert!(env.amplitude >= df.peak.amplitude * (1.0 - 1e-5) - 1e-12,
+            // Both sides are solved on tables of H̄ refined to ~1e-6 of H̄, so amplitudes agree
+            // to that over the slope of H̄: where H̄ is nearly flat (levels close to its
+            // maximum) a lower envelope root is allowed if, at the DF peak, the envelope's H̄
+            // still reaches the level within the tables' accuracy (an envelope root truly
+            // below the DF peak would leave it clearly below the level there).
+            let a_df = df.peak.amplitude;
+            let reaches = a_df > 0.0
+                && table.model().h1(a_df) >= level - 1e-5 * level.abs().max(1.0);
+            prop_assert!(env.amplitude >= a_df * (1.0 - 1e-5) - 1e-12 || reaches,
                 "envelope {} below DF {} at level {}", env.amplitude, df.peak.amplitude, level);
         }
     }

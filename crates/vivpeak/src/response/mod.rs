@@ -5,6 +5,6 @@ pub mod flexible;
 pub mod rigid;
 
 pub use rigid::{
-    describing_function, DescribingFunctionResult, LockIn, Peak, SteadySolver, SteadyState,
+    describing_function, Cursor, DescribingFunctionResult, LockIn, Peak, SteadySolver, SteadyState,
     SteadyStates, Tail,
 };

@@ -82,24 +82,36 @@ pub struct SteadySolver<M> {
     sub_h: Vec<f64>,
     sub_d: Vec<f64>,
     sub_start: Vec<usize>,
+    /// `reach[i]` = (min, max) of `values[i..]`: a piece at or above i can hold a root only
+    /// if the level lies in it, so the topmost root is found by bisection, not a scan.
+    reach: Vec<(f64, f64)>,
     infinite: bool,
     data_range: Option<(f64, f64)>,
 }
 
-/// Total sub-grid size aimed at over all pieces (a few kB per solver).
-const SUB_TOTAL: usize = 1024;
+/// Relative accuracy of the inverse-Hermite start that sub-grid refinement aims at: from
+/// within 1e-9, the first Newton step is below the 1e-7 stopping step of `refine`, so a root
+/// costs one evaluation of the model.
+const START_TOLERANCE: f64 = 1e-9;
 
 impl<M: AeroDamping> SteadySolver<M> {
-    /// Prepares the solver for `model`.
+    /// Prepares the solver for `model`, with the sub-grid the model asks for
+    /// ([`AeroDamping::sub_grid`]).
     pub fn new(model: M) -> Self {
         let breaks = model.monotone_breaks();
-        let values = breaks.iter().map(|&a| model.h1(a)).collect();
+        let values: Vec<f64> = breaks.iter().map(|&a| model.h1(a)).collect();
         let infinite = model.domain().1.is_infinite();
         let data_range = model.data_range();
         let pieces = breaks.len().saturating_sub(1);
-        let per = (SUB_TOTAL / pieces.max(1)).clamp(2, 1024);
-        let (mut sub_x, mut sub_h, mut sub_d, mut sub_start) =
-            (Vec::new(), Vec::new(), Vec::new(), vec![0]);
+        let grid = model.sub_grid();
+        let per = (grid.initial / pieces.max(1)).clamp(1, 1024);
+        let (mut sub_x, mut sub_h, mut sub_d, mut sub_start) = (
+            Vec::with_capacity(pieces * (per + 1)),
+            Vec::with_capacity(pieces * (per + 1)),
+            Vec::with_capacity(pieces * (per + 1)),
+            Vec::with_capacity(pieces + 1),
+        );
+        sub_start.push(0);
         for w in breaks.windows(2) {
             for k in 0..=per {
                 let x = if k == per {
@@ -114,16 +126,80 @@ impl<M: AeroDamping> SteadySolver<M> {
             }
             sub_start.push(sub_x.len());
         }
-        Self {
+        let mut reach = vec![(f64::INFINITY, f64::NEG_INFINITY); values.len()];
+        let mut acc = (f64::INFINITY, f64::NEG_INFINITY);
+        for (r, &v) in reach.iter_mut().zip(&values).rev() {
+            acc = (acc.0.min(v), acc.1.max(v));
+            *r = acc;
+        }
+        let mut me = Self {
             model,
             breaks,
             values,
+            reach,
             sub_x,
             sub_h,
             sub_d,
             sub_start,
             infinite,
             data_range,
+        };
+        me.refine_sub_grid(grid.max);
+        me
+    }
+
+    /// Halves every sub-grid interval whose inverse-Hermite start misses the root at its
+    /// midpoint by more than [`START_TOLERANCE`], pass after pass, while the grid stays
+    /// within `max` nodes. (The midpoint is where the error of a cubic interpolant peaks.)
+    fn refine_sub_grid(&mut self, max: usize) {
+        while self.sub_x.len() < max {
+            let n = self.sub_x.len();
+            let (mut x, mut h, mut d) = (
+                Vec::with_capacity(2 * n),
+                Vec::with_capacity(2 * n),
+                Vec::with_capacity(2 * n),
+            );
+            let mut start = Vec::with_capacity(self.sub_start.len());
+            start.push(0);
+            let mut split = 0usize;
+            for p in self.sub_start.windows(2) {
+                for j in p[0]..p[1] {
+                    x.push(self.sub_x[j]);
+                    h.push(self.sub_h[j]);
+                    d.push(self.sub_d[j]);
+                    if j + 1 == p[1] || n + split >= max {
+                        continue;
+                    }
+                    let (xa, xb) = (self.sub_x[j], self.sub_x[j + 1]);
+                    let xm = 0.5 * (xa + xb);
+                    if !(xm > xa && xm < xb) {
+                        continue;
+                    }
+                    let (hm, dm) = self.model.h1_and_slope(xm);
+                    let guess = inverse_hermite(
+                        xa,
+                        xb,
+                        self.sub_h[j] - hm,
+                        self.sub_h[j + 1] - hm,
+                        self.sub_d[j],
+                        self.sub_d[j + 1],
+                    );
+                    if (guess - xm).abs() > START_TOLERANCE * xm.abs() {
+                        x.push(xm);
+                        h.push(hm);
+                        d.push(dm);
+                        split += 1;
+                    }
+                }
+                start.push(x.len());
+            }
+            self.sub_x = x;
+            self.sub_h = h;
+            self.sub_d = d;
+            self.sub_start = start;
+            if split == 0 {
+                break;
+            }
         }
     }
 
@@ -134,10 +210,15 @@ impl<M: AeroDamping> SteadySolver<M> {
 
     /// Every steady state at damping level `level` (Eq. 11).
     pub fn steady_states(&self, level: f64) -> SteadyStates {
+        self.states_at(level, None)
+    }
+
+    fn states_at(&self, level: f64, mut cursor: Option<&mut Cursor>) -> SteadyStates {
         let mut states = States::new();
         let g0 = self.values[0] - level;
         for i in 0..self.breaks.len().saturating_sub(1) {
-            if let Some(s) = self.root_on_piece(i, level) {
+            let hint = cursor.as_deref_mut().and_then(|c| c.at.get_mut(i));
+            if let Some(s) = self.root_on_piece(i, level, hint) {
                 states.push(s);
             }
         }
@@ -153,7 +234,29 @@ impl<M: AeroDamping> SteadySolver<M> {
     /// Every steady state at damping level `level` and the peak among them, in one pass.
     pub fn solve(&self, level: f64) -> (SteadyStates, Peak) {
         let states = self.steady_states(level);
-        let peak = match states.tail {
+        let peak = self.peak_of(&states);
+        (states, peak)
+    }
+
+    /// A cursor for [`Self::solve_near`]: it remembers where on each piece the last root was.
+    pub fn cursor(&self) -> Cursor {
+        Cursor {
+            at: self.sub_start.windows(2).map(|w| w[0] + 1).collect(),
+        }
+    }
+
+    /// [`Self::solve`] for the next level of a sweep: the sub-grid search starts where the
+    /// previous level's root was and gallops from there, so a sorted sweep finds each
+    /// bracket in a step or two instead of a bisection of the whole table (whose dependent
+    /// loads were most of the cost of a root). Any order of levels gives the same answers.
+    pub fn solve_near(&self, level: f64, cursor: &mut Cursor) -> (SteadyStates, Peak) {
+        let states = self.states_at(level, Some(cursor));
+        let peak = self.peak_of(&states);
+        (states, peak)
+    }
+
+    fn peak_of(&self, states: &SteadyStates) -> Peak {
+        match states.tail {
             Tail::Settles => {
                 let a = states
                     .states
@@ -165,8 +268,7 @@ impl<M: AeroDamping> SteadySolver<M> {
             }
             Tail::AboveRange { hi } => self.make_peak(hi, states.tail),
             Tail::Unbounded => self.make_peak(f64::INFINITY, states.tail),
-        };
-        (states, peak)
+        }
     }
 
     /// The peak amplitude at damping level `level`: the largest stable steady amplitude, found
@@ -183,9 +285,12 @@ impl<M: AeroDamping> SteadySolver<M> {
             Tail::Unbounded => return self.make_peak(f64::INFINITY, tail),
         }
         // Above the top root the net damping is positive, so the topmost root is a downward
-        // crossing, i.e. stable: it is the peak.
-        for i in (0..self.breaks.len().saturating_sub(1)).rev() {
-            if let Some(s) = self.root_on_piece(i, level) {
+        // crossing, i.e. stable: it is the peak. No piece above the last i whose suffix of
+        // break values spans the level can hold a root (it needs values on both sides).
+        let pieces = self.breaks.len().saturating_sub(1);
+        let top = self.reach[..pieces].partition_point(|&(lo, hi)| lo <= level && level <= hi);
+        for i in (0..top.min(pieces)).rev() {
+            if let Some(s) = self.root_on_piece(i, level, None) {
                 return self.make_peak(s.amplitude, Tail::Settles);
             }
         }
@@ -245,7 +350,7 @@ impl<M: AeroDamping> SteadySolver<M> {
     }
 
     #[inline]
-    fn root_on_piece(&self, i: usize, level: f64) -> Option<SteadyState> {
+    fn root_on_piece(&self, i: usize, level: f64, hint: Option<&mut usize>) -> Option<SteadyState> {
         let (ga, gb) = (self.values[i] - level, self.values[i + 1] - level);
         let down = ga > 0.0 && gb <= 0.0;
         let up = ga < 0.0 && gb >= 0.0;
@@ -260,10 +365,14 @@ impl<M: AeroDamping> SteadySolver<M> {
             let hs = &self.sub_h[lo..hi];
             let sign_a = ga.signum();
             // First node where g has left the sign it has at the piece's start.
-            let past = if sign_a > 0.0 {
-                hs.partition_point(|&h| h > level)
-            } else {
-                hs.partition_point(|&h| h < level)
+            let before = |h: f64| if sign_a > 0.0 { h > level } else { h < level };
+            let past = match hint {
+                Some(at) => {
+                    let p = gallop(hs, at.saturating_sub(lo), before);
+                    *at = lo + p.clamp(1, hs.len() - 1);
+                    p
+                }
+                None => hs.partition_point(|&h| before(h)),
             };
             let j = lo + past.clamp(1, hs.len() - 1);
             let (xa, xb) = (self.sub_x[j - 1], self.sub_x[j]);
@@ -319,6 +428,44 @@ impl<M: AeroDamping> SteadySolver<M> {
         }
         x
     }
+}
+
+/// Where a sweep's last root was on each monotone piece (see [`SteadySolver::solve_near`]).
+#[derive(Debug, Clone)]
+pub struct Cursor {
+    at: Vec<usize>,
+}
+
+/// `xs.partition_point(before)` for a predicate true on a prefix, searched outwards from
+/// `from` in doubling steps, then by bisection: O(log d) for an answer d places away.
+#[inline]
+fn gallop(xs: &[f64], from: usize, before: impl Fn(f64) -> bool) -> usize {
+    let n = xs.len();
+    let from = from.min(n);
+    let (mut lo, mut hi);
+    if from < n && before(xs[from]) {
+        // The answer lies above `from`.
+        lo = from + 1;
+        let mut step = 1;
+        hi = lo;
+        while hi < n && before(xs[hi]) {
+            lo = hi + 1;
+            hi += step;
+            step *= 2;
+        }
+        hi = hi.min(n);
+    } else {
+        // The answer is at most `from`.
+        hi = from;
+        let mut step = 1;
+        lo = hi;
+        while lo > 0 && !before(xs[lo - 1]) {
+            hi = lo - 1;
+            lo = lo.saturating_sub(step);
+            step *= 2;
+        }
+    }
+    lo + xs[lo..hi].partition_point(|&x| before(x))
 }
 
 /// A starting point for Newton inside the bracket [xa, xb] where g = H1* − level goes from
@@ -503,6 +650,116 @@ mod tests {
         let p = SteadySolver::new(&c).peak(1.0);
         assert_eq!(p.tail, Tail::AboveRange { hi: 0.02 });
         assert!(p.extrapolated);
+    }
+
+    #[test]
+    fn gallop_agrees_with_bisection_from_every_start() {
+        let xs: Vec<f64> = (0..37).map(|i| (i as f64 * 0.7).sin() + i as f64).collect();
+        for level in [-1.0, 0.3, 5.5, 17.2, 36.9, 100.0] {
+            let want = xs.partition_point(|&x| x < level);
+            for from in 0..=xs.len() + 2 {
+                assert_eq!(
+                    gallop(&xs, from, |x| x < level),
+                    want,
+                    "{level} from {from}"
+                );
+            }
+        }
+    }
+
+    /// Counts evaluations of the wrapped model.
+    struct Counting<'a>(&'a Envelope, std::cell::Cell<usize>);
+    impl AeroDamping for Counting<'_> {
+        fn h1(&self, a: f64) -> f64 {
+            self.1.set(self.1.get() + 1);
+            self.0.h1(a)
+        }
+        fn dh1(&self, a: f64) -> f64 {
+            self.1.set(self.1.get() + 1);
+            self.0.dh1(a)
+        }
+        fn h1_and_slope(&self, a: f64) -> (f64, f64) {
+            self.1.set(self.1.get() + 1);
+            self.0.h1_and_slope(a)
+        }
+        fn domain(&self) -> (f64, f64) {
+            self.0.domain()
+        }
+        fn monotone_breaks(&self) -> Vec<f64> {
+            self.0.monotone_breaks()
+        }
+        fn sub_grid(&self) -> crate::aero::SubGrid {
+            self.0.sub_grid()
+        }
+    }
+
+    #[test]
+    fn a_refined_sub_grid_costs_one_evaluation_per_root() {
+        // The Marra 2015 fit (steep first term): over the whole range of its Scruton numbers,
+        // the start is close enough that Newton stops after its first evaluation.
+        let env = Envelope::new(
+            -0.6007375220397368,
+            vec![
+                Term {
+                    p: 25063.131432395967,
+                    c: 0.001398001681499896,
+                },
+                Term {
+                    p: 74.74679687993105,
+                    c: 0.01811759773794742,
+                },
+            ],
+        )
+        .unwrap();
+        let counting = Counting(&env, std::cell::Cell::new(0));
+        let solver = SteadySolver::new(&counting);
+        let reference = SteadySolver::new(&env);
+        let mut cursor = solver.cursor();
+        let levels = 2000;
+        counting.1.set(0);
+        for i in 0..levels {
+            let level = 0.3 + 50.0 * i as f64 / levels as f64;
+            let (s, p) = solver.solve_near(level, &mut cursor);
+            assert_eq!(s.states.len(), 1);
+            let exact = reference.peak(level).amplitude;
+            assert_relative_eq!(p.amplitude, exact, max_relative = 1e-12);
+            assert_relative_eq!(env.h1(p.amplitude), level, max_relative = 1e-12);
+        }
+        assert_eq!(counting.1.get(), levels);
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(100))]
+        /// The sweep path (cursor, any order of levels) and the peak-only path (bisection on
+        /// the pieces' reach) give what a plain solve gives.
+        #[test]
+        fn every_path_to_the_peak_agrees(seed in 0u64..100_000, n in 1usize..6) {
+            let fam = crate::testing::random_family(seed, n);
+            let env = UpperEnvelope::new(fam.clone());
+            let solvers: Vec<_> = fam.curves().iter().map(SteadySolver::new).collect();
+            let mut rng = crate::testing::SplitMix64(seed);
+            let pts = fam.upper_boundary_points();
+            let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            let env_solver = SteadySolver::new(&env);
+            let mut cursors: Vec<_> = solvers.iter().map(|s| s.cursor()).collect();
+            let mut env_cursor = env_solver.cursor();
+            for _ in 0..40 {
+                let level = rng.uniform(hmin - 1.0, hmax + 1.0);
+                for (s, c) in solvers.iter().zip(cursors.iter_mut()) {
+                    let (plain, p) = s.solve(level);
+                    let (near, q) = s.solve_near(level, c);
+                    prop_assert_eq!(&plain, &near);
+                    prop_assert_eq!(p, q);
+                    prop_assert_eq!(s.peak(level), p);
+                }
+                let (plain, p) = env_solver.solve(level);
+                let (near, q) = env_solver.solve_near(level, &mut env_cursor);
+                prop_assert_eq!(&plain, &near);
+                prop_assert_eq!(p, q);
+                prop_assert_eq!(env_solver.peak(level), p);
+            }
+        }
     }
 
     proptest! {
