@@ -12,4 +12,5 @@ pub mod report;
 pub mod run;
 pub mod signal;
 pub mod simulate;
+pub mod sweep;
 pub mod table;

@@ -165,7 +165,7 @@ pub fn render(report: &Report) -> String {
         out.push('\n');
     }
     if let Some(rows) = &report.sectional {
-        let has_df = rows.iter().any(|r| r.lock_in.is_some());
+        let has_df = rows.has_df();
         let _ = writeln!(
             out,
             "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))"
@@ -174,17 +174,16 @@ pub fn render(report: &Report) -> String {
         if has_df {
             head.extend(["A DF", "Ur at peak"]);
         }
-        let has_band = rows.iter().any(|r| r.amax_low.is_some());
+        let has_band = rows.has_bands();
         if has_band {
             head.extend(["90 % low", "90 % high"]);
         }
         head.extend(["A van der Pol", "note"]);
         let mut t = Table::new(head);
         let step = rows.len().div_ceil(MAX_TABLE_ROWS).max(1);
-        for (i, r) in rows.iter().enumerate() {
-            if i % step != 0 && i + 1 != rows.len() {
-                continue;
-            }
+        // Only the rows shown are expanded.
+        let shown = (0..rows.len()).filter(|&i| i % step == 0 || i + 1 == rows.len());
+        for r in shown.map(|i| rows.get(i)) {
             let mut cells = vec![
                 num(Some(r.scruton), 4),
                 num(Some(r.level), 4),
@@ -331,7 +330,8 @@ pub const MAX_LOCK_IN_COLUMNS: usize = 8;
 
 /// The DF model's lock-in curves: the stable steady amplitudes at every Ur (rows) for each Sc
 /// (columns); two branches where there is hysteresis, separated by "/".
-fn render_lock_in(rows: &[crate::run::SectionalJson], out: &mut String) {
+fn render_lock_in(rows: &crate::sweep::Sectional, out: &mut String) {
+    let rows: Vec<crate::run::SectionalJson> = rows.iter().collect();
     let Some(first) = rows.first().and_then(|r| r.lock_in.as_ref()) else {
         return;
     };
@@ -347,7 +347,7 @@ fn render_lock_in(rows: &[crate::run::SectionalJson], out: &mut String) {
     let mut t = Table::new(head);
     for (k, curve) in first.iter().enumerate() {
         let mut cells = vec![num(Some(curve.ur), 4)];
-        for r in rows {
+        for r in &rows {
             let cell = r
                 .lock_in
                 .as_ref()

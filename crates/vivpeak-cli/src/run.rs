@@ -181,7 +181,7 @@ pub struct Report {
     /// The envelope points from the data.
     pub points: Vec<PointJson>,
     /// Peak amplitudes at the requested Scruton numbers (null without `[sectional]`).
-    pub sectional: Option<Vec<SectionalJson>>,
+    pub sectional: Option<crate::sweep::Sectional>,
     /// Measured peaks against the models (null without peak data).
     pub comparison: Option<Vec<ComparisonJson>>,
     /// Each mode of a flexible deck at each damping ratio (null without `[bridge]`).
@@ -368,54 +368,13 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
     let vdp = models.vdp.as_ref().map(|v| v.0);
 
     let sectional = case.scruton.as_ref().map(|list| {
-        let mut extrapolated = 0usize;
-        let mut unbounded = 0usize;
-        let mut cursor = env_solver.as_ref().map(|s| s.cursor());
-        let rows: Vec<SectionalJson> = list
-            .iter()
-            .map(|&sc| {
-                let level = section.damping_level(sc);
-                let (states, peak) = match (&env_solver, cursor.as_mut()) {
-                    (Some(s), Some(c)) => {
-                        let (st, p) = s.solve_near(level, c);
-                        (Some(st), Some(p))
-                    }
-                    _ => (None, None),
-                };
-                if peak.is_some_and(|p| p.extrapolated) {
-                    extrapolated += 1;
-                }
-                if peak.is_some_and(|p| p.tail == Tail::Unbounded) {
-                    unbounded += 1;
-                }
-                let df = df_solvers.as_ref().map(|s| describing_function(s, level));
-                SectionalJson {
-                    scruton: sc,
-                    level,
-                    amax: peak.as_ref().and_then(finite_peak),
-                    amax_low: None,
-                    amax_high: None,
-                    amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
-                    ur_peak: df.as_ref().and_then(|d| d.ur_peak),
-                    amax_vdp: vdp.and_then(|v| vdp_amplitude(&v, level)),
-                    extrapolated: peak.is_some_and(|p| p.extrapolated),
-                    steady: states.map(|s| s.states).unwrap_or_default(),
-                    tail: peak.map_or("settles", |p| tail_name(p.tail)),
-                    lock_in: df.map(|d| {
-                        d.lock_in
-                            .into_iter()
-                            .map(|l| LockInJson {
-                                ur: l.ur,
-                                states: l.states.states,
-                                peak: finite_peak(&l.peak),
-                                tail: tail_name(l.peak.tail),
-                            })
-                            .collect()
-                    }),
-                }
-            })
-            .collect();
-        let mut rows = rows;
+        let job = SweepJob {
+            section,
+            env: env_solver.as_ref(),
+            df: df_solvers.as_deref(),
+            vdp,
+        };
+        let (mut rows, extrapolated, unbounded) = job.run_parallel(list);
         crate::signal::peak_bands(&models.replicates, &mut rows);
         if extrapolated > 0 {
             let range = models
@@ -508,6 +467,114 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
         envelope_band,
         warnings,
     })
+}
+
+/// The sectional sweep: the models and the section, shared read-only by its threads.
+struct SweepJob<'a> {
+    section: &'a vivpeak::section::Section,
+    env: Option<&'a SteadySolver<&'a Envelope>>,
+    df: Option<&'a [SteadySolver<vivpeak::aero::Curve>]>,
+    vdp: Option<VanDerPol>,
+}
+
+/// The number of threads a long sweep may use: `VIVPEAK_THREADS` when set to a positive
+/// integer (e.g. 1 when many cases run side by side), else the machine's cores.
+pub fn threads() -> usize {
+    std::env::var("VIVPEAK_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0)
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
+/// Scruton numbers per thread below which a sweep stays on one thread (spawning costs
+/// ≈ 0.1 ms; 20 000 envelope solves take ≈ 2 ms).
+const PER_THREAD: usize = 20_000;
+
+impl SweepJob<'_> {
+    /// The rows of `list` and how many were extrapolated or unbounded, in order, split
+    /// over the machine's cores in contiguous chunks when the sweep is long (each chunk
+    /// with its own cursor, so the answers do not depend on the split).
+    fn run_parallel(&self, list: &[f64]) -> (crate::sweep::Sectional, usize, usize) {
+        let threads = threads().min(list.len() / PER_THREAD).max(1);
+        if threads == 1 {
+            return self.run_chunk(list);
+        }
+        let chunk = list.len().div_ceil(threads);
+        let parts: Vec<_> = std::thread::scope(|scope| {
+            let handles: Vec<_> = list
+                .chunks(chunk)
+                .skip(1)
+                .map(|c| scope.spawn(move || self.run_chunk(c)))
+                .collect();
+            let first = self.run_chunk(&list[..chunk.min(list.len())]);
+            // A panic in a chunk is a bug: pass it on as it would be on one thread.
+            std::iter::once(first)
+                .chain(
+                    handles
+                        .into_iter()
+                        .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
+                )
+                .collect()
+        });
+        let mut out = (crate::sweep::Sectional::default(), 0, 0);
+        for (rows, e, u) in parts {
+            out.0.append(rows);
+            out.1 += e;
+            out.2 += u;
+        }
+        out
+    }
+
+    /// The rows of `list` on this thread.
+    fn run_chunk(&self, list: &[f64]) -> (crate::sweep::Sectional, usize, usize) {
+        let mut extrapolated = 0usize;
+        let mut unbounded = 0usize;
+        let mut cursor = self.env.map(|s| s.cursor());
+        let mut rows = crate::sweep::Sectional::with_capacity(list.len());
+        for &sc in list {
+            let level = self.section.damping_level(sc);
+            let (states, peak) = match (self.env, cursor.as_mut()) {
+                (Some(s), Some(c)) => {
+                    let (st, p) = s.solve_near(level, c);
+                    (Some(st), Some(p))
+                }
+                _ => (None, None),
+            };
+            if peak.is_some_and(|p| p.extrapolated) {
+                extrapolated += 1;
+            }
+            if peak.is_some_and(|p| p.tail == Tail::Unbounded) {
+                unbounded += 1;
+            }
+            let df = self.df.map(|s| describing_function(s, level));
+            rows.push(SectionalJson {
+                scruton: sc,
+                level,
+                amax: peak.as_ref().and_then(finite_peak),
+                amax_low: None,
+                amax_high: None,
+                amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
+                ur_peak: df.as_ref().and_then(|d| d.ur_peak),
+                amax_vdp: self.vdp.and_then(|v| vdp_amplitude(&v, level)),
+                extrapolated: peak.is_some_and(|p| p.extrapolated),
+                steady: states.map(|s| s.states).unwrap_or_default(),
+                tail: peak.map_or("settles", |p| tail_name(p.tail)),
+                lock_in: df.map(|d| {
+                    d.lock_in
+                        .into_iter()
+                        .map(|l| LockInJson {
+                            ur: l.ur,
+                            states: l.states.states,
+                            peak: finite_peak(&l.peak),
+                            tail: tail_name(l.peak.tail),
+                        })
+                        .collect()
+                }),
+            });
+        }
+        (rows, extrapolated, unbounded)
+    }
 }
 
 /// The van der Pol peak at `level`: 0 without VIV, `None` (JSON null) for unbounded growth.

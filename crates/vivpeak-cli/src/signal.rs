@@ -500,7 +500,7 @@ pub fn replicate_envelopes(
 
 /// Fills `amax_low`/`amax_high` of the sectional rows from the replicate envelopes (the
 /// bias-corrected, widened band of [`vivpeak::identify::bootstrap::corrected_band`]).
-pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut [crate::run::SectionalJson]) {
+pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut crate::sweep::Sectional) {
     if replicates.len() < vivpeak::identify::bootstrap::MIN_REPLICATES {
         return;
     }
@@ -508,13 +508,15 @@ pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut [crate::run
         .iter()
         .map(vivpeak::response::SteadySolver::new)
         .collect();
-    let est: Vec<f64> = rows.iter().map(|r| r.amax.unwrap_or(f64::NAN)).collect();
+    let est: Vec<f64> = (0..rows.len())
+        .map(|i| rows.amax(i).unwrap_or(f64::NAN))
+        .collect();
     let reps: Vec<Vec<f64>> = solvers
         .iter()
         .map(|s| {
-            rows.iter()
-                .map(|r| {
-                    let a = s.peak(r.level).amplitude;
+            (0..rows.len())
+                .map(|i| {
+                    let a = s.peak(rows.level(i)).amplitude;
                     if a.is_finite() {
                         a
                     } else {
@@ -529,12 +531,16 @@ pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut [crate::run
         &reps,
         vivpeak::identify::bootstrap::LEVEL,
     );
-    for (k, r) in rows.iter_mut().enumerate() {
-        if r.amax.is_some() {
-            r.amax_low = finite(lo[k]).map(|v| v.max(0.0));
-            r.amax_high = finite(hi[k]);
-        }
-    }
+    let bands = (0..rows.len())
+        .map(|k| {
+            if rows.amax(k).is_some() {
+                (finite(lo[k]).map(|v| v.max(0.0)), finite(hi[k]))
+            } else {
+                (None, None)
+            }
+        })
+        .collect();
+    rows.set_bands(bands);
 }
 
 /// The JSON rows of the identified curves, the records and the envelope band.

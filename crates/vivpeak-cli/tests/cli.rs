@@ -110,6 +110,51 @@ fn a_given_one_term_envelope_gives_the_closed_form() {
 }
 
 #[test]
+fn a_long_sweep_is_the_closed_form_on_any_number_of_threads() {
+    // 60 000 values: long enough to be split over threads (20 000 per thread at least).
+    let d = Dir::new();
+    d.write(
+        "case.toml",
+        "[section]\nwidth = 0.3\ndepth = 0.075\n[aero.envelope]\np0 = -0.5\nterms = [{ p = 60.0, c = 0.012 }]\n[aero.vdp]\nh0 = 20.0\nepsilon = 2000.0\n[sectional]\nscruton = { from = 0.5, to = 120.0, count = 60000 }\n",
+    );
+    let run = |threads: &str| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+            .args(["run", "case.toml", "--json"])
+            .env("VIVPEAK_THREADS", threads)
+            .current_dir(d.tmp.path())
+            .output()
+            .expect("run vivpeak");
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let (one, many) = (run("1"), run("3"));
+    assert!(one == many, "the JSON depends on the number of threads");
+    let v: Value = serde_json::from_str(&many).unwrap();
+    let rows = v["sectional"].as_array().unwrap();
+    assert_eq!(rows.len(), 60000);
+    for (i, r) in rows.iter().enumerate() {
+        let sc = r["scruton"].as_f64().unwrap();
+        assert_relative_eq!(sc, 0.5 + 119.5 * i as f64 / 59999.0, max_relative = 1e-12);
+        let h = sc * 0.3 / (2.0 * std::f64::consts::PI * 0.075);
+        let a = r["amax"].as_f64().unwrap();
+        if h < 59.5 {
+            assert_relative_eq!(a, -0.012 * ((h + 0.5) / 60.0).ln(), max_relative = 1e-9);
+            assert_eq!(r["steady"][0]["amplitude"].as_f64(), Some(a));
+        } else {
+            assert_eq!(a, 0.0);
+        }
+        // van der Pol: A = 2 sqrt((1 − h/h0)/ε) below h0, none above.
+        let vdp = r["amax_vdp"].as_f64().unwrap();
+        let want = if h < 20.0 {
+            2.0 * ((1.0 - h / 20.0) / 2000.0).sqrt()
+        } else {
+            0.0
+        };
+        assert_relative_eq!(vdp, want, max_relative = 1e-9, epsilon = 1e-12);
+    }
+}
+
+#[test]
 fn a_family_gives_the_df_model_beside_the_envelope() {
     let d = Dir::valid();
     d.write(

@@ -352,7 +352,7 @@ pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
     let mut out = Vec::new();
     if let Some(rows) = &report.sectional {
         let mut s = String::from("scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n");
-        for r in rows {
+        for r in rows.iter() {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{}",

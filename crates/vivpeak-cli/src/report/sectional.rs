@@ -171,10 +171,7 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
 /// Lock-in curves of the DF model: stable steady amplitudes against Ur at each Sc.
 pub fn lock_in_figure(report: &Report) -> Option<Figure> {
     let rows = report.sectional.as_ref()?;
-    if rows.is_empty()
-        || rows.len() > crate::output::MAX_LOCK_IN_COLUMNS
-        || rows[0].lock_in.is_none()
-    {
+    if rows.is_empty() || rows.len() > crate::output::MAX_LOCK_IN_COLUMNS || !rows.has_df() {
         return None;
     }
     let series = rows

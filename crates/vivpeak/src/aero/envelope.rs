@@ -138,7 +138,7 @@ impl AeroDamping for Envelope {
     fn sub_grid(&self) -> SubGrid {
         SubGrid {
             initial: 1024,
-            max: 16384,
+            max: 4096,
         }
     }
 }

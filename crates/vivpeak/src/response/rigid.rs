@@ -81,6 +81,10 @@ pub struct SteadySolver<M> {
     sub_x: Vec<f64>,
     sub_h: Vec<f64>,
     sub_d: Vec<f64>,
+    /// 1/sub_d (dA/dH1* at the node) and 1/(H1*_j − H1*_{j−1}) of the interval ending at
+    /// node j: with them the inverse-Hermite start of a root needs no division.
+    sub_inv_d: Vec<f64>,
+    sub_inv_step: Vec<f64>,
     sub_start: Vec<usize>,
     /// `reach[i]` = (min, max) of `values[i..]`: a piece at or above i can hold a root only
     /// if the level lies in it, so the topmost root is found by bisection, not a scan.
@@ -140,11 +144,23 @@ impl<M: AeroDamping> SteadySolver<M> {
             sub_x,
             sub_h,
             sub_d,
+            sub_inv_d: Vec::new(),
+            sub_inv_step: Vec::new(),
             sub_start,
             infinite,
             data_range,
         };
         me.refine_sub_grid(grid.max);
+        me.sub_inv_d = me.sub_d.iter().map(|d| 1.0 / d).collect();
+        me.sub_inv_step = (0..me.sub_h.len())
+            .map(|j| {
+                if j == 0 {
+                    0.0
+                } else {
+                    1.0 / (me.sub_h[j] - me.sub_h[j - 1])
+                }
+            })
+            .collect();
         me
     }
 
@@ -380,7 +396,14 @@ impl<M: AeroDamping> SteadySolver<M> {
             if hb == 0.0 {
                 xb
             } else {
-                let start = inverse_hermite(xa, xb, ha, hb, self.sub_d[j - 1], self.sub_d[j]);
+                let start = inverse_hermite_fast(
+                    xa,
+                    xb,
+                    ha,
+                    self.sub_h[j] - self.sub_h[j - 1],
+                    self.sub_inv_step[j],
+                    (self.sub_inv_d[j - 1], self.sub_inv_d[j]),
+                );
                 self.refine(xa, xb, level, sign_a, start)
             }
         };
@@ -490,6 +513,34 @@ fn inverse_hermite(xa: f64, xb: f64, ga: f64, gb: f64, da: f64, db: f64) -> f64 
         + (t3 - 2.0 * t2 + t) * dg / da
         + (-2.0 * t3 + 3.0 * t2) * xb
         + (t3 - t2) * dg / db;
+    if x > xa.min(xb) && x < xa.max(xb) {
+        x
+    } else {
+        secant
+    }
+}
+
+/// [`inverse_hermite`] from precomputed reciprocals: `dh` = H1*(xb) − H1*(xa), `inv_dh` its
+/// reciprocal, `inv_d` the reciprocal slopes at the ends, `ga` = H1*(xa) − level. The same
+/// start up to rounding, without the four divisions on the sweep's critical path.
+#[inline]
+fn inverse_hermite_fast(xa: f64, xb: f64, ga: f64, dh: f64, inv_dh: f64, inv_d: (f64, f64)) -> f64 {
+    let t = -ga * inv_dh;
+    let secant = xa + (xb - xa) * t;
+    let (ma, mb) = (dh * inv_d.0, dh * inv_d.1);
+    // A slope of the wrong sign (or none) means a flat spot: the secant is the safe start.
+    if !(ma > 0.0 && mb > 0.0 && ma.is_finite() && mb.is_finite() && t.is_finite()) {
+        return if secant.is_finite() {
+            secant
+        } else {
+            0.5 * (xa + xb)
+        };
+    }
+    let (t2, t3) = (t * t, t * t * t);
+    let x = (2.0 * t3 - 3.0 * t2 + 1.0) * xa
+        + (t3 - 2.0 * t2 + t) * ma
+        + (-2.0 * t3 + 3.0 * t2) * xb
+        + (t3 - t2) * mb;
     if x > xa.min(xb) && x < xa.max(xb) {
         x
     } else {
