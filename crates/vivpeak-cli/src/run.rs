@@ -547,21 +547,34 @@ impl SweepJob<'_> {
             if peak.is_some_and(|p| p.tail == Tail::Unbounded) {
                 unbounded += 1;
             }
-            let df = self.df.map(|s| describing_function(s, level));
+            let amax_vdp = self.vdp.and_then(|v| vdp_amplitude(&v, level));
+            let tail = peak.map_or("settles", |p| tail_name(p.tail));
+            let Some(df) = self.df.map(|s| describing_function(s, level)) else {
+                rows.push_parts(crate::sweep::RowParts {
+                    scruton: sc,
+                    level,
+                    amax: peak.as_ref().and_then(finite_peak),
+                    amax_vdp,
+                    extrapolated: peak.is_some_and(|p| p.extrapolated),
+                    tail,
+                    steady: states.as_ref().map_or(&[], |s| &s.states),
+                });
+                continue;
+            };
             rows.push(SectionalJson {
                 scruton: sc,
                 level,
                 amax: peak.as_ref().and_then(finite_peak),
                 amax_low: None,
                 amax_high: None,
-                amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
-                ur_peak: df.as_ref().and_then(|d| d.ur_peak),
-                amax_vdp: self.vdp.and_then(|v| vdp_amplitude(&v, level)),
+                amax_df: finite_peak(&df.peak),
+                ur_peak: df.ur_peak,
+                amax_vdp,
                 extrapolated: peak.is_some_and(|p| p.extrapolated),
                 steady: states.map(|s| s.states).unwrap_or_default(),
-                tail: peak.map_or("settles", |p| tail_name(p.tail)),
-                lock_in: df.map(|d| {
-                    d.lock_in
+                tail,
+                lock_in: Some(
+                    df.lock_in
                         .into_iter()
                         .map(|l| LockInJson {
                             ur: l.ur,
@@ -569,8 +582,8 @@ impl SweepJob<'_> {
                             peak: finite_peak(&l.peak),
                             tail: tail_name(l.peak.tail),
                         })
-                        .collect()
-                }),
+                        .collect(),
+                ),
             });
         }
         (rows, extrapolated, unbounded)

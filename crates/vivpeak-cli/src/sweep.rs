@@ -42,12 +42,11 @@ struct Row {
     /// NaN stands for null (a peak is never NaN: it is a finite number or null).
     amax: f64,
     amax_vdp: f64,
-    /// The row's steady states are `states[states_end − n..states_end]`, n = the count in
-    /// `flags` (none when it says "one stable state at amax").
+    /// The row's steady states are `states[end of the row before..states_end]` (none when
+    /// `flags` says "one stable state at amax").
     states_end: u32,
     /// Bits 0–1: the tail (see [`TAILS`]); bit 2: extrapolated; bit 3: the steady states
-    /// are the one stable state at `amax` (the usual case, stored without a copy);
-    /// bits 4–7: how many states are stored otherwise.
+    /// are the one stable state at `amax` (the usual case, stored without a copy).
     flags: u8,
 }
 
@@ -63,8 +62,6 @@ struct DfColumns {
 const TAILS: [&str; 3] = ["settles", "above_range", "unbounded"];
 const EXTRAPOLATED: u8 = 4;
 const ONE_AT_AMAX: u8 = 8;
-/// Rows with more states than fit in the 4 bits of the count keep them in full.
-const MAX_COUNT: usize = 15;
 
 fn encode(v: Option<f64>) -> f64 {
     v.unwrap_or(f64::NAN)
@@ -96,13 +93,61 @@ impl Sectional {
         }
         self.len += 1;
         let part = self.parts.last_mut().expect("a part was just ensured");
-        part.push(row);
+        part.push(
+            RowParts {
+                scruton: row.scruton,
+                level: row.level,
+                amax: row.amax,
+                amax_vdp: row.amax_vdp,
+                extrapolated: row.extrapolated,
+                tail: row.tail,
+                steady: &row.steady,
+            },
+            DfColumns {
+                amax_df: row.amax_df,
+                ur_peak: row.ur_peak,
+                lock_in: row.lock_in,
+            },
+        );
     }
+
+    /// Appends a row without the DF model from its parts (the sweep's fast path: no
+    /// [`SectionalJson`] is built, the steady states are only borrowed).
+    #[inline]
+    pub fn push_parts(&mut self, row: RowParts<'_>) {
+        if self.parts.is_empty() {
+            self.parts.push(Part::default());
+            self.starts.push(self.len);
+        }
+        self.len += 1;
+        let part = self.parts.last_mut().expect("a part was just ensured");
+        part.push(row, DfColumns::default());
+    }
+}
+
+/// The envelope and van der Pol columns of a row (the fields of [`SectionalJson`] with
+/// the same names).
+#[derive(Debug, Clone, Copy)]
+pub struct RowParts<'a> {
+    /// Sc.
+    pub scruton: f64,
+    /// The damping level Sc·B/(2πD).
+    pub level: f64,
+    /// Envelope model peak.
+    pub amax: Option<f64>,
+    /// Van der Pol peak.
+    pub amax_vdp: Option<f64>,
+    /// The envelope answer lies outside the amplitude range of its data.
+    pub extrapolated: bool,
+    /// "settles", "above_range" or "unbounded".
+    pub tail: &'static str,
+    /// Every steady state of the envelope model.
+    pub steady: &'a [SteadyState],
 }
 
 impl Part {
     #[inline]
-    fn push(&mut self, row: SectionalJson) {
+    fn push(&mut self, row: RowParts<'_>, df: DfColumns) {
         let i = self.rows.len();
         debug_assert!(row.amax.is_none_or(|a| !a.is_nan()));
         // (The names differ in length, so this is a length test, not a string search.)
@@ -114,31 +159,22 @@ impl Part {
         if row.extrapolated {
             flags |= EXTRAPOLATED;
         }
-        let one_at_amax = matches!(row.steady.as_slice(),
+        let one_at_amax = matches!(row.steady,
             [s] if s.stable && Some(s.amplitude) == row.amax);
         if one_at_amax {
             flags |= ONE_AT_AMAX;
         } else {
-            // More states than the count can say are cut to MAX_COUNT (no model has them:
-            // a curve with 16 roots at one level would need 30 monotone pieces crossing it).
-            let n = row.steady.len().min(MAX_COUNT);
-            self.states.extend_from_slice(&row.steady[..n]);
-            flags |= (n as u8) << 4;
+            self.states.extend_from_slice(row.steady);
         }
         self.rows.push(Row {
             scruton: row.scruton,
             level: row.level,
             amax: encode(row.amax),
             amax_vdp: encode(row.amax_vdp),
-            // Overflows only past 4·10^9 stored states, i.e. > 10^9 rows.
+            // Overflows only past 4·10^9 stored states (64 GB of them).
             states_end: u32::try_from(self.states.len()).unwrap_or(u32::MAX),
             flags,
         });
-        let df = DfColumns {
-            amax_df: row.amax_df,
-            ur_peak: row.ur_peak,
-            lock_in: row.lock_in,
-        };
         // The DF column starts at the first row that has it (earlier rows get nulls).
         if !self.df.is_empty() || df.amax_df.is_some() || df.lock_in.is_some() {
             self.df.resize(i, DfColumns::default());
@@ -218,8 +254,12 @@ impl Sectional {
             })
             .collect()
         } else {
-            let end = r.states_end as usize;
-            part.states[end - (r.flags >> 4) as usize..end]
+            let start = if k == 0 {
+                0
+            } else {
+                part.rows[k - 1].states_end as usize
+            };
+            part.states[start..r.states_end as usize]
                 .iter()
                 .copied()
                 .collect()
@@ -280,7 +320,8 @@ mod tests {
             ur_peak: df.then_some(8.0 + x),
             amax_vdp: (i % 4 != 0).then_some(0.03 * x),
             extrapolated: i % 5 == 0,
-            // Rows 7, 14, …: the one stable state at amax (stored without a copy).
+            // Rows 7, 14, …: the one stable state at amax (stored without a copy); row 40
+            // has more states than a count in a few bits could hold.
             steady: if i % 7 == 0 && i % 3 != 0 {
                 std::iter::once(SteadyState {
                     amplitude: 0.01 * x,
@@ -288,7 +329,7 @@ mod tests {
                 })
                 .collect()
             } else {
-                (0..i % 3)
+                (0..if i == 40 { 40 } else { i % 3 })
                     .map(|k| SteadyState {
                         amplitude: x + k as f64,
                         stable: k % 2 == 0,
