@@ -125,6 +125,14 @@ pub fn read_table(
             )));
         }
     }
+    for (i, h) in headers.iter().enumerate() {
+        if headers[..i].contains(h) {
+            return Err(InputError(format!(
+                "{}: line {header_line}: column `{h}` appears twice",
+                path.display()
+            )));
+        }
+    }
     for r in required {
         if !headers.iter().any(|h| h == r) {
             return Err(InputError(format!(
@@ -135,11 +143,12 @@ pub fn read_table(
             )));
         }
     }
-    let mut columns: HashMap<String, Vec<f64>> =
-        headers.iter().map(|h| (h.clone(), Vec::new())).collect();
+    // Columns in header order; one record reused for every row (no allocation per line).
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
     let mut lines = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = reader.read_record(&mut record).map_err(|e| {
             let line = e.position().map_or(0, |p| p.line());
             InputError(format!(
                 "{}: line {line}: {}",
@@ -147,8 +156,11 @@ pub fn read_table(
                 csv_problem(&e)
             ))
         })?;
+        if !more {
+            break;
+        }
         let line = record.position().map_or(0, |p| p.line()) as usize;
-        for (h, field) in headers.iter().zip(record.iter()) {
+        for ((h, field), column) in headers.iter().zip(record.iter()).zip(values.iter_mut()) {
             let v: f64 = field.parse().map_err(|_| {
                 InputError(format!(
                     "{}: line {line}: column `{h}`: '{field}' is not a number",
@@ -161,10 +173,11 @@ pub fn read_table(
                     path.display()
                 )));
             }
-            columns.get_mut(h).expect("column exists").push(v);
+            column.push(v);
         }
         lines.push(line);
     }
+    let columns: HashMap<String, Vec<f64>> = headers.iter().cloned().zip(values).collect();
     if lines.is_empty() {
         return Err(InputError(format!(
             "{}: {what} has a header but no data rows",

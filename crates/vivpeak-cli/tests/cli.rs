@@ -288,6 +288,12 @@ fn bad_cases() -> Vec<Bad> {
             expect: &["peaks.csv", "line 1", "unknown column `amplitud`", "did you mean `amplitude`?"],
         },
         Bad {
+            what: "a column named twice",
+            file: "peaks.csv",
+            text: b"scruton,amplitude,Amplitude\n1.9,0.065,0.07\n",
+            expect: &["peaks.csv", "line 1", "column `amplitude` appears twice"],
+        },
+        Bad {
             what: "missing column",
             file: "peaks.csv",
             text: b"scruton\n1.9\n",
