@@ -80,6 +80,7 @@ pub struct SteadySolver<M> {
     /// Sub-grid of piece i: `sub_x[sub_start[i]..sub_start[i + 1]]`, ends included.
     sub_x: Vec<f64>,
     sub_h: Vec<f64>,
+    /// Slopes at the nodes, while the sub-grid is refined (then replaced by `sub_inv_d`).
     sub_d: Vec<f64>,
     /// 1/sub_d (dA/dH1* at the node) and 1/(H1*_j − H1*_{j−1}) of the interval ending at
     /// node j: with them the inverse-Hermite start of a root needs no division.
@@ -151,7 +152,11 @@ impl<M: AeroDamping> SteadySolver<M> {
             data_range,
         };
         me.refine_sub_grid(grid.max);
-        me.sub_inv_d = me.sub_d.iter().map(|d| 1.0 / d).collect();
+        // The slopes themselves are only needed while refining.
+        me.sub_inv_d = std::mem::take(&mut me.sub_d)
+            .into_iter()
+            .map(|d| 1.0 / d)
+            .collect();
         me.sub_inv_step = (0..me.sub_h.len())
             .map(|j| {
                 if j == 0 {
