@@ -32,6 +32,7 @@ use crate::diag::positive;
 use crate::diag::{InputError, Source};
 use crate::run::Models;
 use serde::{Deserialize, Serialize};
+use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::Path;
 use toml::Spanned;
@@ -43,7 +44,7 @@ use vivpeak::response::flexible::{
     span_solver_held,
 };
 use vivpeak::response::rigid::family_solvers;
-use vivpeak::response::{SteadySolver, Tail};
+use vivpeak::response::{Peak, SteadySolver, Tail};
 use vivpeak::section::scruton;
 
 /// `[bridge]` as read.
@@ -606,6 +607,14 @@ fn tail_name(t: Tail) -> &'static str {
     }
 }
 
+/// The rigid-deck peaks at one damping level (envelope, DF, van der Pol).
+#[derive(Debug, Clone, Copy)]
+struct RigidPeaks {
+    envelope: Option<Peak>,
+    df: Option<Peak>,
+    vdp: Option<Peak>,
+}
+
 /// Computes the `[bridge]` job of `case` with the case's models.
 pub fn run_bridge(
     case: &Case,
@@ -619,6 +628,30 @@ pub fn run_bridge(
     let rigid_env = env.map(SteadySolver::new);
     let rigid_df = models.family.as_ref().map(family_solvers);
     let vdp = models.vdp.as_ref().map(|v| v.0);
+    let rigid_vdp = vdp.map(SteadySolver::new);
+    // The rigid answers depend on the damping level only, which modes of the same mass and
+    // damping ratios share: each level is solved once.
+    let mut rigid_cache: HashMap<u64, RigidPeaks> = HashMap::new();
+    let mut rigid_at = |level: f64| -> RigidPeaks {
+        *rigid_cache
+            .entry(level.to_bits())
+            .or_insert_with(|| RigidPeaks {
+                envelope: rigid_env.as_ref().map(|s| s.peak(level)),
+                // Rigid DF: only the peak of each curve is needed here.
+                df: rigid_df.as_ref().map(|s| {
+                    s.iter()
+                        .map(|c| c.peak(level))
+                        .filter(|p| p.amplitude > 0.0)
+                        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                        .unwrap_or(vivpeak::response::Peak {
+                            amplitude: 0.0,
+                            tail: Tail::Settles,
+                            extrapolated: false,
+                        })
+                }),
+                vdp: rigid_vdp.as_ref().map(|s| s.peak(level)),
+            })
+    };
     let mut rows = Vec::new();
     for mode in &bridge.modes {
         let dist = mode.shape.distribution();
@@ -658,24 +691,14 @@ pub fn run_bridge(
             let sc = scruton(mode.mass, xi, air, section);
             let level = section.damping_level(sc);
             let pe = flex_env.as_ref().map(|s| s.peak(level));
-            let pr = rigid_env.as_ref().map(|s| s.peak(level));
+            let rigid = rigid_at(level);
+            let pr = rigid.envelope;
             let df = flex_df
                 .as_ref()
                 .map(|s| describing_function_flexible(s, level));
-            // Rigid DF: only the peak of each curve is needed here.
-            let dfr = rigid_df.as_ref().map(|s| {
-                s.iter()
-                    .map(|c| c.peak(level))
-                    .filter(|p| p.amplitude > 0.0)
-                    .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-                    .unwrap_or(vivpeak::response::Peak {
-                        amplitude: 0.0,
-                        tail: Tail::Settles,
-                        extrapolated: false,
-                    })
-            });
+            let dfr = rigid.df;
             let pv = flex_vdp.as_ref().map(|s| s.peak(level));
-            let rv = vdp.map(|v| SteadySolver::new(v).peak(level));
+            let rv = rigid.vdp;
             let amax = pe.as_ref().and_then(settled);
             let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
             let (amax_hold, amax_extrapolate) = match (lo, bridge.hold_envelope) {
