@@ -35,13 +35,14 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::Path;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use toml::Spanned;
 use vivpeak::aero::AeroDamping;
 use vivpeak::modes::girder::Girder;
-use vivpeak::modes::{ModeShape, MIN_SHAPE_POINTS};
+use vivpeak::modes::{ModeShape, SpanAverage, MIN_SHAPE_POINTS};
 use vivpeak::response::flexible::{
-    correction_factor, describing_function_flexible, df_solvers, required_level, span_solver,
-    span_solver_held,
+    correction_factor, describing_function_flexible, df_solvers, envelope_solvers, required_level,
+    span_solver,
 };
 use vivpeak::response::rigid::family_solvers;
 use vivpeak::response::{Peak, SteadySolver, Tail};
@@ -616,189 +617,260 @@ struct RigidPeaks {
 }
 
 /// Computes the `[bridge]` job of `case` with the case's models.
+///
+/// The modes are independent: they are computed on a few threads (at most one per mode and
+/// per available core), each mode's rows and warnings kept in the order of the case.
 pub fn run_bridge(
     case: &Case,
     models: &Models,
     warnings: &mut Vec<String>,
 ) -> Option<Vec<ModeJson>> {
     let bridge = case.bridge.as_ref()?;
+    let env = models.envelope.as_ref().map(|(e, _)| e);
+    let vdp = models.vdp.as_ref().map(|v| v.0);
+    let rigid = RigidSolvers {
+        envelope: env.map(SteadySolver::new),
+        df: models.family.as_ref().map(family_solvers),
+        vdp: vdp.map(SteadySolver::new),
+    };
+    let n = bridge.modes.len();
+    let threads = std::thread::available_parallelism()
+        .map_or(1, |p| p.get())
+        .min(n)
+        .max(1);
+    let next = AtomicUsize::new(0);
+    let work = || {
+        // The rigid answers depend on the damping level only, which modes of the same mass
+        // and damping ratios share: each level is solved once per thread.
+        let mut cache: HashMap<u64, RigidPeaks> = HashMap::new();
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= n {
+                break;
+            }
+            done.push((
+                i,
+                bridge_mode(case, models, bridge, &bridge.modes[i], &rigid, &mut cache),
+            ));
+        }
+        done
+    };
+    let mut results: Vec<(usize, ModeResult)> = if threads > 1 {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
+            let mut all = work();
+            for h in handles {
+                all.extend(h.join().expect("a bridge worker panicked"));
+            }
+            all
+        })
+    } else {
+        work()
+    };
+    results.sort_by_key(|r| r.0);
+    let mut rows = Vec::new();
+    for (_, (r, w)) in results {
+        rows.extend(r);
+        warnings.extend(w);
+    }
+    Some(rows)
+}
+
+/// The rigid-deck solvers of the case's models.
+struct RigidSolvers<'m> {
+    envelope: Option<SteadySolver<&'m vivpeak::aero::Envelope>>,
+    df: Option<Vec<SteadySolver<vivpeak::aero::Curve>>>,
+    vdp: Option<SteadySolver<vivpeak::aero::VanDerPol>>,
+}
+
+impl RigidSolvers<'_> {
+    fn peaks(&self, level: f64, cache: &mut HashMap<u64, RigidPeaks>) -> RigidPeaks {
+        *cache.entry(level.to_bits()).or_insert_with(|| RigidPeaks {
+            envelope: self.envelope.as_ref().map(|s| s.peak(level)),
+            // Rigid DF: only the peak of each curve is needed here.
+            df: self.df.as_ref().map(|s| {
+                s.iter()
+                    .map(|c| c.peak(level))
+                    .filter(|p| p.amplitude > 0.0)
+                    .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
+                    .unwrap_or(Peak {
+                        amplitude: 0.0,
+                        tail: Tail::Settles,
+                        extrapolated: false,
+                    })
+            }),
+            vdp: self.vdp.as_ref().map(|s| s.peak(level)),
+        })
+    }
+}
+
+/// The rows of one mode and its warnings.
+type ModeResult = (Vec<ModeJson>, Vec<String>);
+
+/// One mode at every damping ratio: its span-average tables (built once), then the peaks.
+fn bridge_mode(
+    case: &Case,
+    models: &Models,
+    bridge: &Bridge,
+    mode: &BridgeMode,
+    rigid: &RigidSolvers,
+    cache: &mut HashMap<u64, RigidPeaks>,
+) -> ModeResult {
     let (air, section) = (&case.air, &case.section);
     let d = section.depth;
     let env = models.envelope.as_ref().map(|(e, _)| e);
-    let rigid_env = env.map(SteadySolver::new);
-    let rigid_df = models.family.as_ref().map(family_solvers);
     let vdp = models.vdp.as_ref().map(|v| v.0);
-    let rigid_vdp = vdp.map(SteadySolver::new);
-    // The rigid answers depend on the damping level only, which modes of the same mass and
-    // damping ratios share: each level is solved once.
-    let mut rigid_cache: HashMap<u64, RigidPeaks> = HashMap::new();
-    let mut rigid_at = |level: f64| -> RigidPeaks {
-        *rigid_cache
-            .entry(level.to_bits())
-            .or_insert_with(|| RigidPeaks {
-                envelope: rigid_env.as_ref().map(|s| s.peak(level)),
-                // Rigid DF: only the peak of each curve is needed here.
-                df: rigid_df.as_ref().map(|s| {
-                    s.iter()
-                        .map(|c| c.peak(level))
-                        .filter(|p| p.amplitude > 0.0)
-                        .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-                        .unwrap_or(vivpeak::response::Peak {
-                            amplitude: 0.0,
-                            tail: Tail::Settles,
-                            extrapolated: false,
-                        })
-                }),
-                vdp: rigid_vdp.as_ref().map(|s| s.peak(level)),
-            })
-    };
-    let mut rows = Vec::new();
-    for mode in &bridge.modes {
-        let dist = mode.shape.distribution();
-        let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
-        let (flex_env, other_env) = match (env, lo) {
-            (Some(e), Some(lo)) => {
-                let (held, plain) = (span_solver_held(e, lo, &dist), span_solver(e, &dist));
-                if bridge.hold_envelope {
-                    (Some(held), Some(plain))
-                } else {
-                    (Some(plain), Some(held))
-                }
+    let mut rows = Vec::with_capacity(bridge.damping.len());
+    let mut warnings = Vec::new();
+    let dist = mode.shape.distribution();
+    let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+    let (flex_env, other_env) = match (env, lo) {
+        (Some(e), Some(lo)) => {
+            let (held, plain) = envelope_solvers(e, lo, &dist);
+            if bridge.hold_envelope {
+                (Some(held), Some(plain))
+            } else {
+                (Some(plain), Some(held))
             }
-            (Some(e), None) => (Some(span_solver(e, &dist)), None),
+        }
+        (Some(e), None) => (
+            Some(SteadySolver::new(SpanAverage::of_envelope(e, &dist))),
+            None,
+        ),
+        _ => (None, None),
+    };
+    let flex_df = models.family.as_ref().map(|f| df_solvers(f, &dist));
+    let flex_vdp = vdp.map(|v| span_solver(v, &dist));
+    let f = mode.omega / (2.0 * PI);
+    let lambda_vdp_closed_form = mode.shape.vdp_correction();
+    let allowable = bridge.limit.metres(mode.omega);
+    let lock_in = match (&models.family, section.strouhal) {
+        (Some(fam), _) => {
+            let (lo, hi) = fam.ur_range();
+            Some([lo * f * d, hi * f * d])
+        }
+        (None, Some(st)) => Some([0.8 * f * d / st, 1.2 * f * d / st]),
+        _ => None,
+    };
+    let req_level = flex_env
+        .as_ref()
+        .and_then(|s| required_level(s, allowable / d));
+    let damping_required =
+        req_level.map(|h| (h * air.density * d * d / (2.0 * mode.mass)).max(0.0));
+    let mut held_share: f64 = 0.0;
+    let mut excess_worst: Option<(f64, f64, f64)> = None;
+    for &xi in &bridge.damping {
+        let sc = scruton(mode.mass, xi, air, section);
+        let level = section.damping_level(sc);
+        let pe = flex_env.as_ref().map(|s| s.peak(level));
+        let rigid = rigid.peaks(level, cache);
+        let pr = rigid.envelope;
+        let df = flex_df
+            .as_ref()
+            .map(|s| describing_function_flexible(s, level));
+        let dfr = rigid.df;
+        let pv = flex_vdp.as_ref().map(|s| s.peak(level));
+        let rv = rigid.vdp;
+        let amax = pe.as_ref().and_then(settled);
+        let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
+        let (amax_hold, amax_extrapolate) = match (lo, bridge.hold_envelope) {
+            (None, _) => (None, amax),
+            (Some(_), true) => (amax, amax_other),
+            (Some(_), false) => (amax_other, amax),
+        };
+        let (u_peak, source) = match (df.and_then(|x| x.ur_peak), section.strouhal) {
+            (Some(ur), _) => (Some(ur * f * d), Some("df")),
+            (None, Some(st)) => (Some(f * d / st), Some("strouhal")),
             _ => (None, None),
         };
-        let flex_df = models.family.as_ref().map(|f| df_solvers(f, &dist));
-        let flex_vdp = vdp.map(|v| span_solver(v, &dist));
-        let f = mode.omega / (2.0 * PI);
-        let allowable = bridge.limit.metres(mode.omega);
-        let lock_in = match (&models.family, section.strouhal) {
-            (Some(fam), _) => {
-                let (lo, hi) = fam.ur_range();
-                Some([lo * f * d, hi * f * d])
+        if let (Some(s), Some(x)) = (&flex_df, df) {
+            if let Some(a) = settled(&x.peak) {
+                let best = s
+                    .iter()
+                    .find(|c| Some(c.model().model().ur()) == x.ur_peak)
+                    .map_or(0.0, |c| c.model().below_data_share(a));
+                held_share = held_share.max(best);
             }
-            (None, Some(st)) => Some([0.8 * f * d / st, 1.2 * f * d / st]),
-            _ => None,
-        };
-        let req_level = flex_env
-            .as_ref()
-            .and_then(|s| required_level(s, allowable / d));
-        let damping_required =
-            req_level.map(|h| (h * air.density * d * d / (2.0 * mode.mass)).max(0.0));
-        let mut held_share: f64 = 0.0;
-        let mut excess_worst: Option<(f64, f64, f64)> = None;
-        for &xi in &bridge.damping {
-            let sc = scruton(mode.mass, xi, air, section);
-            let level = section.damping_level(sc);
-            let pe = flex_env.as_ref().map(|s| s.peak(level));
-            let rigid = rigid_at(level);
-            let pr = rigid.envelope;
-            let df = flex_df
-                .as_ref()
-                .map(|s| describing_function_flexible(s, level));
-            let dfr = rigid.df;
-            let pv = flex_vdp.as_ref().map(|s| s.peak(level));
-            let rv = rigid.vdp;
-            let amax = pe.as_ref().and_then(settled);
-            let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
-            let (amax_hold, amax_extrapolate) = match (lo, bridge.hold_envelope) {
-                (None, _) => (None, amax),
-                (Some(_), true) => (amax, amax_other),
-                (Some(_), false) => (amax_other, amax),
-            };
-            let (u_peak, source) = match (df.and_then(|x| x.ur_peak), section.strouhal) {
-                (Some(ur), _) => (Some(ur * f * d), Some("df")),
-                (None, Some(st)) => (Some(f * d / st), Some("strouhal")),
-                _ => (None, None),
-            };
-            if let (Some(s), Some(x)) = (&flex_df, df) {
-                if let Some(a) = settled(&x.peak) {
-                    let best = s
-                        .iter()
-                        .find(|c| Some(c.model().model().ur()) == x.ur_peak)
-                        .map_or(0.0, |c| c.model().below_data_share(a));
-                    held_share = held_share.max(best);
-                }
-            }
-            let (share, excess) = match (&flex_env, amax) {
-                (Some(s), Some(a)) => {
-                    let ex = s.model().below_data_excess(a);
-                    let hb = s.model().h1(a);
-                    if ex.abs() > 0.0 && excess_worst.is_none_or(|w| ex.abs() / hb.abs() > w.0) {
-                        excess_worst = Some((ex.abs() / hb.abs().max(1e-300), xi, ex));
-                    }
-                    (Some(s.model().below_data_share(a)), Some(ex))
-                }
-                _ => (None, None),
-            };
-            rows.push(ModeJson {
-                name: mode.name.clone(),
-                omega: mode.omega,
-                frequency_hz: f,
-                damping: xi,
-                scruton: sc,
-                amax,
-                amax_rigid: pr.as_ref().and_then(settled),
-                amax_hold,
-                amax_extrapolate,
-                below_data_rule: match (lo, bridge.hold_envelope) {
-                    (None, _) => "none (no data range)",
-                    (Some(_), true) => "hold",
-                    (Some(_), false) => "extrapolate",
-                },
-                lambda: match (&pe, &pr) {
-                    (Some(a), Some(b)) => correction_factor(a, b),
-                    _ => None,
-                },
-                amax_df: df.as_ref().and_then(|x| settled(&x.peak)),
-                lambda_df: match (&df, &dfr) {
-                    (Some(a), Some(b)) => correction_factor(&a.peak, b),
-                    _ => None,
-                },
-                amax_vdp: pv.as_ref().and_then(settled),
-                lambda_vdp: match (&pv, &rv) {
-                    (Some(a), Some(b)) => correction_factor(a, b),
-                    _ => None,
-                },
-                amax_m: amax.map(|a| a * d),
-                acceleration: amax.map(|a| mode.omega * mode.omega * a * d),
-                u_peak,
-                allowable_m: allowable,
-                passes: amax.map(|a| a * d <= allowable),
-                damping_required,
-                mass: mode.mass,
-                level,
-                amax_rigid_df: dfr.as_ref().and_then(settled),
-                amax_rigid_vdp: rv.as_ref().and_then(settled),
-                ur_peak: df.and_then(|x| x.ur_peak),
-                u_peak_source: source,
-                u_lock_in: lock_in,
-                allowable_rule: bridge.limit.name(),
-                extrapolated: pe.is_some_and(|p| p.extrapolated),
-                tail: pe.map_or("settles", |p| tail_name(p.tail)),
-                below_data_share: share,
-                below_data_excess: excess,
-                shape_source: mode.source.clone(),
-                shape_points: mode.shape.x().len(),
-                lambda_vdp_closed_form: mode.shape.vdp_correction(),
-            });
         }
-        if held_share > 0.0 {
+        let (share, excess) = match (&flex_env, amax) {
+            (Some(s), Some(a)) => {
+                let ex = s.model().below_data_excess(a);
+                let hb = s.model().h1(a);
+                if ex.abs() > 0.0 && excess_worst.is_none_or(|w| ex.abs() / hb.abs() > w.0) {
+                    excess_worst = Some((ex.abs() / hb.abs().max(1e-300), xi, ex));
+                }
+                (Some(s.model().below_data_share(a)), Some(ex))
+            }
+            _ => (None, None),
+        };
+        rows.push(ModeJson {
+            name: mode.name.clone(),
+            omega: mode.omega,
+            frequency_hz: f,
+            damping: xi,
+            scruton: sc,
+            amax,
+            amax_rigid: pr.as_ref().and_then(settled),
+            amax_hold,
+            amax_extrapolate,
+            below_data_rule: match (lo, bridge.hold_envelope) {
+                (None, _) => "none (no data range)",
+                (Some(_), true) => "hold",
+                (Some(_), false) => "extrapolate",
+            },
+            lambda: match (&pe, &pr) {
+                (Some(a), Some(b)) => correction_factor(a, b),
+                _ => None,
+            },
+            amax_df: df.as_ref().and_then(|x| settled(&x.peak)),
+            lambda_df: match (&df, &dfr) {
+                (Some(a), Some(b)) => correction_factor(&a.peak, b),
+                _ => None,
+            },
+            amax_vdp: pv.as_ref().and_then(settled),
+            lambda_vdp: match (&pv, &rv) {
+                (Some(a), Some(b)) => correction_factor(a, b),
+                _ => None,
+            },
+            amax_m: amax.map(|a| a * d),
+            acceleration: amax.map(|a| mode.omega * mode.omega * a * d),
+            u_peak,
+            allowable_m: allowable,
+            passes: amax.map(|a| a * d <= allowable),
+            damping_required,
+            mass: mode.mass,
+            level,
+            amax_rigid_df: dfr.as_ref().and_then(settled),
+            amax_rigid_vdp: rv.as_ref().and_then(settled),
+            ur_peak: df.and_then(|x| x.ur_peak),
+            u_peak_source: source,
+            u_lock_in: lock_in,
+            allowable_rule: bridge.limit.name(),
+            extrapolated: pe.is_some_and(|p| p.extrapolated),
+            tail: pe.map_or("settles", |p| tail_name(p.tail)),
+            below_data_share: share,
+            below_data_excess: excess,
+            shape_source: mode.source.clone(),
+            shape_points: mode.shape.x().len(),
+            lambda_vdp_closed_form,
+        });
+    }
+    if held_share > 0.0 {
+        warnings.push(format!(
+            "{}: at the DF peaks up to {:.2} % of ∫φ² lies below the family's smallest amplitude; there H1* is held at its value at that amplitude",
+            mode.name,
+            100.0 * held_share
+        ));
+    }
+    if let Some((rel, xi, ex)) = excess_worst {
+        if rel > 1e-3 {
             warnings.push(format!(
-                "{}: at the DF peaks up to {:.2} % of ∫φ² lies below the family's smallest amplitude; there H1* is held at its value at that amplitude",
+                "{}: near the mode's nodes the local amplitude is below the envelope's data; Eq. 12 extrapolated there adds ΔH̄ = {ex:.4} ({:.1} % of H̄) at ξ0 = {xi}",
                 mode.name,
-                100.0 * held_share
+                100.0 * rel
             ));
         }
-        if let Some((rel, xi, ex)) = excess_worst {
-            if rel > 1e-3 {
-                warnings.push(format!(
-                    "{}: near the mode's nodes the local amplitude is below the envelope's data; Eq. 12 extrapolated there adds ΔH̄ = {ex:.4} ({:.1} % of H̄) at ξ0 = {xi}",
-                    mode.name,
-                    100.0 * rel
-                ));
-            }
-        }
     }
-    Some(rows)
+    (rows, warnings)
 }

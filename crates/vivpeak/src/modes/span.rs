@@ -22,7 +22,7 @@
 //! it is, and [`SpanAverage::below_data_excess`] says how much its extrapolation adds.
 
 use super::ModeShape;
-use crate::aero::{AeroDamping, Curve, SubGrid, UpperEnvelope};
+use crate::aero::{AeroDamping, Curve, Envelope, SubGrid, UpperEnvelope};
 use std::sync::Arc;
 
 /// The φ²-weighted distribution of s = |φ| over the deck: W_j = w_j φ_j² / Σ w φ² with the
@@ -287,6 +287,106 @@ impl SpanDistribution {
     }
 }
 
+/// The part of [`SpanDistribution::cubic_average`] that depends on the knots only, at one
+/// amplitude a: for every piece holding nodes, the sums that multiply its four coefficients
+/// (value) and three of them (slope), so that each cubic on those knots then costs a short
+/// dot product. Built once per a for a family whose curves share their amplitudes.
+#[derive(Debug, Clone, Default)]
+struct CubicBasis {
+    /// Σ W of the nodes below the first knot (held at the curve's first value).
+    held: f64,
+    /// Piece index, its length, the sums [m0, t1, t2, t3] and [m1, u1, u2] (see
+    /// `cubic_average_at`).
+    pieces: Vec<(usize, f64, [f64; 4], [f64; 3])>,
+    /// a ≤ 0: no basis, each cubic is evaluated on its own.
+    degenerate: bool,
+}
+
+impl CubicBasis {
+    /// H̄ and dH̄/da of the cubic `c` (on the knots the basis was built for); `h0` its value
+    /// at the first knot. The same arithmetic as `cubic_average_at` on moment-summed pieces.
+    #[inline]
+    fn apply(&self, c: &PiecewiseCubic, h0: f64) -> (f64, f64) {
+        let mut h = h0 * self.held;
+        let mut dh = 0.0;
+        for &(i, len, t, d) in &self.pieces {
+            let e = &c.coef[i];
+            h += e[0] * t[0] + e[1] * t[1] + e[2] * t[2] + e[3] * t[3];
+            dh += (e[1] * d[0] + 2.0 * e[2] * d[1] + 3.0 * e[3] * d[2]) / len;
+        }
+        (h, dh)
+    }
+}
+
+impl SpanDistribution {
+    /// The [`CubicBasis`] of the knots `knots` at `a` (reusing `out`'s storage).
+    fn cubic_basis(&self, knots: &[f64], a: f64, out: &mut CubicBasis) {
+        out.pieces.clear();
+        out.held = 0.0;
+        out.degenerate = a <= 0.0;
+        if out.degenerate {
+            return;
+        }
+        let n = self.s.len();
+        let m = knots.len();
+        let top = self.s.last().copied().unwrap_or(0.0);
+        // The node count below each knot, as in `cubic_average`.
+        let mut bounds = smallvec::SmallVec::<[usize; 128]>::with_capacity(m);
+        let mut from = 0;
+        for &k in knots {
+            if a * top < k {
+                bounds.resize(m, n);
+                break;
+            }
+            from = self.count_below_from(a, k, from);
+            bounds.push(from);
+        }
+        let mut lo = bounds[0];
+        out.held = self.prefix[0][lo];
+        let last = m - 2;
+        for i in 0..m - 1 {
+            if lo >= n {
+                break;
+            }
+            let hi = if i == last { n } else { bounds[i + 1] };
+            if hi > lo {
+                let len = knots[i + 1] - knots[i];
+                let al = a / len;
+                let be = -knots[i] / len;
+                if be.abs() > DIRECT_BETA || hi - lo <= DIRECT_NODES {
+                    let (mut t, mut d) = ([0.0; 4], [0.0; 3]);
+                    for k in lo..hi {
+                        let x = al * self.s[k] + be;
+                        let w = self.w[k];
+                        let ws = w * self.s[k];
+                        t[0] += w;
+                        t[1] += w * x;
+                        t[2] += w * x * x;
+                        t[3] += w * x * x * x;
+                        d[0] += ws;
+                        d[1] += ws * x;
+                        d[2] += ws * x * x;
+                    }
+                    out.pieces.push((i, len, t, d));
+                } else {
+                    let mo = |q: usize| self.prefix[q][hi] - self.prefix[q][lo];
+                    let (m0, m1, m2, m3) = (mo(0), mo(1), mo(2), mo(3));
+                    let t1 = al * m1 + be * m0;
+                    let t2 = al * al * m2 + 2.0 * al * be * m1 + be * be * m0;
+                    let t3 = al * al * al * m3
+                        + 3.0 * al * al * be * m2
+                        + 3.0 * al * be * be * m1
+                        + be * be * be * m0;
+                    let u1 = al * m2 + be * m1;
+                    let u2 = al * al * m3 + 2.0 * al * be * m2 + be * be * m1;
+                    out.pieces.push((i, len, [m0, t1, t2, t3], [m1, u1, u2]));
+                }
+            }
+            lo = hi.max(lo);
+        }
+    }
+}
+
 /// The bucket index of the sorted `s` (≥ 0) and NB/top: NB = 2n buckets (at least 16) over
 /// [0, top], top = the largest s (1 for a normalised shape), entry j = #{s < j·top/NB} for
 /// j ≤ NB, then n.
@@ -467,6 +567,154 @@ const REFINE_PASSES: usize = 6;
 const REFINE_TOLERANCE: f64 = 1e-6;
 const MAX_TABLE_POINTS: usize = 2500;
 
+/// The adaptive refinement of one table: every interval whose Hermite midpoint misses the
+/// exact value by more than REFINE_TOLERANCE of the local |H̄| (at least 1, since H1* and
+/// the damping levels that matter are of order 1 to 100) is halved; only the halves of split
+/// intervals are looked at again (a few passes, capped). Driven from outside ([`Self::mids`]
+/// then [`Self::accept`]) so that tables sharing their exact sums can be refined in step.
+struct Refiner {
+    grid: Vec<f64>,
+    values: Vec<f64>,
+    slopes: Vec<f64>,
+    todo: Vec<bool>,
+    passes: usize,
+}
+
+impl Refiner {
+    fn new(grid: Vec<f64>, values: Vec<f64>, slopes: Vec<f64>) -> Self {
+        let todo = vec![true; grid.len().saturating_sub(1)];
+        Self {
+            grid,
+            values,
+            slopes,
+            todo,
+            passes: 0,
+        }
+    }
+
+    /// The midpoints to compute exactly for the next pass, increasing (none when done).
+    fn mids(&self) -> Vec<f64> {
+        if self.passes >= REFINE_PASSES
+            || self.grid.len() >= MAX_TABLE_POINTS
+            || !self.todo.iter().any(|&t| t)
+        {
+            return Vec::new();
+        }
+        (0..self.todo.len())
+            .filter(|&i| self.todo[i])
+            .map(|i| 0.5 * (self.grid[i] + self.grid[i + 1]))
+            .collect()
+    }
+
+    /// One pass: the exact values and slopes at the points [`Self::mids`] gave.
+    fn accept(&mut self, mids: &[f64], exact_mid: &[(f64, f64)]) {
+        self.passes += 1;
+        let (grid, values, slopes, todo) = (&self.grid, &self.values, &self.slopes, &self.todo);
+        let cap = grid.len() + mids.len();
+        let (mut ng, mut nv, mut ns) = (
+            Vec::with_capacity(cap),
+            Vec::with_capacity(cap),
+            Vec::with_capacity(cap),
+        );
+        let mut nt = Vec::with_capacity(cap);
+        let mut j = 0;
+        for i in 0..grid.len() {
+            ng.push(grid[i]);
+            nv.push(values[i]);
+            ns.push(slopes[i]);
+            if i + 1 == grid.len() {
+                break;
+            }
+            if !todo[i] {
+                nt.push(false);
+                continue;
+            }
+            let (mid, (h, d)) = (mids[j], exact_mid[j]);
+            j += 1;
+            let len = grid[i + 1] - grid[i];
+            let e = hermite_coefficients(
+                values[i],
+                values[i + 1],
+                len * slopes[i],
+                len * slopes[i + 1],
+            );
+            let guess = e[0] + 0.5 * (e[1] + 0.5 * (e[2] + 0.5 * e[3]));
+            let local = values[i].abs().max(values[i + 1].abs()).max(1.0);
+            if (h - guess).abs() > REFINE_TOLERANCE * local && mid > grid[i] && mid < grid[i + 1] {
+                ng.push(mid);
+                nv.push(h);
+                ns.push(d);
+                nt.push(true);
+                nt.push(true);
+            } else {
+                nt.push(false);
+            }
+        }
+        self.grid = ng;
+        self.values = nv;
+        self.slopes = ns;
+        self.todo = nt;
+    }
+}
+
+/// Builds and refines several tables in step, from their initial grids: at every point
+/// that any of them needs, `eval(a, need, out)` computes the exact value and slope of the
+/// tables k with `need[k]` into `out[k]` (so that work shared between the tables, e.g. the
+/// model's values at the shape's nodes, is done once per point). Each table ends up exactly
+/// as if it had been refined alone.
+fn refine_in_step(
+    grids: Vec<Vec<f64>>,
+    mut eval: impl FnMut(f64, &[bool], &mut [(f64, f64)]),
+) -> Vec<Refiner> {
+    let k = grids.len();
+    let mut need = vec![false; k];
+    let mut out = vec![(0.0, 0.0); k];
+    // The values of every table at its sorted points `pts[j]`.
+    let mut run = |pts: &[&[f64]]| -> Vec<Vec<(f64, f64)>> {
+        let mut union: Vec<f64> = pts.iter().flat_map(|p| p.iter().copied()).collect();
+        union.sort_by(f64::total_cmp);
+        union.dedup();
+        let mut res: Vec<Vec<(f64, f64)>> =
+            pts.iter().map(|p| Vec::with_capacity(p.len())).collect();
+        let mut at = vec![0usize; k];
+        for &a in &union {
+            for j in 0..k {
+                need[j] = at[j] < pts[j].len() && pts[j][at[j]] == a;
+            }
+            eval(a, &need, &mut out);
+            for j in 0..k {
+                if need[j] {
+                    at[j] += 1;
+                    res[j].push(out[j]);
+                }
+            }
+        }
+        res
+    };
+    let first = run(&grids.iter().map(|g| g.as_slice()).collect::<Vec<_>>());
+    let mut refiners: Vec<Refiner> = grids
+        .into_iter()
+        .zip(first)
+        .map(|(g, vs)| {
+            let (v, d) = vs.into_iter().unzip();
+            Refiner::new(g, v, d)
+        })
+        .collect();
+    loop {
+        let mids: Vec<Vec<f64>> = refiners.iter().map(Refiner::mids).collect();
+        if mids.iter().all(|m| m.is_empty()) {
+            break;
+        }
+        let exact = run(&mids.iter().map(|m| m.as_slice()).collect::<Vec<_>>());
+        for ((r, m), e) in refiners.iter_mut().zip(&mids).zip(&exact) {
+            if !m.is_empty() {
+                r.accept(m, e);
+            }
+        }
+    }
+    refiners
+}
+
 /// The span average H̄(a) of a sectional model over one mode (Eq. 10b), tabulated once and
 /// usable wherever an [`AeroDamping`] is: solving H̄(a) = Sc·B/(2πD), with Sc from the
 /// mode's equivalent mass, gives the mode's steady amplitudes a = A_max (max |φ| = 1).
@@ -510,6 +758,34 @@ impl<M: AeroDamping> SpanAverage<M> {
     }
 
     fn build(model: M, dist: &SpanDistribution, exact: Exact, hold_at: Option<f64>) -> Self {
+        let (mut me, grid) = Self::prepare(model, dist, matches!(exact, Exact::Nodes), hold_at);
+        let exact_at = |me: &Self, pts: &[f64]| -> Vec<(f64, f64)> {
+            match &exact {
+                Exact::Cubic(c) => dist.cubic_average_sorted(c, pts),
+                Exact::Nodes => pts.iter().map(|&a| me.nodes_average(a)).collect(),
+            }
+        };
+        let (values, slopes): (Vec<f64>, Vec<f64>) = exact_at(&me, &grid).into_iter().unzip();
+        let mut refiner = Refiner::new(grid, values, slopes);
+        loop {
+            let mids = refiner.mids();
+            if mids.is_empty() {
+                break;
+            }
+            let exact_mid = exact_at(&me, &mids);
+            refiner.accept(&mids, &exact_mid);
+        }
+        me.finish(refiner);
+        me
+    }
+
+    /// The table's model data and its initial grid (before any value is computed).
+    fn prepare(
+        model: M,
+        dist: &SpanDistribution,
+        nodes: bool,
+        hold_at: Option<f64>,
+    ) -> (Self, Vec<f64>) {
         let (lo, hi) = model.domain();
         let hold = match hold_at {
             Some(l) if l > lo => Some((l, model.h1(l))),
@@ -549,12 +825,16 @@ impl<M: AeroDamping> SpanAverage<M> {
         }
         grid.sort_by(f64::total_cmp);
         grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1e-300));
-        let mut me = Self {
+        let me = Self {
             model,
             hold,
-            nodes: dist.nodes.clone(),
-            bins: dist.bins.clone(),
-            raw: if hold.is_some() && matches!(exact, Exact::Nodes) {
+            nodes: if nodes {
+                dist.nodes.clone()
+            } else {
+                Vec::new()
+            },
+            bins: if nodes { dist.bins.clone() } else { Vec::new() },
+            raw: if hold.is_some() && nodes {
                 (dist.s.clone(), dist.w.clone())
             } else {
                 (Vec::new(), Vec::new())
@@ -567,79 +847,17 @@ impl<M: AeroDamping> SpanAverage<M> {
             data_lo,
             s_sorted_share: dist.share.clone(),
         };
-        let exact_at = |a: f64| match &exact {
-            Exact::Cubic(c) => dist.cubic_average(c, a),
-            Exact::Nodes => me.nodes_average(a),
-        };
-        let (mut values, mut slopes): (Vec<f64>, Vec<f64>) = match &exact {
-            Exact::Cubic(c) => dist.cubic_average_sorted(c, &grid).into_iter().unzip(),
-            Exact::Nodes => grid.iter().map(|&a| exact_at(a)).unzip(),
-        };
-        // Adaptive refinement: halve every interval whose Hermite midpoint misses the exact
-        // value by more than REFINE_TOLERANCE of the local |H̄| (at least 1, since H1* and
-        // the damping levels that matter are of order 1 to 100); only the halves of split
-        // intervals are looked at again (a few passes, capped).
-        let mut todo = vec![true; grid.len().saturating_sub(1)];
-        for _ in 0..REFINE_PASSES {
-            if grid.len() >= MAX_TABLE_POINTS || !todo.iter().any(|&t| t) {
-                break;
-            }
-            let mids: Vec<f64> = (0..todo.len())
-                .filter(|&i| todo[i])
-                .map(|i| 0.5 * (grid[i] + grid[i + 1]))
-                .collect();
-            let exact_mid: Vec<(f64, f64)> = match &exact {
-                Exact::Cubic(c) => dist.cubic_average_sorted(c, &mids),
-                Exact::Nodes => mids.iter().map(|&a| exact_at(a)).collect(),
-            };
-            let cap = grid.len() + mids.len();
-            let (mut ng, mut nv, mut ns) = (
-                Vec::with_capacity(cap),
-                Vec::with_capacity(cap),
-                Vec::with_capacity(cap),
-            );
-            let mut nt = Vec::with_capacity(cap);
-            let mut j = 0;
-            for i in 0..grid.len() {
-                ng.push(grid[i]);
-                nv.push(values[i]);
-                ns.push(slopes[i]);
-                if i + 1 == grid.len() {
-                    break;
-                }
-                if !todo[i] {
-                    nt.push(false);
-                    continue;
-                }
-                let (mid, (h, d)) = (mids[j], exact_mid[j]);
-                j += 1;
-                let len = grid[i + 1] - grid[i];
-                let e = hermite_coefficients(
-                    values[i],
-                    values[i + 1],
-                    len * slopes[i],
-                    len * slopes[i + 1],
-                );
-                let guess = e[0] + 0.5 * (e[1] + 0.5 * (e[2] + 0.5 * e[3]));
-                let local = values[i].abs().max(values[i + 1].abs()).max(1.0);
-                if (h - guess).abs() > REFINE_TOLERANCE * local
-                    && mid > grid[i]
-                    && mid < grid[i + 1]
-                {
-                    ng.push(mid);
-                    nv.push(h);
-                    ns.push(d);
-                    nt.push(true);
-                    nt.push(true);
-                } else {
-                    nt.push(false);
-                }
-            }
-            grid = ng;
-            values = nv;
-            slopes = ns;
-            todo = nt;
-        }
+        (me, grid)
+    }
+
+    /// Takes the refined table and finds its monotone pieces.
+    fn finish(&mut self, refiner: Refiner) {
+        let Refiner {
+            grid,
+            values,
+            slopes,
+            ..
+        } = refiner;
         // Breaks: the grid and the interior critical points of each Hermite piece.
         let mut breaks = Vec::with_capacity(grid.len() + 8);
         for i in 0..grid.len() {
@@ -657,11 +875,10 @@ impl<M: AeroDamping> SpanAverage<M> {
                 }
             }
         }
-        me.grid = grid;
-        me.values = values;
-        me.slopes = slopes;
-        me.breaks = breaks;
-        me
+        self.grid = grid;
+        self.values = values;
+        self.slopes = slopes;
+        self.breaks = breaks;
     }
 
     /// The sectional model.
@@ -864,6 +1081,280 @@ impl SpanAverage<Curve> {
     pub fn of_curve(curve: Curve, dist: &SpanDistribution) -> Self {
         let cubic = PiecewiseCubic::from_curve(&curve);
         Self::with_cubic(curve, cubic, dist)
+    }
+}
+
+impl SpanAverage<Curve> {
+    /// The span averages of several curves, each the same table as [`Self::of_curve`]
+    /// would build. Curves that share their amplitudes (as the curves of a measured family
+    /// usually do) are built together: their tables start on the same grid and refine
+    /// by halving, so every point any of them needs is a point of one shared dyadic tree,
+    /// where the node counts and moment sums of the knots are computed once for all of them
+    /// and each curve adds only its coefficients' dot product.
+    pub fn of_curves(curves: &[Curve], dist: &SpanDistribution) -> Vec<Self> {
+        let mut out: Vec<Option<Self>> = vec![None; curves.len()];
+        let mut done = vec![false; curves.len()];
+        for i in 0..curves.len() {
+            if done[i] {
+                continue;
+            }
+            let group: Vec<usize> = (i..curves.len())
+                .filter(|&j| !done[j] && curves[j].amplitudes() == curves[i].amplitudes())
+                .collect();
+            for &j in &group {
+                done[j] = true;
+            }
+            if group.len() == 1 {
+                out[i] = Some(Self::of_curve(curves[i].clone(), dist));
+                continue;
+            }
+            let built = Self::shared_knots(group.iter().map(|&j| curves[j].clone()), dist);
+            for (&j, sa) in group.iter().zip(built) {
+                out[j] = Some(sa);
+            }
+        }
+        out.into_iter()
+            .map(|s| s.expect("every curve built"))
+            .collect()
+    }
+
+    /// [`Self::of_curves`] for curves with the same amplitudes.
+    fn shared_knots(curves: impl Iterator<Item = Curve>, dist: &SpanDistribution) -> Vec<Self> {
+        let mut tables = Vec::new();
+        let mut cubics = Vec::new();
+        let mut grids = Vec::new();
+        for c in curves {
+            let cubic = PiecewiseCubic::from_curve(&c);
+            // Same knots, same hold point, same peaks: the same initial grid.
+            let (me, grid) = Self::prepare(c, dist, false, None);
+            let h0 = cubic.eval(cubic.knots[0]).0;
+            tables.push(me);
+            cubics.push((cubic, h0));
+            grids.push(grid);
+        }
+        let knots = cubics[0].0.knots.clone();
+        let mut basis = CubicBasis::default();
+        let refiners = refine_in_step(grids, |a, need, out| {
+            dist.cubic_basis(&knots, a, &mut basis);
+            for ((o, &n), (c, h0)) in out.iter_mut().zip(need).zip(&cubics) {
+                if n {
+                    *o = if basis.degenerate {
+                        dist.cubic_average(c, a)
+                    } else {
+                        basis.apply(c, *h0)
+                    };
+                }
+            }
+        });
+        for (t, r) in tables.iter_mut().zip(refiners) {
+            t.finish(r);
+        }
+        tables
+    }
+}
+
+impl<'m> SpanAverage<&'m Envelope> {
+    /// The span averages of Eq. 12 over a mode, held below `lo` (as
+    /// [`SpanAverage::held_below`]) and as it is (as [`SpanAverage::new`]), built in step:
+    /// at every point either table needs, the exponentials of Eq. 12 at the reduced rule's
+    /// nodes are computed once (a vectorised exp) and serve both tables.
+    pub fn envelope_pair(env: &'m Envelope, lo: f64, dist: &SpanDistribution) -> (Self, Self) {
+        let (mut held, g_held) = Self::prepare(env, dist, true, Some(lo));
+        let (mut plain, g_plain) = Self::prepare(env, dist, true, None);
+        let mut ev = EnvelopeNodes::new(env, &plain.nodes);
+        let refiners = refine_in_step(vec![g_held, g_plain], |a, need, out| {
+            ev.at(a);
+            if need[0] {
+                out[0] = held.nodes_average_with(a, &ev);
+            }
+            if need[1] {
+                out[1] = ev.sum();
+            }
+        });
+        let mut r = refiners.into_iter();
+        held.finish(r.next().expect("two tables"));
+        plain.finish(r.next().expect("two tables"));
+        (held, plain)
+    }
+
+    /// [`SpanAverage::new`] of Eq. 12 with the vectorised exponentials.
+    pub fn of_envelope(env: &'m Envelope, dist: &SpanDistribution) -> Self {
+        let (mut plain, grid) = Self::prepare(env, dist, true, None);
+        let mut ev = EnvelopeNodes::new(env, &plain.nodes);
+        let refiners = refine_in_step(vec![grid], |a, _, out| {
+            ev.at(a);
+            out[0] = ev.sum();
+        });
+        plain.finish(refiners.into_iter().next().expect("one table"));
+        plain
+    }
+
+    /// `nodes_average` of the held table, with the model's values at the nodes taken from
+    /// `ev` (evaluated at the same a).
+    fn nodes_average_with(&self, a: f64, ev: &EnvelopeNodes) -> (f64, f64) {
+        let Some((lo, h_lo)) = self.hold else {
+            return ev.sum();
+        };
+        if a <= 0.0 {
+            return (h_lo, 0.0);
+        }
+        let (mut h, mut d) = (0.0, 0.0);
+        let t = lo / a;
+        let mut held = 0.0;
+        for b in &self.bins {
+            if b.hi < t {
+                held += b.weight;
+            } else if b.lo >= t {
+                for n in b.nodes.0..b.nodes.1 {
+                    let (s, w) = self.nodes[n];
+                    let (hv, dv) = if a * s < lo {
+                        (h_lo, 0.0)
+                    } else {
+                        (ev.h[n], ev.d[n])
+                    };
+                    h += w * hv;
+                    d += w * s * dv;
+                }
+            } else {
+                for k in b.start..b.end {
+                    let s = self.raw.0[k];
+                    if s < t {
+                        held += self.raw.1[k];
+                    } else {
+                        let (hv, dv) = self.held(a * s);
+                        h += self.raw.1[k] * hv;
+                        d += self.raw.1[k] * s * dv;
+                    }
+                }
+            }
+        }
+        h += held * h_lo;
+        (h, d)
+    }
+}
+
+/// Eq. 12 and its slope at a·s for every node s of the reduced rule, at one a.
+struct EnvelopeNodes {
+    p0: f64,
+    /// (P_i, −1/c_i) of each term.
+    terms: Vec<(f64, f64)>,
+    s: Vec<f64>,
+    w: Vec<f64>,
+    h: Vec<f64>,
+    d: Vec<f64>,
+    x: Vec<f64>,
+}
+
+impl EnvelopeNodes {
+    fn new(env: &Envelope, nodes: &[(f64, f64)]) -> Self {
+        let n = nodes.len();
+        Self {
+            p0: env.p0(),
+            terms: env.terms().iter().map(|t| (t.p, -1.0 / t.c)).collect(),
+            s: nodes.iter().map(|p| p.0).collect(),
+            w: nodes.iter().map(|p| p.1).collect(),
+            h: vec![0.0; n],
+            d: vec![0.0; n],
+            x: vec![0.0; n],
+        }
+    }
+
+    /// Fills `h`, `d` with H(a s) and H'(a s) at every node.
+    fn at(&mut self, a: f64) {
+        self.h.fill(self.p0);
+        self.d.fill(0.0);
+        for &(p, k) in &self.terms {
+            let f = a * k;
+            for (x, &s) in self.x.iter_mut().zip(&self.s) {
+                *x = f * s;
+            }
+            exp_in_place(&mut self.x);
+            for ((h, d), &e) in self.h.iter_mut().zip(self.d.iter_mut()).zip(&self.x) {
+                let e = p * e;
+                *h += e;
+                *d += e * k;
+            }
+        }
+    }
+
+    /// Σ W H(a s) and Σ W s H'(a s) over every node (the plain span average).
+    fn sum(&self) -> (f64, f64) {
+        let (mut h, mut d) = (0.0, 0.0);
+        for i in 0..self.s.len() {
+            h += self.w[i] * self.h[i];
+            d += self.w[i] * self.s[i] * self.d[i];
+        }
+        (h, d)
+    }
+}
+
+/// e^x in place for every x ≤ 0 (within 2 ulp; x below −708 gives ≈ 0 instead of a
+/// subnormal). Written for the compiler to vectorise (no branches, no table), with AVX2 and
+/// FMA where the processor has them: the exponentials of Eq. 12 at the nodes were the
+/// largest single cost of the bridge tables, and libm's exp is one scalar call each.
+fn exp_in_place(x: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            // SAFETY: the processor supports the features the function is compiled for.
+            unsafe { exp_avx2(x) };
+            return;
+        }
+    }
+    exp_kernel::<false>(x);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn exp_avx2(x: &mut [f64]) {
+    exp_kernel::<true>(x);
+}
+
+#[inline(always)]
+fn exp_kernel<const FMA: bool>(xs: &mut [f64]) {
+    #[inline(always)]
+    fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
+        if FMA {
+            a.mul_add(b, c)
+        } else {
+            a * b + c
+        }
+    }
+    const LOG2E: f64 = std::f64::consts::LOG2_E;
+    // ln 2 split so that n·LN2_HI is exact for |n| < 2^11.
+    const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
+    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    // 1.5·2^52: adding it rounds to an integer held in the low bits of the mantissa.
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    // Taylor coefficients 1/k!, k = 2..13: on |r| ≤ ln2/2 the remainder is below 2e-16.
+    const C: [f64; 12] = [
+        1.0 / 2.0,
+        1.0 / 6.0,
+        1.0 / 24.0,
+        1.0 / 120.0,
+        1.0 / 720.0,
+        1.0 / 5040.0,
+        1.0 / 40320.0,
+        1.0 / 362880.0,
+        1.0 / 3628800.0,
+        1.0 / 39916800.0,
+        1.0 / 479001600.0,
+        1.0 / 6227020800.0,
+    ];
+    for v in xs.iter_mut() {
+        let x = v.max(-708.0);
+        let t = madd::<FMA>(x, LOG2E, SHIFT);
+        let n = t - SHIFT;
+        let r = madd::<FMA>(-n, LN2_LO, madd::<FMA>(-n, LN2_HI, x));
+        let mut p = C[11];
+        for &c in C[..11].iter().rev() {
+            p = madd::<FMA>(p, r, c);
+        }
+        let p = madd::<FMA>(madd::<FMA>(p, r, 1.0), r, 1.0);
+        // 2^n from the integer in t's low bits (n ≥ −1022 after the clamp).
+        let bits = (t.to_bits().wrapping_sub(SHIFT.to_bits()) as i64 + 1023) << 52;
+        *v = p * f64::from_bits(bits as u64);
     }
 }
 

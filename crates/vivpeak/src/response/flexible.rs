@@ -19,7 +19,7 @@
 //!   λ_vdP = √(∫φ²/∫φ⁴) at every damping.
 
 use super::rigid::{Peak, SteadySolver, Tail};
-use crate::aero::{AeroDamping, Curve, Family};
+use crate::aero::{AeroDamping, Curve, Envelope, Family};
 use crate::modes::{SpanAverage, SpanDistribution};
 
 /// The steady-state solver of a model averaged over a mode.
@@ -40,16 +40,29 @@ pub fn span_solver_held<M: AeroDamping>(
     SteadySolver::new(SpanAverage::held_below(model, lo, dist))
 }
 
+/// The steady-state solvers of Eq. 12 averaged over a mode, held below `lo` and as it is
+/// (the two tables built in step, see [`SpanAverage::envelope_pair`]).
+pub fn envelope_solvers<'m>(
+    env: &'m Envelope,
+    lo: f64,
+    dist: &SpanDistribution,
+) -> (
+    SteadySolver<SpanAverage<&'m Envelope>>,
+    SteadySolver<SpanAverage<&'m Envelope>>,
+) {
+    let (held, plain) = SpanAverage::envelope_pair(env, lo, dist);
+    (SteadySolver::new(held), SteadySolver::new(plain))
+}
+
 /// Solvers of every curve of a family averaged over a mode, for the DF model; built once per
 /// mode, reused for every damping ratio.
 pub fn df_solvers(
     family: &Family,
     dist: &SpanDistribution,
 ) -> Vec<SteadySolver<SpanAverage<Curve>>> {
-    family
-        .curves()
-        .iter()
-        .map(|c| SteadySolver::new(SpanAverage::of_curve(c.clone(), dist)))
+    SpanAverage::of_curves(family.curves(), dist)
+        .into_iter()
+        .map(SteadySolver::new)
         .collect()
 }
 
