@@ -1523,6 +1523,165 @@ mod tests {
         }
     }
 
+    /// A family whose curves share their amplitudes (two knot sets, so that the grouping is
+    /// exercised too), random smooth values, a few with a rise and fall like lock-in curves.
+    fn shared_knot_family(seed: u64, n: usize) -> crate::aero::Family {
+        let mut rng = SplitMix64(seed);
+        let grids: Vec<Vec<f64>> = (0..2)
+            .map(|_| {
+                let m = 8 + (rng.next_u64() % 40) as usize;
+                let (lo, hi) = (rng.uniform(0.001, 0.012), rng.uniform(0.05, 0.1));
+                (0..m)
+                    .map(|i| lo * (hi / lo).powf(i as f64 / (m - 1) as f64))
+                    .collect()
+            })
+            .collect();
+        let curves = (0..n)
+            .map(|k| {
+                let a = grids[usize::from(k % 3 == 2)].clone();
+                let (p1, c1, p2, c2, p0) = (
+                    rng.uniform(5.0, 60.0),
+                    rng.uniform(0.004, 0.03),
+                    rng.uniform(-20.0, 20.0),
+                    rng.uniform(0.01, 0.1),
+                    rng.uniform(-3.0, 0.5),
+                );
+                let h = a
+                    .iter()
+                    .map(|&x| p1 * (-x / c1).exp() + p2 * (-x / c2).exp() * (x / c2) + p0)
+                    .collect();
+                Curve::new(7.0 + 0.3 * k as f64, a, h).unwrap()
+            })
+            .collect();
+        crate::aero::Family::new(curves).unwrap()
+    }
+
+    #[test]
+    fn curves_built_in_step_match_the_curves_built_alone() {
+        // The shared-knot path must give each curve the table of_curve gives it: the same
+        // grid (same refinement decisions) and the same values up to rounding.
+        for seed in 0..8u64 {
+            let shape = random_shape(seed + 40, 400 + 97 * seed as usize);
+            let dist = shape.distribution();
+            let fam = shared_knot_family(seed, 2 + (seed % 6) as usize);
+            let together = SpanAverage::of_curves(fam.curves(), &dist);
+            assert_eq!(together.len(), fam.curves().len());
+            let mut rng = SplitMix64(seed + 5);
+            for (c, t) in fam.curves().iter().zip(&together) {
+                let alone = SpanAverage::of_curve(c.clone(), &dist);
+                assert_eq!(t.model().ur(), c.ur());
+                assert_eq!(t.grid, alone.grid, "seed {seed}: grids differ");
+                for (x, y) in t.values.iter().zip(&alone.values) {
+                    assert!(close(*x, *y, 1e-12), "seed {seed}: {x} vs {y}");
+                }
+                for (x, y) in t.slopes.iter().zip(&alone.slopes) {
+                    assert!((x - y).abs() <= 1e-10 * (1.0 + y.abs()), "{x} vs {y}");
+                }
+                // and against the slow reference, where the curve is defined (these curves
+                // and shapes are rougher than `smooth_family`'s: 1e-5)
+                let (lo, hi) = c.domain();
+                for _ in 0..20 {
+                    let a = rng.uniform(lo, hi);
+                    let r = naive(&shape, c, a);
+                    assert!(close(t.h1(a), r, 1e-5), "a={a}: {} vs {r}", t.h1(a));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn envelope_tables_built_in_step_match_the_tables_built_alone() {
+        let mut rng = SplitMix64(77);
+        for seed in 0..6u64 {
+            let env = Envelope::new(
+                rng.uniform(-1.0, 0.0),
+                vec![
+                    Term {
+                        p: rng.uniform(100.0, 3e4),
+                        c: rng.uniform(0.001, 0.004),
+                    },
+                    Term {
+                        p: rng.uniform(10.0, 100.0),
+                        c: rng.uniform(0.01, 0.03),
+                    },
+                ],
+            )
+            .unwrap()
+            .with_data_range(0.011, 0.065);
+            let shape = random_shape(seed + 11, 500 + 300 * seed as usize);
+            let dist = shape.distribution();
+            let lo = rng.uniform(0.005, 0.02);
+            let (held, plain) = SpanAverage::envelope_pair(&env, lo, &dist);
+            let held_alone = SpanAverage::held_below(&env, lo, &dist);
+            let plain_alone = SpanAverage::new(&env, &dist);
+            let single = SpanAverage::of_envelope(&env, &dist);
+            for (t, alone) in [
+                (&held, &held_alone),
+                (&plain, &plain_alone),
+                (&single, &plain_alone),
+            ] {
+                assert_eq!(t.grid, alone.grid, "seed {seed}: grids differ");
+                for (x, y) in t.values.iter().zip(&alone.values) {
+                    assert!(close(*x, *y, 1e-13), "seed {seed}: {x} vs {y}");
+                }
+                for (x, y) in t.slopes.iter().zip(&alone.slopes) {
+                    assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{x} vs {y}");
+                }
+            }
+            // Against the slow reference: the reduced rule's two nodes per bin are only
+            // ~1e-4 accurate for the steepest of these random envelopes (c1 = 0.001).
+            for _ in 0..30 {
+                let a = rng.uniform(0.0, 0.15);
+                let held_env = |amp: f64| env.h1(amp.max(lo));
+                let num: f64 = shape
+                    .weights()
+                    .iter()
+                    .zip(shape.phi())
+                    .map(|(w, p)| w * p * p * held_env(a * p.abs()))
+                    .sum();
+                let e = num / shape.phi2_integral();
+                assert!(
+                    close(held.h1(a), e, 1e-4),
+                    "held a={a}: {} vs {e}",
+                    held.h1(a)
+                );
+                let e = naive(&shape, &env, a);
+                assert!(close(plain.h1(a), e, 1e-4), "a={a}: {} vs {e}", plain.h1(a));
+            }
+        }
+    }
+
+    #[test]
+    fn the_vectorised_exp_is_within_two_ulp() {
+        let mut rng = SplitMix64(3);
+        let mut xs: Vec<f64> = (0..20000)
+            .map(|_| -rng.uniform(0.0, 1.0).powi(3) * 760.0)
+            .collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            -1e-300,
+            -0.5 * std::f64::consts::LN_2,
+            -708.0,
+            -708.5,
+            -800.0,
+        ]);
+        let mut ys = xs.clone();
+        exp_in_place(&mut ys);
+        let mut zs = xs.clone();
+        exp_kernel::<false>(&mut zs);
+        for ((&x, &y), &z) in xs.iter().zip(&ys).zip(&zs) {
+            let e = x.exp();
+            if x < -708.0 {
+                assert!(y >= 0.0 && y <= 4e-308 && z <= 4e-308, "x={x}: {y}");
+                continue;
+            }
+            for v in [y, z] {
+                assert!((v - e).abs() <= 2.0 * f64::EPSILON * e, "x={x}: {v} vs {e}");
+            }
+        }
+    }
+
     #[test]
     fn bucketed_counts_match_the_plain_search() {
         // The fast path of the node counts against the plain binary search over all nodes,
