@@ -36,10 +36,11 @@ use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::OnceLock;
 use toml::Spanned;
 use vivpeak::aero::AeroDamping;
 use vivpeak::modes::girder::Girder;
-use vivpeak::modes::{ModeShape, SpanAverage, MIN_SHAPE_POINTS};
+use vivpeak::modes::{ModeShape, SpanAverage, SpanDistribution, MIN_SHAPE_POINTS};
 use vivpeak::response::flexible::{
     correction_factor, describing_function_flexible, df_solvers, envelope_solvers, required_level,
     span_solver,
@@ -634,43 +635,84 @@ pub fn run_bridge(
         vdp: vdp.map(SteadySolver::new),
     };
     let n = bridge.modes.len();
-    let threads = std::thread::available_parallelism()
-        .map_or(1, |p| p.get())
-        .min(n)
-        .max(1);
-    let next = AtomicUsize::new(0);
-    let work = || {
-        // The rigid answers depend on the damping level only, which modes of the same mass
-        // and damping ratios share: each level is solved once per thread.
-        let mut cache: HashMap<u64, RigidPeaks> = HashMap::new();
-        let mut done = Vec::new();
-        loop {
-            let i = next.fetch_add(1, Ordering::Relaxed);
-            if i >= n {
-                break;
-            }
-            done.push((
-                i,
-                bridge_mode(case, models, bridge, &bridge.modes[i], &rigid, &mut cache),
-            ));
-        }
-        done
-    };
-    let mut results: Vec<(usize, ModeResult)> = if threads > 1 {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
-            let mut all = work();
-            for h in handles {
-                all.extend(h.join().expect("a bridge worker panicked"));
-            }
-            all
+    let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
+    // The rigid answers depend on the damping level only, which modes of the same mass and
+    // damping ratios share: each distinct level is solved once.
+    let mut levels: Vec<u64> = bridge
+        .modes
+        .iter()
+        .flat_map(|m| {
+            bridge.damping.iter().map(|&xi| {
+                let sc = scruton(m.mass, xi, &case.air, &case.section);
+                case.section.damping_level(sc).to_bits()
+            })
         })
-    } else {
-        work()
-    };
-    results.sort_by_key(|r| r.0);
+        .collect();
+    levels.sort_unstable();
+    levels.dedup();
+    let rigid_peaks: HashMap<u64, RigidPeaks> = levels
+        .iter()
+        .copied()
+        .zip(parallel(levels.len(), threads, |k| {
+            rigid.peaks(f64::from_bits(levels[k]))
+        }))
+        .collect();
+    // The tables of every mode (the bulk of the work), one task per mode and model, the
+    // largest first; then each mode's damping ratios.
+    let dists: Vec<OnceLock<SpanDistribution>> = (0..n).map(|_| OnceLock::new()).collect();
+    let dist = |i: usize| dists[i].get_or_init(|| bridge.modes[i].shape.distribution());
+    let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+    let mut built = parallel(3 * n, threads, |t| {
+        let (kind, i) = (t / n, t % n);
+        match kind {
+            0 => Built::Df(models.family.as_ref().map(|f| df_solvers(f, dist(i)))),
+            1 => Built::Env(match (env, lo) {
+                (Some(e), Some(lo)) => {
+                    let (held, plain) = envelope_solvers(e, lo, dist(i));
+                    if bridge.hold_envelope {
+                        (Some(held), Some(plain))
+                    } else {
+                        (Some(plain), Some(held))
+                    }
+                }
+                (Some(e), None) => (
+                    Some(SteadySolver::new(SpanAverage::of_envelope(e, dist(i)))),
+                    None,
+                ),
+                _ => (None, None),
+            }),
+            _ => Built::Vdp(vdp.map(|v| span_solver(v, dist(i)))),
+        }
+    })
+    .into_iter();
+    let mut tables: Vec<ModeTables> = (0..n)
+        .map(|_| ModeTables {
+            df: None,
+            env: None,
+            other_env: None,
+            vdp: None,
+        })
+        .collect();
+    for t in 0..3 * n {
+        let m = &mut tables[t % n];
+        match built.next().expect("one result per task") {
+            Built::Df(x) => m.df = x,
+            Built::Env((a, b)) => (m.env, m.other_env) = (a, b),
+            Built::Vdp(x) => m.vdp = x,
+        }
+    }
+    let results: Vec<ModeResult> = parallel(n, threads, |i| {
+        bridge_mode(
+            case,
+            models,
+            bridge,
+            &bridge.modes[i],
+            &tables[i],
+            &rigid_peaks,
+        )
+    });
     let mut rows = Vec::new();
-    for (_, (r, w)) in results {
+    for (r, w) in results {
         rows.extend(r);
         warnings.extend(w);
     }
@@ -685,8 +727,8 @@ struct RigidSolvers<'m> {
 }
 
 impl RigidSolvers<'_> {
-    fn peaks(&self, level: f64, cache: &mut HashMap<u64, RigidPeaks>) -> RigidPeaks {
-        *cache.entry(level.to_bits()).or_insert_with(|| RigidPeaks {
+    fn peaks(&self, level: f64) -> RigidPeaks {
+        RigidPeaks {
             envelope: self.envelope.as_ref().map(|s| s.peak(level)),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
@@ -701,8 +743,56 @@ impl RigidSolvers<'_> {
                     })
             }),
             vdp: self.vdp.as_ref().map(|s| s.peak(level)),
-        })
+        }
     }
+}
+
+/// `f(0..n)` on up to `threads` threads (scoped; the calling thread works too), in order.
+fn parallel<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let threads = threads.min(n).max(1);
+    let next = AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            if i >= n {
+                break;
+            }
+            done.push((i, f(i)));
+        }
+        done
+    };
+    let mut all = if threads > 1 {
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
+            let mut all = work();
+            for h in handles {
+                all.extend(h.join().expect("a bridge worker panicked"));
+            }
+            all
+        })
+    } else {
+        work()
+    };
+    all.sort_by_key(|r| r.0);
+    all.into_iter().map(|r| r.1).collect()
+}
+
+type EnvSolver<'m> = SteadySolver<SpanAverage<&'m vivpeak::aero::Envelope>>;
+
+/// The span-average tables of one mode, as solvers.
+struct ModeTables<'m> {
+    df: Option<Vec<SteadySolver<SpanAverage<vivpeak::aero::Curve>>>>,
+    env: Option<EnvSolver<'m>>,
+    other_env: Option<EnvSolver<'m>>,
+    vdp: Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>,
+}
+
+/// One task's tables.
+enum Built<'m> {
+    Df(Option<Vec<SteadySolver<SpanAverage<vivpeak::aero::Curve>>>>),
+    Env((Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)),
+    Vdp(Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>),
 }
 
 /// The rows of one mode and its warnings.
@@ -714,34 +804,17 @@ fn bridge_mode(
     models: &Models,
     bridge: &Bridge,
     mode: &BridgeMode,
-    rigid: &RigidSolvers,
-    cache: &mut HashMap<u64, RigidPeaks>,
+    tables: &ModeTables,
+    rigid: &HashMap<u64, RigidPeaks>,
 ) -> ModeResult {
     let (air, section) = (&case.air, &case.section);
     let d = section.depth;
     let env = models.envelope.as_ref().map(|(e, _)| e);
-    let vdp = models.vdp.as_ref().map(|v| v.0);
     let mut rows = Vec::with_capacity(bridge.damping.len());
     let mut warnings = Vec::new();
-    let dist = mode.shape.distribution();
     let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
-    let (flex_env, other_env) = match (env, lo) {
-        (Some(e), Some(lo)) => {
-            let (held, plain) = envelope_solvers(e, lo, &dist);
-            if bridge.hold_envelope {
-                (Some(held), Some(plain))
-            } else {
-                (Some(plain), Some(held))
-            }
-        }
-        (Some(e), None) => (
-            Some(SteadySolver::new(SpanAverage::of_envelope(e, &dist))),
-            None,
-        ),
-        _ => (None, None),
-    };
-    let flex_df = models.family.as_ref().map(|f| df_solvers(f, &dist));
-    let flex_vdp = vdp.map(|v| span_solver(v, &dist));
+    let (flex_env, other_env) = (&tables.env, &tables.other_env);
+    let (flex_df, flex_vdp) = (&tables.df, &tables.vdp);
     let f = mode.omega / (2.0 * PI);
     let lambda_vdp_closed_form = mode.shape.vdp_correction();
     let allowable = bridge.limit.metres(mode.omega);
@@ -764,7 +837,7 @@ fn bridge_mode(
         let sc = scruton(mode.mass, xi, air, section);
         let level = section.damping_level(sc);
         let pe = flex_env.as_ref().map(|s| s.peak(level));
-        let rigid = rigid.peaks(level, cache);
+        let rigid = rigid[&level.to_bits()];
         let pr = rigid.envelope;
         let df = flex_df
             .as_ref()

@@ -87,9 +87,10 @@ pub fn read_table(
             required.join(",")
         )));
     }
+    // Fields are trimmed here rather than by the reader (`csv::Trim::All` allocates a new
+    // record for every row, most of the time of reading a mode shape).
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
-        .trim(csv::Trim::All)
         .flexible(false)
         .from_reader(text.as_bytes());
     let header_line = text
@@ -135,11 +136,16 @@ pub fn read_table(
             )));
         }
     }
-    let mut columns: HashMap<String, Vec<f64>> =
-        headers.iter().map(|h| (h.clone(), Vec::new())).collect();
+    // One column per header, filled by position (a repeated header shares its column).
+    let slot: Vec<usize> = headers
+        .iter()
+        .map(|h| headers.iter().position(|x| x == h).expect("present"))
+        .collect();
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
     let mut lines = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
+    let mut record = csv::StringRecord::new();
+    loop {
+        let more = reader.read_record(&mut record).map_err(|e| {
             let line = e.position().map_or(0, |p| p.line());
             InputError(format!(
                 "{}: line {line}: {}",
@@ -147,8 +153,12 @@ pub fn read_table(
                 csv_problem(&e)
             ))
         })?;
+        if !more {
+            break;
+        }
         let line = record.position().map_or(0, |p| p.line()) as usize;
-        for (h, field) in headers.iter().zip(record.iter()) {
+        for ((h, &k), field) in headers.iter().zip(&slot).zip(record.iter()) {
+            let field = field.trim();
             let v: f64 = field.parse().map_err(|_| {
                 InputError(format!(
                     "{}: line {line}: column `{h}`: '{field}' is not a number",
@@ -161,9 +171,15 @@ pub fn read_table(
                     path.display()
                 )));
             }
-            columns.get_mut(h).expect("column exists").push(v);
+            values[k].push(v);
         }
         lines.push(line);
+    }
+    let mut columns: HashMap<String, Vec<f64>> = HashMap::with_capacity(headers.len());
+    for (k, h) in headers.iter().enumerate() {
+        if slot[k] == k {
+            columns.insert(h.clone(), std::mem::take(&mut values[k]));
+        }
     }
     if lines.is_empty() {
         return Err(InputError(format!(

@@ -1240,9 +1240,12 @@ struct EnvelopeNodes {
     terms: Vec<(f64, f64)>,
     s: Vec<f64>,
     w: Vec<f64>,
+    /// W s of each node.
+    ws: Vec<f64>,
     h: Vec<f64>,
     d: Vec<f64>,
     x: Vec<f64>,
+    plain: (f64, f64),
 }
 
 impl EnvelopeNodes {
@@ -1253,50 +1256,97 @@ impl EnvelopeNodes {
             terms: env.terms().iter().map(|t| (t.p, -1.0 / t.c)).collect(),
             s: nodes.iter().map(|p| p.0).collect(),
             w: nodes.iter().map(|p| p.1).collect(),
+            ws: nodes.iter().map(|p| p.0 * p.1).collect(),
             h: vec![0.0; n],
             d: vec![0.0; n],
             x: vec![0.0; n],
+            plain: (0.0, 0.0),
         }
     }
 
-    /// Fills `h`, `d` with H(a s) and H'(a s) at every node.
+    /// Fills `h`, `d` with H(a s) and H'(a s) at every node, and `plain` with the plain span
+    /// average Σ W H(a s), Σ W s H'(a s).
     fn at(&mut self, a: f64) {
-        self.h.fill(self.p0);
-        self.d.fill(0.0);
+        #[cfg(target_arch = "x86_64")]
+        {
+            if has_avx2_fma() {
+                // SAFETY: the processor supports the features the function is compiled for.
+                unsafe { self.at_avx2(a) };
+                return;
+            }
+        }
+        self.at_kernel::<false>(a);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn at_avx2(&mut self, a: f64) {
+        self.at_kernel::<true>(a);
+    }
+
+    #[inline(always)]
+    fn at_kernel<const FMA: bool>(&mut self, a: f64) {
+        let n = self.s.len();
+        let (s, w, ws) = (&self.s[..n], &self.w[..n], &self.ws[..n]);
+        let (h, d, x) = (&mut self.h[..n], &mut self.d[..n], &mut self.x[..n]);
+        h.fill(self.p0);
+        d.fill(0.0);
         for &(p, k) in &self.terms {
             let f = a * k;
-            for (x, &s) in self.x.iter_mut().zip(&self.s) {
+            for (x, &s) in x.iter_mut().zip(s) {
                 *x = f * s;
             }
-            exp_in_place(&mut self.x);
-            for ((h, d), &e) in self.h.iter_mut().zip(self.d.iter_mut()).zip(&self.x) {
-                let e = p * e;
-                *h += e;
-                *d += e * k;
+            exp_kernel::<FMA>(x);
+            for i in 0..n {
+                let e = p * x[i];
+                h[i] += e;
+                d[i] += e * k;
             }
         }
+        // Four partial sums, so that the sums vectorise too.
+        let (mut sh, mut sd) = ([0.0f64; 4], [0.0f64; 4]);
+        let mut i = 0;
+        while i + 4 <= n {
+            for j in 0..4 {
+                sh[j] += w[i + j] * h[i + j];
+                sd[j] += ws[i + j] * d[i + j];
+            }
+            i += 4;
+        }
+        for j in i..n {
+            sh[0] += w[j] * h[j];
+            sd[0] += ws[j] * d[j];
+        }
+        self.plain = (
+            (sh[0] + sh[1]) + (sh[2] + sh[3]),
+            (sd[0] + sd[1]) + (sd[2] + sd[3]),
+        );
     }
 
-    /// Σ W H(a s) and Σ W s H'(a s) over every node (the plain span average).
+    /// Σ W H(a s) and Σ W s H'(a s) over every node (the plain span average) at the a of
+    /// the last [`Self::at`].
     fn sum(&self) -> (f64, f64) {
-        let (mut h, mut d) = (0.0, 0.0);
-        for i in 0..self.s.len() {
-            h += self.w[i] * self.h[i];
-            d += self.w[i] * self.s[i] * self.d[i];
-        }
-        (h, d)
+        self.plain
     }
+}
+
+/// Whether the processor has AVX2 and FMA (checked once, then cached by std).
+#[cfg(target_arch = "x86_64")]
+#[inline]
+fn has_avx2_fma() -> bool {
+    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
 }
 
 /// e^x in place for every x ≤ 0 (within 2 ulp; x below −708 gives ≈ 0 instead of a
 /// subnormal). Written for the compiler to vectorise (no branches, no table), with AVX2 and
 /// FMA where the processor has them: the exponentials of Eq. 12 at the nodes were the
 /// largest single cost of the bridge tables, and libm's exp is one scalar call each.
+/// (The tables call the kernel inside their own vectorised loop; this is its test entry.)
+#[cfg(test)]
 fn exp_in_place(x: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-        {
+        if has_avx2_fma() {
             // SAFETY: the processor supports the features the function is compiled for.
             unsafe { exp_avx2(x) };
             return;
@@ -1305,7 +1355,7 @@ fn exp_in_place(x: &mut [f64]) {
     exp_kernel::<false>(x);
 }
 
-#[cfg(target_arch = "x86_64")]
+#[cfg(all(test, target_arch = "x86_64"))]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn exp_avx2(x: &mut [f64]) {
     exp_kernel::<true>(x);
@@ -1342,19 +1392,42 @@ fn exp_kernel<const FMA: bool>(xs: &mut [f64]) {
         1.0 / 479001600.0,
         1.0 / 6227020800.0,
     ];
-    for v in xs.iter_mut() {
-        let x = v.max(-708.0);
+    #[inline(always)]
+    fn one<const FMA: bool>(v: f64) -> f64 {
+        let x = if v < -708.0 { -708.0 } else { v };
         let t = madd::<FMA>(x, LOG2E, SHIFT);
         let n = t - SHIFT;
         let r = madd::<FMA>(-n, LN2_LO, madd::<FMA>(-n, LN2_HI, x));
         let mut p = C[11];
-        for &c in C[..11].iter().rev() {
-            p = madd::<FMA>(p, r, c);
-        }
+        p = madd::<FMA>(p, r, C[10]);
+        p = madd::<FMA>(p, r, C[9]);
+        p = madd::<FMA>(p, r, C[8]);
+        p = madd::<FMA>(p, r, C[7]);
+        p = madd::<FMA>(p, r, C[6]);
+        p = madd::<FMA>(p, r, C[5]);
+        p = madd::<FMA>(p, r, C[4]);
+        p = madd::<FMA>(p, r, C[3]);
+        p = madd::<FMA>(p, r, C[2]);
+        p = madd::<FMA>(p, r, C[1]);
+        p = madd::<FMA>(p, r, C[0]);
         let p = madd::<FMA>(madd::<FMA>(p, r, 1.0), r, 1.0);
         // 2^n from the integer in t's low bits (n ≥ −1022 after the clamp).
-        let bits = (t.to_bits().wrapping_sub(SHIFT.to_bits()) as i64 + 1023) << 52;
-        *v = p * f64::from_bits(bits as u64);
+        let bits = (t.to_bits().wrapping_sub(SHIFT.to_bits()).wrapping_add(1023)) << 52;
+        p * f64::from_bits(bits)
+    }
+    // In lanes of four, which the compiler keeps in vector registers.
+    let mut chunks = xs.chunks_exact_mut(4);
+    for c in &mut chunks {
+        let v = [
+            one::<FMA>(c[0]),
+            one::<FMA>(c[1]),
+            one::<FMA>(c[2]),
+            one::<FMA>(c[3]),
+        ];
+        c.copy_from_slice(&v);
+    }
+    for v in chunks.into_remainder() {
+        *v = one::<FMA>(*v);
     }
 }
 
