@@ -666,7 +666,7 @@ pub fn run_bridge(
         let (kind, i) = (t / n, t % n);
         match kind {
             0 => Built::Df(models.family.as_ref().map(|f| df_solvers(f, dist(i)))),
-            1 => Built::Env(match (env, lo) {
+            1 => Built::Env(Box::new(match (env, lo) {
                 (Some(e), Some(lo)) => {
                     let (held, plain) = envelope_solvers(e, lo, dist(i));
                     if bridge.hold_envelope {
@@ -680,8 +680,8 @@ pub fn run_bridge(
                     None,
                 ),
                 _ => (None, None),
-            }),
-            _ => Built::Vdp(vdp.map(|v| span_solver(v, dist(i)))),
+            })),
+            _ => Built::Vdp(Box::new(vdp.map(|v| span_solver(v, dist(i))))),
         }
     })
     .into_iter();
@@ -697,8 +697,8 @@ pub fn run_bridge(
         let m = &mut tables[t % n];
         match built.next().expect("one result per task") {
             Built::Df(x) => m.df = x,
-            Built::Env((a, b)) => (m.env, m.other_env) = (a, b),
-            Built::Vdp(x) => m.vdp = x,
+            Built::Env(pair) => (m.env, m.other_env) = *pair,
+            Built::Vdp(x) => m.vdp = *x,
         }
     }
     let results: Vec<ModeResult> = parallel(n, threads, |i| {
@@ -791,8 +791,8 @@ struct ModeTables<'m> {
 /// One task's tables.
 enum Built<'m> {
     Df(Option<Vec<SteadySolver<SpanAverage<vivpeak::aero::Curve>>>>),
-    Env((Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)),
-    Vdp(Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>),
+    Env(Box<(Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)>),
+    Vdp(Box<Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>>),
 }
 
 /// The rows of one mode and its warnings.

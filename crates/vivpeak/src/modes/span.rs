@@ -1373,8 +1373,8 @@ fn exp_kernel<const FMA: bool>(xs: &mut [f64]) {
     }
     const LOG2E: f64 = std::f64::consts::LOG2_E;
     // ln 2 split so that n·LN2_HI is exact for |n| < 2^11.
-    const LN2_HI: f64 = 6.931_471_803_691_238_2e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+    const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
+    const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
     // 1.5·2^52: adding it rounds to an integer held in the low bits of the mantissa.
     const SHIFT: f64 = 6_755_399_441_055_744.0;
     // Taylor coefficients 1/k!, k = 2..13: on |r| ≤ ln2/2 the remainder is below 2e-16.
@@ -1746,7 +1746,7 @@ mod tests {
         for ((&x, &y), &z) in xs.iter().zip(&ys).zip(&zs) {
             let e = x.exp();
             if x < -708.0 {
-                assert!(y >= 0.0 && y <= 4e-308 && z <= 4e-308, "x={x}: {y}");
+                assert!((0.0..=4e-308).contains(&y) && z <= 4e-308, "x={x}: {y}");
                 continue;
             }
             for v in [y, z] {
