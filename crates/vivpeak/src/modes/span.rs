@@ -1415,18 +1415,8 @@ fn exp_kernel<const FMA: bool>(xs: &mut [f64]) {
         let bits = (t.to_bits().wrapping_sub(SHIFT.to_bits()).wrapping_add(1023)) << 52;
         p * f64::from_bits(bits)
     }
-    // In lanes of four, which the compiler keeps in vector registers.
-    let mut chunks = xs.chunks_exact_mut(4);
-    for c in &mut chunks {
-        let v = [
-            one::<FMA>(c[0]),
-            one::<FMA>(c[1]),
-            one::<FMA>(c[2]),
-            one::<FMA>(c[3]),
-        ];
-        c.copy_from_slice(&v);
-    }
-    for v in chunks.into_remainder() {
+    // A plain loop without branches, which the compiler vectorises.
+    for v in xs.iter_mut() {
         *v = one::<FMA>(*v);
     }
 }
