@@ -629,11 +629,6 @@ pub fn run_bridge(
     let bridge = case.bridge.as_ref()?;
     let env = models.envelope.as_ref().map(|(e, _)| e);
     let vdp = models.vdp.as_ref().map(|v| v.0);
-    let rigid = RigidSolvers {
-        envelope: env.map(SteadySolver::new),
-        df: models.family.as_ref().map(family_solvers),
-        vdp: vdp.map(SteadySolver::new),
-    };
     let n = bridge.modes.len();
     let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
     // The rigid answers depend on the damping level only, which modes of the same mass and
@@ -650,20 +645,31 @@ pub fn run_bridge(
         .collect();
     levels.sort_unstable();
     levels.dedup();
-    let rigid_peaks: HashMap<u64, RigidPeaks> = levels
-        .iter()
-        .copied()
-        .zip(parallel(levels.len(), threads, |k| {
-            rigid.peaks(f64::from_bits(levels[k]))
-        }))
-        .collect();
     // The tables of every mode (the bulk of the work), one task per mode and model, the
-    // largest first; then each mode's damping ratios.
+    // largest first, and the rigid deck's solvers and peaks as one more task; then each
+    // mode's damping ratios.
     let dists: Vec<OnceLock<SpanDistribution>> = (0..n).map(|_| OnceLock::new()).collect();
     let dist = |i: usize| dists[i].get_or_init(|| bridge.modes[i].shape.distribution());
     let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
-    let mut built = parallel(3 * n, threads, |t| {
-        let (kind, i) = (t / n, t % n);
+    let mut built = parallel(3 * n + 1, threads, |t| {
+        if t == n {
+            let rigid = RigidSolvers {
+                envelope: env.map(SteadySolver::new),
+                df: models.family.as_ref().map(family_solvers),
+                vdp: vdp.map(SteadySolver::new),
+            };
+            return Built::Rigid(
+                levels
+                    .iter()
+                    .map(|&l| (l, rigid.peaks(f64::from_bits(l))))
+                    .collect(),
+            );
+        }
+        let (kind, i) = if t < n {
+            (0, t)
+        } else {
+            ((t - 1) / n, (t - 1) % n)
+        };
         match kind {
             0 => Built::Df(models.family.as_ref().map(|f| df_solvers(f, dist(i)))),
             1 => Built::Env(Box::new(match (env, lo) {
@@ -693,9 +699,12 @@ pub fn run_bridge(
             vdp: None,
         })
         .collect();
-    for t in 0..3 * n {
-        let m = &mut tables[t % n];
+    let mut rigid_peaks = HashMap::new();
+    for t in 0..3 * n + 1 {
+        let i = if t < n { t } else { (t + n - 1) % n };
+        let m = &mut tables[i];
         match built.next().expect("one result per task") {
+            Built::Rigid(r) => rigid_peaks = r,
             Built::Df(x) => m.df = x,
             Built::Env(pair) => (m.env, m.other_env) = *pair,
             Built::Vdp(x) => m.vdp = *x,
@@ -788,8 +797,9 @@ struct ModeTables<'m> {
     vdp: Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>,
 }
 
-/// One task's tables.
+/// One task's tables (or the rigid peaks by damping level).
 enum Built<'m> {
+    Rigid(HashMap<u64, RigidPeaks>),
     Df(Option<Vec<SteadySolver<SpanAverage<vivpeak::aero::Curve>>>>),
     Env(Box<(Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)>),
     Vdp(Box<Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>>),
