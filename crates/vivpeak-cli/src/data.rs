@@ -87,9 +87,10 @@ pub fn read_table(
             required.join(",")
         )));
     }
+    // Fields are trimmed here rather than by the reader (`csv::Trim::All` allocates a new
+    // record for every row, most of the time of reading a mode shape).
     let mut reader = csv::ReaderBuilder::new()
         .comment(Some(b'#'))
-        .trim(csv::Trim::All)
         .flexible(false)
         .from_reader(text.as_bytes());
     let header_line = text
@@ -161,6 +162,7 @@ pub fn read_table(
         }
         let line = record.position().map_or(0, |p| p.line()) as usize;
         for ((h, field), column) in headers.iter().zip(record.iter()).zip(values.iter_mut()) {
+            let field = field.trim();
             let v: f64 = field.parse().map_err(|_| {
                 InputError(format!(
                     "{}: line {line}: column `{h}`: '{field}' is not a number",
