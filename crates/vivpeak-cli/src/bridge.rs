@@ -630,7 +630,7 @@ pub fn run_bridge(
     let env = models.envelope.as_ref().map(|(e, _)| e);
     let vdp = models.vdp.as_ref().map(|v| v.0);
     let n = bridge.modes.len();
-    let threads = std::thread::available_parallelism().map_or(1, |p| p.get());
+    let threads = crate::run::threads();
     // The rigid answers depend on the damping level only, which modes of the same mass and
     // damping ratios share: each distinct level is solved once.
     let mut levels: Vec<u64> = bridge

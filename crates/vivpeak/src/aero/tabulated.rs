@@ -6,6 +6,7 @@
 //! need what a general interpolation crate does not give, the guarantee that each cubic
 //! piece is monotone (so roots are bracketed by the knots) and the pieces' derivatives.
 
+use super::SubGrid;
 use super::{zeros_on_monotone_pieces, AeroDamping};
 use crate::error::{Error, Result};
 
@@ -174,6 +175,14 @@ impl AeroDamping for Curve {
     }
     fn monotone_breaks(&self) -> Vec<f64> {
         self.a.clone()
+    }
+    /// Eight nodes per piece: a PCHIP piece is a single monotone cubic, on which Newton from
+    /// an inverse-Hermite start an eighth of a piece wide converges in two or three steps;
+    /// a denser grid would cost more to build than it saves at the hundred-odd levels a
+    /// family is usually solved at.
+    fn sub_grid(&self) -> SubGrid {
+        let n = 8 * (self.a.len() - 1);
+        SubGrid { initial: n, max: n }
     }
 }
 

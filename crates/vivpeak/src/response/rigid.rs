@@ -104,7 +104,6 @@ impl<M: AeroDamping> SteadySolver<M> {
     /// ([`AeroDamping::sub_grid`]).
     pub fn new(model: M) -> Self {
         let breaks = model.monotone_breaks();
-        let values: Vec<f64> = breaks.iter().map(|&a| model.h1(a)).collect();
         let infinite = model.domain().1.is_infinite();
         let data_range = model.data_range();
         let pieces = breaks.len().saturating_sub(1);
@@ -117,6 +116,10 @@ impl<M: AeroDamping> SteadySolver<M> {
             Vec::with_capacity(pieces + 1),
         );
         sub_start.push(0);
+        // Each break is evaluated once: a piece starts where the one before ended (the
+        // models are continuous), and the values at the breaks are read off the sub-grid.
+        let mut values = Vec::with_capacity(breaks.len());
+        let mut last: Option<(f64, f64)> = None;
         for w in breaks.windows(2) {
             for k in 0..=per {
                 let x = if k == per {
@@ -124,12 +127,24 @@ impl<M: AeroDamping> SteadySolver<M> {
                 } else {
                     w[0] + (w[1] - w[0]) * k as f64 / per as f64
                 };
-                let (h, d) = model.h1_and_slope(x);
+                let (h, d) = match last {
+                    Some(hd) if k == 0 => hd,
+                    _ => model.h1_and_slope(x),
+                };
+                if k == 0 {
+                    values.push(h);
+                }
                 sub_x.push(x);
                 sub_h.push(h);
                 sub_d.push(d);
+                last = Some((h, d));
             }
             sub_start.push(sub_x.len());
+        }
+        match (last, breaks.first()) {
+            (Some((h, _)), _) => values.push(h),
+            (None, Some(&a)) => values.push(model.h1(a)),
+            (None, None) => {}
         }
         let mut reach = vec![(f64::INFINITY, f64::NEG_INFINITY); values.len()];
         let mut acc = (f64::INFINITY, f64::NEG_INFINITY);
