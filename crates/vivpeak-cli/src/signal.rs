@@ -504,9 +504,19 @@ pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut crate::swee
     if replicates.len() < vivpeak::identify::bootstrap::MIN_REPLICATES {
         return;
     }
+    // Each replicate is solved at every row: its own refined sub-grid pays for itself only
+    // on long sweeps.
+    let grid = if rows.len() >= 10_000 {
+        None
+    } else {
+        Some(vivpeak::aero::SubGrid::UNIFORM)
+    };
     let solvers: Vec<_> = replicates
         .iter()
-        .map(vivpeak::response::SteadySolver::new)
+        .map(|e| match grid {
+            Some(g) => vivpeak::response::SteadySolver::with_sub_grid(e, g),
+            None => vivpeak::response::SteadySolver::new(e),
+        })
         .collect();
     let est: Vec<f64> = (0..rows.len())
         .map(|i| rows.amax(i).unwrap_or(f64::NAN))

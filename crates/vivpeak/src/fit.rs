@@ -479,7 +479,15 @@ pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFi
         .sum::<f64>()
         / m as f64)
         .sqrt();
-    let solver = SteadySolver::new(&envelope);
+    // A handful of levels: a coarse sub-grid (the sweep's refined one would cost more to
+    // build than the whole fit).
+    let solver = SteadySolver::with_sub_grid(
+        &envelope,
+        crate::aero::SubGrid {
+            initial: 64,
+            max: 64,
+        },
+    );
     let predicted: Vec<f64> = h.iter().map(|&y| solver.peak(y).amplitude).collect();
     let rms_amplitude = (predicted
         .iter()

@@ -2,7 +2,7 @@
 //! stability, and the peak. With a family of curves, the describing-function (DF) model:
 //! the same at every Ur, and the maximum over Ur.
 
-use crate::aero::{AeroDamping, Family};
+use crate::aero::{AeroDamping, Family, SubGrid};
 use smallvec::SmallVec;
 
 /// One steady amplitude (limit cycle) A = y/D.
@@ -103,11 +103,18 @@ impl<M: AeroDamping> SteadySolver<M> {
     /// Prepares the solver for `model`, with the sub-grid the model asks for
     /// ([`AeroDamping::sub_grid`]).
     pub fn new(model: M) -> Self {
+        let grid = model.sub_grid();
+        Self::with_sub_grid(model, grid)
+    }
+
+    /// Prepares the solver for `model` with the sub-grid `grid` instead of the model's own
+    /// (e.g. a coarse one when only a few levels will be solved: the answers are the same,
+    /// Newton just takes a step or two more from a coarser start).
+    pub fn with_sub_grid(model: M, grid: SubGrid) -> Self {
         let breaks = model.monotone_breaks();
         let infinite = model.domain().1.is_infinite();
         let data_range = model.data_range();
         let pieces = breaks.len().saturating_sub(1);
-        let grid = model.sub_grid();
         let per = (grid.initial / pieces.max(1)).clamp(1, 1024);
         let (mut sub_x, mut sub_h, mut sub_d, mut sub_start) = (
             Vec::with_capacity(pieces * (per + 1)),
