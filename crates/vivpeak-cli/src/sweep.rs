@@ -87,12 +87,7 @@ impl Sectional {
     /// Appends a row. Its band is ignored (see [`Sectional::set_bands`]).
     #[inline]
     pub fn push(&mut self, row: SectionalJson) {
-        if self.parts.is_empty() {
-            self.parts.push(Part::default());
-            self.starts.push(self.len);
-        }
-        self.len += 1;
-        let part = self.parts.last_mut().expect("a part was just ensured");
+        let part = self.next_row();
         part.push(
             RowParts {
                 scruton: row.scruton,
@@ -111,16 +106,22 @@ impl Sectional {
         );
     }
 
-    /// Appends a row without the DF model from its parts (the sweep's fast path: no
-    /// [`SectionalJson`] is built, the steady states are only borrowed).
-    #[inline]
-    pub fn push_parts(&mut self, row: RowParts<'_>) {
+    /// The part the next row goes to (counted already).
+    fn next_row(&mut self) -> &mut Part {
         if self.parts.is_empty() {
             self.parts.push(Part::default());
             self.starts.push(self.len);
         }
         self.len += 1;
-        let part = self.parts.last_mut().expect("a part was just ensured");
+        let last = self.parts.len() - 1;
+        &mut self.parts[last]
+    }
+
+    /// Appends a row without the DF model from its parts (the sweep's fast path: no
+    /// [`SectionalJson`] is built, the steady states are only borrowed).
+    #[inline]
+    pub fn push_parts(&mut self, row: RowParts<'_>) {
+        let part = self.next_row();
         part.push(row, DfColumns::default());
     }
 }

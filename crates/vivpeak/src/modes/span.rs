@@ -133,8 +133,9 @@ impl SpanDistribution {
 
     /// The number of nodes with a·s < k: the same as `s.partition_point(|&x| a * x < k)`
     /// (the same predicate decides, so the same index, bit for bit), searched only within
-    /// the buckets of s around k/a.
-    #[inline]
+    /// the buckets of s around k/a. (The searches use [`Self::count_below_from`]; this is its
+    /// form from zero, checked against the plain search in the tests.)
+    #[cfg(test)]
     fn count_below(&self, a: f64, k: f64) -> usize {
         self.count_below_from(a, k, 0)
     }
@@ -204,28 +205,45 @@ impl SpanDistribution {
 
     /// Exact H̄ and dH̄/da of a piecewise cubic at `a` (hold rule below its first knot).
     fn cubic_average(&self, c: &PiecewiseCubic, a: f64) -> (f64, f64) {
-        // The node index of each knot; on the stack for the usual curve sizes.
-        const STACK: usize = 128;
-        let m = c.knots.len();
-        if m <= STACK {
-            let mut bounds = [0usize; STACK];
-            let n = self.s.len();
-            let top = self.s.last().copied().unwrap_or(0.0);
-            let mut from = 0;
-            for (i, &k) in c.knots.iter().enumerate() {
-                if a > 0.0 && a * top < k {
-                    // a·s ≤ a·top < k for every node, here and at every later (larger) knot.
-                    bounds[i..m].fill(n);
-                    break;
-                }
-                from = self.count_below_from(a, k, from);
-                bounds[i] = from;
+        let bounds = self.knot_bounds(&c.knots, a);
+        self.cubic_average_at(c, a, &bounds)
+    }
+
+    /// The number of nodes below each knot at amplitude `a` (on the stack for the usual
+    /// curve sizes).
+    fn knot_bounds(&self, knots: &[f64], a: f64) -> smallvec::SmallVec<[usize; 128]> {
+        let (n, m) = (self.s.len(), knots.len());
+        let top = self.s.last().copied().unwrap_or(0.0);
+        let mut bounds = smallvec::SmallVec::with_capacity(m);
+        let mut from = 0;
+        for &k in knots {
+            if a > 0.0 && a * top < k {
+                // a·s ≤ a·top < k for every node, here and at every later (larger) knot.
+                bounds.resize(m, n);
+                break;
             }
-            self.cubic_average_at(c, a, &bounds[..m])
-        } else {
-            let bounds: Vec<usize> = c.knots.iter().map(|&k| self.count_below(a, k)).collect();
-            self.cubic_average_at(c, a, &bounds)
+            from = self.count_below_from(a, k, from);
+            bounds.push(from);
         }
+        bounds
+    }
+
+    /// The moment sums of nodes `lo..hi` on a piece with t = αs + β: [m0, t1, t2, t3]
+    /// (Σ W t^q, which multiply the cubic's coefficients) and [m1, u1, u2] (Σ W s t^q, for
+    /// its slope), from the prefix sums of the raw moments.
+    #[inline]
+    fn moment_sums(&self, lo: usize, hi: usize, al: f64, be: f64) -> ([f64; 4], [f64; 3]) {
+        let m = |q: usize| self.prefix[q][hi] - self.prefix[q][lo];
+        let (m0, m1, m2, m3) = (m(0), m(1), m(2), m(3));
+        let t1 = al * m1 + be * m0;
+        let t2 = al * al * m2 + 2.0 * al * be * m1 + be * be * m0;
+        let t3 = al * al * al * m3
+            + 3.0 * al * al * be * m2
+            + 3.0 * al * be * be * m1
+            + be * be * be * m0;
+        let u1 = al * m2 + be * m1;
+        let u2 = al * al * m3 + 2.0 * al * be * m2 + be * be * m1;
+        ([m0, t1, t2, t3], [m1, u1, u2])
     }
 
     /// [`Self::cubic_average`] at every point of `grid`.
@@ -267,18 +285,9 @@ impl SpanDistribution {
                             / len;
                     }
                 } else {
-                    let m = |q: usize| self.prefix[q][hi] - self.prefix[q][lo];
-                    let (m0, m1, m2, m3) = (m(0), m(1), m(2), m(3));
-                    let t1 = al * m1 + be * m0;
-                    let t2 = al * al * m2 + 2.0 * al * be * m1 + be * be * m0;
-                    let t3 = al * al * al * m3
-                        + 3.0 * al * al * be * m2
-                        + 3.0 * al * be * be * m1
-                        + be * be * be * m0;
-                    h += e[0] * m0 + e[1] * t1 + e[2] * t2 + e[3] * t3;
-                    let u1 = al * m2 + be * m1;
-                    let u2 = al * al * m3 + 2.0 * al * be * m2 + be * be * m1;
-                    dh += (e[1] * m1 + 2.0 * e[2] * u1 + 3.0 * e[3] * u2) / len;
+                    let (t, d) = self.moment_sums(lo, hi, al, be);
+                    h += e[0] * t[0] + e[1] * t[1] + e[2] * t[2] + e[3] * t[3];
+                    dh += (e[1] * d[0] + 2.0 * e[2] * d[1] + 3.0 * e[3] * d[2]) / len;
                 }
             }
             lo = hi.max(lo);
@@ -329,18 +338,7 @@ impl SpanDistribution {
         }
         let n = self.s.len();
         let m = knots.len();
-        let top = self.s.last().copied().unwrap_or(0.0);
-        // The node count below each knot, as in `cubic_average`.
-        let mut bounds = smallvec::SmallVec::<[usize; 128]>::with_capacity(m);
-        let mut from = 0;
-        for &k in knots {
-            if a * top < k {
-                bounds.resize(m, n);
-                break;
-            }
-            from = self.count_below_from(a, k, from);
-            bounds.push(from);
-        }
+        let bounds = self.knot_bounds(knots, a);
         let mut lo = bounds[0];
         out.held = self.prefix[0][lo];
         let last = m - 2;
@@ -369,17 +367,8 @@ impl SpanDistribution {
                     }
                     out.pieces.push((i, len, t, d));
                 } else {
-                    let mo = |q: usize| self.prefix[q][hi] - self.prefix[q][lo];
-                    let (m0, m1, m2, m3) = (mo(0), mo(1), mo(2), mo(3));
-                    let t1 = al * m1 + be * m0;
-                    let t2 = al * al * m2 + 2.0 * al * be * m1 + be * be * m0;
-                    let t3 = al * al * al * m3
-                        + 3.0 * al * al * be * m2
-                        + 3.0 * al * be * be * m1
-                        + be * be * be * m0;
-                    let u1 = al * m2 + be * m1;
-                    let u2 = al * al * m3 + 2.0 * al * be * m2 + be * be * m1;
-                    out.pieces.push((i, len, [m0, t1, t2, t3], [m1, u1, u2]));
+                    let (t, d) = self.moment_sums(lo, hi, al, be);
+                    out.pieces.push((i, len, t, d));
                 }
             }
             lo = hi.max(lo);

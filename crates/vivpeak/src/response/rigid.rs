@@ -524,27 +524,8 @@ fn gallop(xs: &[f64], from: usize, before: impl Fn(f64) -> bool) -> usize {
 /// secant point when the slopes do not allow it.
 #[inline]
 fn inverse_hermite(xa: f64, xb: f64, ga: f64, gb: f64, da: f64, db: f64) -> f64 {
-    let secant = xa + (xb - xa) * ga / (ga - gb);
     let dg = gb - ga;
-    if !(ga.is_finite() && gb.is_finite()) || dg == 0.0 {
-        return 0.5 * (xa + xb);
-    }
-    // The inverse's slopes are 1/da, 1/db; a slope of the wrong sign means the bracket holds a
-    // flat spot: fall back on the secant.
-    if da * dg <= 0.0 || db * dg <= 0.0 || !da.is_finite() || !db.is_finite() {
-        return secant;
-    }
-    let t = -ga / dg;
-    let (t2, t3) = (t * t, t * t * t);
-    let x = (2.0 * t3 - 3.0 * t2 + 1.0) * xa
-        + (t3 - 2.0 * t2 + t) * dg / da
-        + (-2.0 * t3 + 3.0 * t2) * xb
-        + (t3 - t2) * dg / db;
-    if x > xa.min(xb) && x < xa.max(xb) {
-        x
-    } else {
-        secant
-    }
+    inverse_hermite_fast(xa, xb, ga, dg, 1.0 / dg, (1.0 / da, 1.0 / db))
 }
 
 /// [`inverse_hermite`] from precomputed reciprocals: `dh` = H1*(xb) − H1*(xa), `inv_dh` its
