@@ -261,38 +261,8 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
             // over the cores; the first error in case order is the one reported, as it
             // would be one mode at a time.
             let load = |i: usize| load_mode(src, dir, i, &list[i], girder_modes.as_deref());
-            let threads = crate::run::threads().min(list.len());
-            let mut loaded: Vec<Option<Result<BridgeMode, InputError>>> =
-                (0..list.len()).map(|_| None).collect();
-            std::thread::scope(|scope| {
-                let per = list.len().div_ceil(threads.max(1));
-                let load = &load;
-                let mut rest = loaded.as_mut_slice();
-                let mut start = 0;
-                let mut handles = Vec::new();
-                while !rest.is_empty() {
-                    let (chunk, tail) = rest.split_at_mut(per.min(rest.len()));
-                    rest = tail;
-                    let first = start;
-                    start += chunk.len();
-                    let mut work = move || {
-                        for (k, slot) in chunk.iter_mut().enumerate() {
-                            *slot = Some(load(first + k));
-                        }
-                    };
-                    if rest.is_empty() {
-                        work(); // the last chunk on this thread
-                    } else {
-                        handles.push(scope.spawn(work));
-                    }
-                }
-                for h in handles {
-                    h.join().unwrap_or_else(|e| std::panic::resume_unwind(e));
-                }
-            });
-            loaded
+            parallel(list.len(), crate::run::threads(), load)
                 .into_iter()
-                .map(|m| m.expect("every mode was loaded"))
                 .collect::<Result<Vec<_>, _>>()?
         }
         (_, Some(gm)) => gm
@@ -791,7 +761,7 @@ impl RigidSolvers<'_> {
 }
 
 /// `f(0..n)` on up to `threads` threads (scoped; the calling thread works too), in order.
-fn parallel<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+pub(crate) fn parallel<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
     let threads = threads.min(n).max(1);
     let next = AtomicUsize::new(0);
     let work = || {

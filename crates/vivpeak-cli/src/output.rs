@@ -236,28 +236,8 @@ pub fn render_modes(report: &Report) -> String {
     }
     // Each mode's table is formatted on its own thread (hundreds of rows of numbers each),
     // then joined in case order.
-    let tables: Vec<String> = std::thread::scope(|scope| {
-        let threads = crate::run::threads().min(names.len()).max(1);
-        let handles: Vec<_> = (1..threads)
-            .map(|t| {
-                let names = &names;
-                scope.spawn(move || {
-                    (t..names.len())
-                        .step_by(threads)
-                        .map(|k| (k, render_mode(names[k], rows)))
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        let mut all: Vec<(usize, String)> = (0..names.len())
-            .step_by(threads)
-            .map(|k| (k, render_mode(names[k], rows)))
-            .collect();
-        for h in handles {
-            all.extend(h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)));
-        }
-        all.sort_by_key(|x| x.0);
-        all.into_iter().map(|x| x.1).collect()
+    let tables = crate::bridge::parallel(names.len(), crate::run::threads(), |k| {
+        render_mode(names[k], rows)
     });
     for t in tables {
         out.push_str(&t);
