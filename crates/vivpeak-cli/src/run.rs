@@ -363,8 +363,18 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
             ));
         }
     }
-    let env_solver = models.envelope.as_ref().map(|(e, _)| SteadySolver::new(e));
-    let df_solvers = models.family.as_ref().map(family_solvers);
+    // The sectional solvers only where a sectional job or a comparison needs them (a
+    // bridge-only case builds its own rigid solvers alongside its tables).
+    let env_solver = models
+        .envelope
+        .as_ref()
+        .filter(|_| case.scruton.is_some() || case.aero.peaks.is_some())
+        .map(|(e, _)| SteadySolver::new(e));
+    let df_solvers = models
+        .family
+        .as_ref()
+        .filter(|_| case.scruton.is_some())
+        .map(family_solvers);
     let vdp = models.vdp.as_ref().map(|v| v.0);
 
     let sectional = case.scruton.as_ref().map(|list| {

@@ -137,15 +137,16 @@ impl SpanDistribution {
     /// form from zero, checked against the plain search in the tests.)
     #[cfg(test)]
     fn count_below(&self, a: f64, k: f64) -> usize {
-        self.count_below_from(a, k, 0)
+        self.count_below_from(a, 1.0 / a, k, 0)
     }
 
     /// [`Self::count_below`] when it is known to be at least `from` (the count of a smaller
-    /// knot at the same a).
+    /// knot at the same a); `inv_a` = 1/a (only the bucket depends on it, so its rounding
+    /// does not matter: one division per amplitude instead of one per knot).
     #[inline]
-    fn count_below_from(&self, a: f64, k: f64, from: usize) -> usize {
+    fn count_below_from(&self, a: f64, inv_a: f64, k: f64, from: usize) -> usize {
         let n = self.s.len();
-        let t = k / a;
+        let t = k * inv_a;
         if !(a > 0.0 && t > 0.0 && t.is_finite()) {
             return self.s.partition_point(|&x| a * x < k);
         }
@@ -216,13 +217,14 @@ impl SpanDistribution {
         let top = self.s.last().copied().unwrap_or(0.0);
         let mut bounds = smallvec::SmallVec::with_capacity(m);
         let mut from = 0;
+        let inv_a = 1.0 / a;
         for &k in knots {
             if a > 0.0 && a * top < k {
                 // a·s ≤ a·top < k for every node, here and at every later (larger) knot.
                 bounds.resize(m, n);
                 break;
             }
-            from = self.count_below_from(a, k, from);
+            from = self.count_below_from(a, inv_a, k, from);
             bounds.push(from);
         }
         bounds
@@ -561,21 +563,30 @@ const MAX_TABLE_POINTS: usize = 2500;
 /// the damping levels that matter are of order 1 to 100) is halved; only the halves of split
 /// intervals are looked at again (a few passes, capped). Driven from outside ([`Self::mids`]
 /// then [`Self::accept`]) so that tables sharing their exact sums can be refined in step.
+///
+/// The points are kept in the order they were computed and sorted once at the end: a pass
+/// costs only its own intervals (rebuilding the sorted table every pass was a tenth of the
+/// time of a bridge's describing-function tables).
 struct Refiner {
-    grid: Vec<f64>,
-    values: Vec<f64>,
-    slopes: Vec<f64>,
-    todo: Vec<bool>,
+    /// (A, H̄, dH̄/dA) of every point so far, in the order computed.
+    points: Vec<(f64, f64, f64)>,
+    /// The intervals to look at in the next pass, as indices into `points`, increasing.
+    todo: Vec<(u32, u32)>,
     passes: usize,
 }
 
 impl Refiner {
+    /// A table on the increasing `grid` with its exact values and slopes.
     fn new(grid: Vec<f64>, values: Vec<f64>, slopes: Vec<f64>) -> Self {
-        let todo = vec![true; grid.len().saturating_sub(1)];
+        let points: Vec<(f64, f64, f64)> = grid
+            .iter()
+            .zip(&values)
+            .zip(&slopes)
+            .map(|((&a, &h), &d)| (a, h, d))
+            .collect();
+        let todo = (1..points.len() as u32).map(|i| (i - 1, i)).collect();
         Self {
-            grid,
-            values,
-            slopes,
+            points,
             todo,
             passes: 0,
         }
@@ -583,66 +594,53 @@ impl Refiner {
 
     /// The midpoints to compute exactly for the next pass, increasing (none when done).
     fn mids(&self) -> Vec<f64> {
-        if self.passes >= REFINE_PASSES
-            || self.grid.len() >= MAX_TABLE_POINTS
-            || !self.todo.iter().any(|&t| t)
-        {
+        if self.passes >= REFINE_PASSES || self.points.len() >= MAX_TABLE_POINTS {
             return Vec::new();
         }
-        (0..self.todo.len())
-            .filter(|&i| self.todo[i])
-            .map(|i| 0.5 * (self.grid[i] + self.grid[i + 1]))
+        let p = &self.points;
+        self.todo
+            .iter()
+            .map(|&(l, r)| 0.5 * (p[l as usize].0 + p[r as usize].0))
             .collect()
     }
 
     /// One pass: the exact values and slopes at the points [`Self::mids`] gave.
     fn accept(&mut self, mids: &[f64], exact_mid: &[(f64, f64)]) {
         self.passes += 1;
-        let (grid, values, slopes, todo) = (&self.grid, &self.values, &self.slopes, &self.todo);
-        let cap = grid.len() + mids.len();
-        let (mut ng, mut nv, mut ns) = (
-            Vec::with_capacity(cap),
-            Vec::with_capacity(cap),
-            Vec::with_capacity(cap),
-        );
-        let mut nt = Vec::with_capacity(cap);
-        let mut j = 0;
-        for i in 0..grid.len() {
-            ng.push(grid[i]);
-            nv.push(values[i]);
-            ns.push(slopes[i]);
-            if i + 1 == grid.len() {
-                break;
-            }
-            if !todo[i] {
-                nt.push(false);
-                continue;
-            }
-            let (mid, (h, d)) = (mids[j], exact_mid[j]);
-            j += 1;
-            let len = grid[i + 1] - grid[i];
-            let e = hermite_coefficients(
-                values[i],
-                values[i + 1],
-                len * slopes[i],
-                len * slopes[i + 1],
-            );
+        let mut next = Vec::with_capacity(2 * self.todo.len());
+        for (k, &(l, r)) in self.todo.iter().enumerate() {
+            let ((x0, v0, s0), (x1, v1, s1)) = (self.points[l as usize], self.points[r as usize]);
+            let (mid, (h, d)) = (mids[k], exact_mid[k]);
+            let len = x1 - x0;
+            let e = hermite_coefficients(v0, v1, len * s0, len * s1);
             let guess = e[0] + 0.5 * (e[1] + 0.5 * (e[2] + 0.5 * e[3]));
-            let local = values[i].abs().max(values[i + 1].abs()).max(1.0);
-            if (h - guess).abs() > REFINE_TOLERANCE * local && mid > grid[i] && mid < grid[i + 1] {
-                ng.push(mid);
-                nv.push(h);
-                ns.push(d);
-                nt.push(true);
-                nt.push(true);
-            } else {
-                nt.push(false);
+            let local = v0.abs().max(v1.abs()).max(1.0);
+            if (h - guess).abs() > REFINE_TOLERANCE * local && mid > x0 && mid < x1 {
+                let m = self.points.len() as u32;
+                self.points.push((mid, h, d));
+                next.push((l, m));
+                next.push((m, r));
             }
         }
-        self.grid = ng;
-        self.values = nv;
-        self.slopes = ns;
-        self.todo = nt;
+        self.todo = next;
+    }
+
+    /// The refined table: grid, values and slopes, by increasing A.
+    fn into_table(mut self) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        // Every point is distinct (a midpoint lies strictly inside its interval).
+        self.points.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        let n = self.points.len();
+        let (mut g, mut v, mut d) = (
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+            Vec::with_capacity(n),
+        );
+        for (a, h, s) in self.points {
+            g.push(a);
+            v.push(h);
+            d.push(s);
+        }
+        (g, v, d)
     }
 }
 
@@ -660,15 +658,23 @@ fn refine_in_step(
     let mut out = vec![(0.0, 0.0); k];
     // The values of every table at its sorted points `pts[j]`.
     let mut run = |pts: &[&[f64]]| -> Vec<Vec<(f64, f64)>> {
-        let mut union: Vec<f64> = pts.iter().flat_map(|p| p.iter().copied()).collect();
-        union.sort_by(f64::total_cmp);
-        union.dedup();
         let mut res: Vec<Vec<(f64, f64)>> =
             pts.iter().map(|p| Vec::with_capacity(p.len())).collect();
         let mut at = vec![0usize; k];
-        for &a in &union {
+        // The lists are strictly increasing: walk their union in order (a k-way merge; the
+        // smallest head next), each point once.
+        loop {
+            let mut next: Option<f64> = None;
             for j in 0..k {
-                need[j] = at[j] < pts[j].len() && pts[j][at[j]] == a;
+                if let Some(&v) = pts[j].get(at[j]) {
+                    if next.is_none_or(|a| v < a) {
+                        next = Some(v);
+                    }
+                }
+            }
+            let Some(a) = next else { break };
+            for j in 0..k {
+                need[j] = pts[j].get(at[j]) == Some(&a);
             }
             eval(a, &need, &mut out);
             for j in 0..k {
@@ -841,12 +847,7 @@ impl<M: AeroDamping> SpanAverage<M> {
 
     /// Takes the refined table and finds its monotone pieces.
     fn finish(&mut self, refiner: Refiner) {
-        let Refiner {
-            grid,
-            values,
-            slopes,
-            ..
-        } = refiner;
+        let (grid, values, slopes) = refiner.into_table();
         // Breaks: the grid and the interior critical points of each Hermite piece.
         let mut breaks = Vec::with_capacity(grid.len() + 8);
         for i in 0..grid.len() {
@@ -1039,13 +1040,13 @@ fn share_table(s: &[f64], prefix0: &[f64]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Roots in (0, 1) of a t² + b t + c.
-fn quadratic_roots_01(a: f64, b: f64, c: f64) -> Vec<f64> {
+/// Roots in (0, 1) of a t² + b t + c, increasing (on the stack: one call per table piece).
+fn quadratic_roots_01(a: f64, b: f64, c: f64) -> smallvec::SmallVec<[f64; 2]> {
+    let mut r = smallvec::SmallVec::new();
     let scale = a.abs().max(b.abs()).max(c.abs());
     if scale == 0.0 {
-        return vec![];
+        return r;
     }
-    let mut r = Vec::new();
     if a.abs() <= 1e-14 * scale {
         if b != 0.0 {
             r.push(-c / b);
@@ -1060,8 +1061,10 @@ fn quadratic_roots_01(a: f64, b: f64, c: f64) -> Vec<f64> {
             }
         }
     }
-    r.retain(|&t| t > 1e-12 && t < 1.0 - 1e-12);
-    r.sort_by(f64::total_cmp);
+    r.retain(|t| *t > 1e-12 && *t < 1.0 - 1e-12);
+    if r.len() == 2 && r[1] < r[0] {
+        r.swap(0, 1);
+    }
     r
 }
 
