@@ -306,9 +306,10 @@ impl SpanDistribution {
 struct CubicBasis {
     /// Σ W of the nodes below the first knot (held at the curve's first value).
     held: f64,
-    /// Piece index, its length, the sums [m0, t1, t2, t3] and [m1, u1, u2] (see
-    /// `cubic_average_at`).
-    pieces: Vec<(usize, f64, [f64; 4], [f64; 3])>,
+    /// Piece index, the sums [m0, t1, t2, t3] (see `cubic_average_at`) and the slope's
+    /// [m1, 2 u1, 3 u2] / len, scaled here once so that applying a cubic needs no division
+    /// (the division per piece and curve had been the bound on the family's tables).
+    pieces: Vec<(usize, [f64; 4], [f64; 3])>,
     /// a ≤ 0: no basis, each cubic is evaluated on its own.
     degenerate: bool,
 }
@@ -320,10 +321,10 @@ impl CubicBasis {
     fn apply(&self, c: &PiecewiseCubic, h0: f64) -> (f64, f64) {
         let mut h = h0 * self.held;
         let mut dh = 0.0;
-        for &(i, len, t, d) in &self.pieces {
+        for &(i, t, d) in &self.pieces {
             let e = &c.coef[i];
             h += e[0] * t[0] + e[1] * t[1] + e[2] * t[2] + e[3] * t[3];
-            dh += (e[1] * d[0] + 2.0 * e[2] * d[1] + 3.0 * e[3] * d[2]) / len;
+            dh += e[1] * d[0] + e[2] * d[1] + e[3] * d[2];
         }
         (h, dh)
     }
@@ -367,15 +368,23 @@ impl SpanDistribution {
                         d[1] += ws * x;
                         d[2] += ws * x * x;
                     }
-                    out.pieces.push((i, len, t, d));
+                    out.pieces.push((i, t, slope_sums(d, len)));
                 } else {
                     let (t, d) = self.moment_sums(lo, hi, al, be);
-                    out.pieces.push((i, len, t, d));
+                    out.pieces.push((i, t, slope_sums(d, len)));
                 }
             }
             lo = hi.max(lo);
         }
     }
+}
+
+/// The slope sums [m1, u1, u2] of a piece of length `len` as [m1, 2 u1, 3 u2] / len: what
+/// multiplies the cubic's coefficients e1, e2, e3 in dH̄/da.
+#[inline]
+fn slope_sums(d: [f64; 3], len: f64) -> [f64; 3] {
+    let inv = 1.0 / len;
+    [d[0] * inv, 2.0 * d[1] * inv, 3.0 * d[2] * inv]
 }
 
 /// The bucket index of the sorted `s` (≥ 0) and NB/top: NB = 2n buckets (at least 16) over
@@ -451,6 +460,9 @@ fn reduce(s: &[f64], w: &[f64]) -> (Vec<(f64, f64)>, Vec<Bin>) {
         out.push((c + x1, w1));
         out.push((c + x2, w2));
     }
+    // Gauss nodes lie within their bin's values, and the bins are disjoint: the nodes are
+    // sorted by s (`first_free_node` relies on it).
+    debug_assert!(out.windows(2).all(|p| p[0].0 <= p[1].0));
     (out, bins)
 }
 
@@ -1155,7 +1167,9 @@ impl<'m> SpanAverage<&'m Envelope> {
         let (mut plain, g_plain) = Self::prepare(env, dist, true, None);
         let mut ev = EnvelopeNodes::new(env, &plain.nodes);
         let refiners = refine_in_step(vec![g_held, g_plain], |a, need, out| {
-            ev.at(a);
+            // The held table alone needs Eq. 12 only at the nodes above its kink; most of
+            // its points (around the kinks' images) need few of them.
+            ev.at(a, if need[1] { 0 } else { held.first_free_node(a) });
             if need[0] {
                 out[0] = held.nodes_average_with(a, &ev);
             }
@@ -1174,15 +1188,26 @@ impl<'m> SpanAverage<&'m Envelope> {
         let (mut plain, grid) = Self::prepare(env, dist, true, None);
         let mut ev = EnvelopeNodes::new(env, &plain.nodes);
         let refiners = refine_in_step(vec![grid], |a, _, out| {
-            ev.at(a);
+            ev.at(a, 0);
             out[0] = ev.sum();
         });
         plain.finish(refiners.into_iter().next().expect("one table"));
         plain
     }
 
+    /// The first node of the reduced rule whose local amplitude a·s may lie above the hold
+    /// rule's kink: `nodes_average_with` reads the model's values only from here on (the
+    /// nodes are sorted by s, and a bin's nodes lie within its values).
+    fn first_free_node(&self, a: f64) -> usize {
+        match self.hold {
+            None => 0,
+            Some(_) if a <= 0.0 => self.nodes.len(),
+            Some((lo, _)) => self.nodes.partition_point(|p| p.0 < lo / a),
+        }
+    }
+
     /// `nodes_average` of the held table, with the model's values at the nodes taken from
-    /// `ev` (evaluated at the same a).
+    /// `ev` (evaluated at the same a, from at most [`Self::first_free_node`] on).
     fn nodes_average_with(&self, a: f64, ev: &EnvelopeNodes) -> (f64, f64) {
         let Some((lo, h_lo)) = self.hold else {
             return ev.sum();
@@ -1256,45 +1281,58 @@ impl EnvelopeNodes {
         }
     }
 
-    /// Fills `h`, `d` with H(a s) and H'(a s) at every node, and `plain` with the plain span
-    /// average Σ W H(a s), Σ W s H'(a s).
-    fn at(&mut self, a: f64) {
+    /// Fills `h`, `d` with H(a s) and H'(a s) at the nodes `from..`, and, when `from` is 0,
+    /// `plain` with the plain span average Σ W H(a s), Σ W s H'(a s) (NaN otherwise). Each
+    /// node's values do not depend on `from`.
+    fn at(&mut self, a: f64, from: usize) {
         #[cfg(target_arch = "x86_64")]
         {
             if has_avx2_fma() {
                 // SAFETY: the processor supports the features the function is compiled for.
-                unsafe { self.at_avx2(a) };
+                unsafe { self.at_avx2(a, from) };
                 return;
             }
         }
-        self.at_kernel::<false>(a);
+        self.at_kernel::<false>(a, from);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2,fma")]
-    unsafe fn at_avx2(&mut self, a: f64) {
-        self.at_kernel::<true>(a);
+    unsafe fn at_avx2(&mut self, a: f64, from: usize) {
+        self.at_kernel::<true>(a, from);
     }
 
     #[inline(always)]
-    fn at_kernel<const FMA: bool>(&mut self, a: f64) {
+    fn at_kernel<const FMA: bool>(&mut self, a: f64, from: usize) {
         let n = self.s.len();
-        let (s, w, ws) = (&self.s[..n], &self.w[..n], &self.ws[..n]);
-        let (h, d, x) = (&mut self.h[..n], &mut self.d[..n], &mut self.x[..n]);
-        h.fill(self.p0);
-        d.fill(0.0);
-        for &(p, k) in &self.terms {
-            let f = a * k;
-            for (x, &s) in x.iter_mut().zip(s) {
-                *x = f * s;
-            }
-            exp_kernel::<FMA>(x);
-            for i in 0..n {
-                let e = p * x[i];
-                h[i] += e;
-                d[i] += e * k;
+        let from = from.min(n);
+        {
+            let (s, h, d, x) = (
+                &self.s[from..n],
+                &mut self.h[from..n],
+                &mut self.d[from..n],
+                &mut self.x[from..n],
+            );
+            h.fill(self.p0);
+            d.fill(0.0);
+            for &(p, k) in &self.terms {
+                let f = a * k;
+                for (x, &s) in x.iter_mut().zip(s) {
+                    *x = f * s;
+                }
+                exp_kernel::<FMA>(x);
+                for i in 0..x.len() {
+                    let e = p * x[i];
+                    h[i] += e;
+                    d[i] += e * k;
+                }
             }
         }
+        if from > 0 {
+            self.plain = (f64::NAN, f64::NAN);
+            return;
+        }
+        let (w, ws, h, d) = (&self.w[..n], &self.ws[..n], &self.h[..n], &self.d[..n]);
         // Four partial sums, so that the sums vectorise too.
         let (mut sh, mut sd) = ([0.0f64; 4], [0.0f64; 4]);
         let mut i = 0;
