@@ -89,13 +89,30 @@ pub fn describing_function_flexible(
         },
         ur_peak: None,
     };
-    for s in solvers {
+    // The curves by decreasing bound on their peak: once the bound falls below the best
+    // peak so far, no further curve can beat it, and its root is never solved (most curves'
+    // roots were solved only to lose the maximum). The answer is the plain loop's: the first
+    // curve, in the family's order, with the largest positive peak.
+    let mut order: smallvec::SmallVec<[(f64, usize); 64]> = solvers
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.peak_bound(level), i))
+        .collect();
+    order.sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut best_index = usize::MAX;
+    for (bound, i) in order {
+        if !(bound >= best.peak.amplitude && bound > 0.0) {
+            break;
+        }
+        let s = &solvers[i];
         let p = s.peak(level);
-        if p.amplitude > 0.0 && p.amplitude > best.peak.amplitude {
+        let a = p.amplitude;
+        if a > 0.0 && (a > best.peak.amplitude || (a == best.peak.amplitude && i < best_index)) {
             best = FlexibleDf {
                 peak: p,
                 ur_peak: Some(s.model().model().ur()),
             };
+            best_index = i;
         }
     }
     best
@@ -331,6 +348,36 @@ mod tests {
                 && table.model().h1(a_df) >= level - 1e-5 * level.abs().max(1.0);
             prop_assert!(env.amplitude >= a_df * (1.0 - 1e-5) - 1e-12 || reaches,
                 "envelope {} below DF {} at level {}", env.amplitude, df.peak.amplitude, level);
+        }
+
+        /// The DF maximum that skips curves by their peak bounds is the plain loop's answer:
+        /// the first curve, in the family's order, with the largest positive peak.
+        #[test]
+        fn the_pruned_df_maximum_is_the_plain_maximum(
+            seed in 0u64..100_000, n in 1usize..9, t in -0.1..1.1f64,
+        ) {
+            let fam = random_family(seed, n);
+            let dist = random_shape(seed ^ 0xd1f).distribution();
+            let solvers = df_solvers(&fam, &dist);
+            let pts = fam.upper_boundary_points();
+            let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
+            for level in [hmin + t * (hmax - hmin), hmin, hmax, 0.5 * (hmin + hmax)] {
+                let mut plain: Option<(Peak, f64)> = None;
+                for s in &solvers {
+                    let p = s.peak(level);
+                    if p.amplitude > 0.0 && plain.is_none_or(|b| p.amplitude > b.0.amplitude) {
+                        plain = Some((p, s.model().model().ur()));
+                    }
+                }
+                let got = describing_function_flexible(&solvers, level);
+                prop_assert_eq!(got.peak, plain.map_or(Peak {
+                    amplitude: 0.0,
+                    tail: Tail::Settles,
+                    extrapolated: false,
+                }, |b| b.0));
+                prop_assert_eq!(got.ur_peak, plain.map(|b| b.1));
+            }
         }
     }
 }

@@ -340,6 +340,29 @@ impl<M: AeroDamping> SteadySolver<M> {
         self.make_peak(0.0, Tail::Settles)
     }
 
+    /// An upper bound on `self.peak(level).amplitude` at the cost of one bisection: the top
+    /// of the highest piece that could hold a root (0 when none can), or +∞ when the tail
+    /// above the last break decides the peak (only [`Self::peak`] knows it then). A maximum
+    /// over many solvers (the DF model's curves) can skip those that cannot beat the best.
+    pub fn peak_bound(&self, level: f64) -> f64 {
+        let n = self.breaks.len();
+        let g_last = self.values[n - 1] - level;
+        // The cases where `tail` settles without a root of its own (NaN falls through to +∞).
+        if !(g_last < 0.0 || (g_last == 0.0 && !self.infinite)) {
+            return f64::INFINITY;
+        }
+        let pieces = n.saturating_sub(1);
+        let top = self.reach[..pieces]
+            .partition_point(|&(lo, hi)| lo <= level && level <= hi)
+            .min(pieces);
+        // A root on piece i lies in [breaks[i], breaks[i + 1]].
+        if top == 0 {
+            0.0
+        } else {
+            self.breaks[top]
+        }
+    }
+
     fn make_peak(&self, amplitude: f64, tail: Tail) -> Peak {
         let extrapolated = match (tail, self.data_range) {
             (Tail::Settles, Some((lo, hi))) => {
@@ -811,12 +834,15 @@ mod tests {
                     prop_assert_eq!(&plain, &near);
                     prop_assert_eq!(p, q);
                     prop_assert_eq!(s.peak(level), p);
+                    prop_assert!(p.amplitude <= s.peak_bound(level),
+                        "peak {} above its bound {}", p.amplitude, s.peak_bound(level));
                 }
                 let (plain, p) = env_solver.solve(level);
                 let (near, q) = env_solver.solve_near(level, &mut env_cursor);
                 prop_assert_eq!(&plain, &near);
                 prop_assert_eq!(p, q);
                 prop_assert_eq!(env_solver.peak(level), p);
+                prop_assert!(p.amplitude <= env_solver.peak_bound(level));
             }
         }
     }
