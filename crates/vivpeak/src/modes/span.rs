@@ -731,6 +731,9 @@ pub struct SpanAverage<M> {
     hold: Option<(f64, f64)>,
     nodes: Vec<(f64, f64)>,
     bins: Vec<Bin>,
+    /// held_weight[m] = Σ W of the first m bins, summed in order (as the held table's
+    /// evaluation would sum them bin by bin).
+    held_weight: Vec<f64>,
     /// The sorted (s, W) of every point, kept only under the hold rule (for the bins that
     /// straddle the hold's kink).
     raw: (Vec<f64>, Vec<f64>),
@@ -841,6 +844,17 @@ impl<M: AeroDamping> SpanAverage<M> {
                 Vec::new()
             },
             bins: if nodes { dist.bins.clone() } else { Vec::new() },
+            held_weight: if nodes {
+                let mut acc = 0.0;
+                std::iter::once(0.0)
+                    .chain(dist.bins.iter().map(|b| {
+                        acc += b.weight;
+                        acc
+                    }))
+                    .collect()
+            } else {
+                Vec::new()
+            },
             raw: if hold.is_some() && nodes {
                 (dist.s.clone(), dist.w.clone())
             } else {
@@ -1217,32 +1231,35 @@ impl<'m> SpanAverage<&'m Envelope> {
         }
         let (mut h, mut d) = (0.0, 0.0);
         let t = lo / a;
-        let mut held = 0.0;
-        for b in &self.bins {
-            if b.hi < t {
-                held += b.weight;
-            } else if b.lo >= t {
-                for n in b.nodes.0..b.nodes.1 {
-                    let (s, w) = self.nodes[n];
-                    let (hv, dv) = if a * s < lo {
-                        (h_lo, 0.0)
-                    } else {
-                        (ev.h[n], ev.d[n])
-                    };
-                    h += w * hv;
-                    d += w * s * dv;
+        // The bins are sorted and disjoint: those wholly below the kink s = t come first
+        // (held whole), then at most one across it (summed point by point), then those
+        // above it (their nodes, in order). The sums run in the order of a bin-by-bin loop.
+        let first = self.bins.partition_point(|b| b.hi < t);
+        let mut held = self.held_weight[first];
+        let mut upper = first;
+        if let Some(b) = self.bins.get(first).filter(|b| b.lo < t) {
+            upper += 1;
+            for k in b.start..b.end {
+                let s = self.raw.0[k];
+                if s < t {
+                    held += self.raw.1[k];
+                } else {
+                    let (hv, dv) = self.held(a * s);
+                    h += self.raw.1[k] * hv;
+                    d += self.raw.1[k] * s * dv;
                 }
-            } else {
-                for k in b.start..b.end {
-                    let s = self.raw.0[k];
-                    if s < t {
-                        held += self.raw.1[k];
-                    } else {
-                        let (hv, dv) = self.held(a * s);
-                        h += self.raw.1[k] * hv;
-                        d += self.raw.1[k] * s * dv;
-                    }
-                }
+            }
+        }
+        if let Some(b) = self.bins.get(upper) {
+            for n in b.nodes.0..self.nodes.len() {
+                let (s, w) = self.nodes[n];
+                let (hv, dv) = if a * s < lo {
+                    (h_lo, 0.0)
+                } else {
+                    (ev.h[n], ev.d[n])
+                };
+                h += w * hv;
+                d += w * s * dv;
             }
         }
         h += held * h_lo;
