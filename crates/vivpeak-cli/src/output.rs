@@ -278,35 +278,40 @@ fn render_mode(name: &str, rows: &[crate::bridge::ModeJson]) -> String {
         ]);
         let mut t = Table::new(head);
         for r in &mode {
-            let mut cells = vec![
-                num(Some(r.damping), 4),
-                num(Some(r.scruton), 4),
-                num(r.amax, 4),
-                num(r.amax_rigid, 4),
-                num(r.lambda, 4),
-            ];
-            if has_df {
-                let ratio = match (r.amax, r.amax_df) {
-                    (Some(a), Some(b)) if b > 0.0 => pct(Some(a / b - 1.0)),
-                    _ => "—".into(),
-                };
-                cells.extend([num(r.amax_df, 4), num(r.lambda_df, 4), ratio]);
+            for v in [
+                Some(r.damping),
+                Some(r.scruton),
+                r.amax,
+                r.amax_rigid,
+                r.lambda,
+            ] {
+                t.num(v, 4);
             }
-            cells.extend([
-                num(r.amax_vdp, 4),
-                num(r.lambda_vdp, 4),
-                num(r.amax_m, 4),
-                num(r.acceleration, 4),
-                num(r.u_peak, 4),
-                num(Some(r.allowable_m), 4),
-                match r.passes {
-                    Some(true) => "yes".into(),
-                    Some(false) => "NO".into(),
-                    None => "—".into(),
-                },
-                num(r.damping_required, 4),
-            ]);
-            t.row(cells);
+            if has_df {
+                t.num(r.amax_df, 4);
+                t.num(r.lambda_df, 4);
+                match (r.amax, r.amax_df) {
+                    (Some(a), Some(b)) if b > 0.0 => t.cell(&pct(Some(a / b - 1.0))),
+                    _ => t.cell("—"),
+                }
+            }
+            for v in [
+                r.amax_vdp,
+                r.lambda_vdp,
+                r.amax_m,
+                r.acceleration,
+                r.u_peak,
+                Some(r.allowable_m),
+            ] {
+                t.num(v, 4);
+            }
+            t.cell(match r.passes {
+                Some(true) => "yes",
+                Some(false) => "NO",
+                None => "—",
+            });
+            t.num(r.damping_required, 4);
+            t.end_row();
         }
         t.render(&mut out);
         let src = match m.u_peak_source {
