@@ -155,7 +155,7 @@ fn push_fixed(out: &mut String, x: f64, decimals: usize) -> bool {
         return false;
     };
     let m = x.abs() * scale;
-    if !(m < 1e15) {
+    if m.is_nan() || m >= 1e15 {
         return false;
     }
     // The product's error is at most an ulp of m (≤ 1/8 below 1e15): far inside this margin,
