@@ -35,7 +35,6 @@ use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::OnceLock;
 use toml::Spanned;
 use vivpeak::aero::AeroDamping;
@@ -760,35 +759,9 @@ impl RigidSolvers<'_> {
     }
 }
 
-/// `f(0..n)` on up to `threads` threads (scoped; the calling thread works too), in order.
+/// `f(0..n)` on up to `threads` threads of the run's pool, in order.
 pub(crate) fn parallel<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    let threads = threads.min(n).max(1);
-    let next = AtomicUsize::new(0);
-    let work = || {
-        let mut done = Vec::new();
-        loop {
-            let i = next.fetch_add(1, Ordering::Relaxed);
-            if i >= n {
-                break;
-            }
-            done.push((i, f(i)));
-        }
-        done
-    };
-    let mut all = if threads > 1 {
-        std::thread::scope(|scope| {
-            let handles: Vec<_> = (1..threads).map(|_| scope.spawn(work)).collect();
-            let mut all = work();
-            for h in handles {
-                all.extend(h.join().expect("a bridge worker panicked"));
-            }
-            all
-        })
-    } else {
-        work()
-    };
-    all.sort_by_key(|r| r.0);
-    all.into_iter().map(|r| r.1).collect()
+    crate::pool::parallel(n, threads, f)
 }
 
 type EnvSolver<'m> = SteadySolver<SpanAverage<&'m vivpeak::aero::Envelope>>;

@@ -85,6 +85,8 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
 }
 
 fn main() -> ExitCode {
+    // The workers first, so that they are placed on their cores while the case is read.
+    vivpeak_cli::pool::start();
     let cli = Cli::parse();
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,

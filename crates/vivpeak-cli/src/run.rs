@@ -487,18 +487,13 @@ struct SweepJob<'a> {
     vdp: Option<VanDerPol>,
 }
 
-/// The number of threads a long sweep may use: `VIVPEAK_THREADS` when set to a positive
-/// integer (e.g. 1 when many cases run side by side), else the machine's cores.
+/// The number of threads a run may use (see [`crate::pool::threads`]).
 pub fn threads() -> usize {
-    std::env::var("VIVPEAK_THREADS")
-        .ok()
-        .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0)
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    crate::pool::threads()
 }
 
-/// Scruton numbers per thread below which a sweep stays on one thread (spawning costs
-/// ≈ 0.1 ms; 20 000 envelope solves take ≈ 2 ms).
+/// Scruton numbers per thread below which a sweep stays on one thread (waking a worker of
+/// the pool and collecting its rows cost tens of µs; 20 000 envelope solves take ≈ 2 ms).
 const PER_THREAD: usize = 20_000;
 
 impl SweepJob<'_> {
@@ -510,23 +505,8 @@ impl SweepJob<'_> {
         if threads == 1 {
             return self.run_chunk(list);
         }
-        let chunk = list.len().div_ceil(threads);
-        let parts: Vec<_> = std::thread::scope(|scope| {
-            let handles: Vec<_> = list
-                .chunks(chunk)
-                .skip(1)
-                .map(|c| scope.spawn(move || self.run_chunk(c)))
-                .collect();
-            let first = self.run_chunk(&list[..chunk.min(list.len())]);
-            // A panic in a chunk is a bug: pass it on as it would be on one thread.
-            std::iter::once(first)
-                .chain(
-                    handles
-                        .into_iter()
-                        .map(|h| h.join().unwrap_or_else(|e| std::panic::resume_unwind(e))),
-                )
-                .collect()
-        });
+        let chunks: Vec<&[f64]> = list.chunks(list.len().div_ceil(threads)).collect();
+        let parts = crate::pool::parallel(chunks.len(), threads, |i| self.run_chunk(chunks[i]));
         let mut out = (crate::sweep::Sectional::default(), 0, 0);
         for (rows, e, u) in parts {
             out.0.append(rows);
