@@ -144,13 +144,111 @@ pub fn read_table(
             )));
         }
     }
+    let (values, lines) = match plain_rows(&text, headers.len()) {
+        Some(rows) => rows,
+        None => csv_rows(reader, &text, path, &headers)?,
+    };
+    let columns: HashMap<String, Vec<f64>> = headers.iter().cloned().zip(values).collect();
+    if lines.is_empty() {
+        return Err(InputError(format!(
+            "{}: {what} has a header but no data rows",
+            path.display()
+        )));
+    }
+    Ok(Table {
+        path: path.to_path_buf(),
+        columns,
+        lines,
+    })
+}
+
+/// Columns (in header order) and file lines of the data rows.
+type Rows = (Vec<Vec<f64>>, Vec<usize>);
+
+/// The data rows of a plain numeric CSV file read by hand: no quotes, no carriage returns,
+/// no byte-order mark, every row `columns` finite numbers. `None` for anything else, which
+/// then goes through the csv reader (so its messages are the ones users see); for the files
+/// it accepts, it gives what the csv reader gives (a test compares them). Reading a mode
+/// shape of a few thousand lines took twice as long through the general reader.
+fn plain_rows(text: &str, columns: usize) -> Option<Rows> {
+    if text.starts_with('\u{feff}') || text.bytes().any(|b| b == b'"' || b == b'\r') {
+        return None;
+    }
+    let mut values: Vec<Vec<f64>> = (0..columns)
+        .map(|_| Vec::with_capacity(text.len() / (8 * columns) + 1))
+        .collect();
+    let mut lines = Vec::new();
+    let mut header = true;
+    for (k, line) in text.split('\n').enumerate() {
+        // The csv reader skips empty lines and lines starting with the comment character.
+        if line.is_empty() || line.starts_with('#') {
+            continue;
+        }
+        if header {
+            header = false;
+            if line.split(',').count() != columns {
+                return None;
+            }
+            continue;
+        }
+        let mut fields = line.split(',');
+        for column in values.iter_mut() {
+            let v: f64 = fields.next()?.trim().parse().ok()?;
+            if !v.is_finite() {
+                return None;
+            }
+            column.push(v);
+        }
+        if fields.next().is_some() {
+            return None;
+        }
+        lines.push(k + 1);
+    }
+    Some((values, lines))
+}
+
+/// The data rows through the csv reader (after its header), with errors naming the line.
+fn csv_rows(
+    mut reader: csv::Reader<&[u8]>,
+    text: &str,
+    path: &Path,
+    headers: &[String],
+) -> Result<Rows, InputError> {
     // Columns in header order; one record reused for every row (no allocation per line).
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); headers.len()];
     let mut lines = Vec::new();
     let mut record = csv::StringRecord::new();
+    // The reader's positions are where it began reading a record, before the empty and
+    // comment lines it skipped, and its line numbers do not count comment lines: the
+    // record's file line is found here from the byte position instead, counted on from
+    // the previous record (the records come in order).
+    let mut at = (0usize, 1usize);
+    let mut line_of = |byte: u64| -> usize {
+        let mut byte = (byte as usize).min(text.len());
+        if byte < at.0 {
+            at = (0, 1);
+        }
+        let mut line = at.1
+            + text.as_bytes()[at.0..byte]
+                .iter()
+                .filter(|&&b| b == b'\n')
+                .count();
+        at = (byte, line);
+        loop {
+            let rest = &text[byte..];
+            let Some(end) = rest.find('\n') else { break };
+            let l = rest[..end].trim_end_matches('\r');
+            if !(l.is_empty() || l.starts_with('#')) {
+                break;
+            }
+            byte += end + 1;
+            line += 1;
+        }
+        line
+    };
     loop {
         let more = reader.read_record(&mut record).map_err(|e| {
-            let line = e.position().map_or(0, |p| p.line());
+            let line = e.position().map_or(0, |p| line_of(p.byte()));
             InputError(format!(
                 "{}: line {line}: {}",
                 path.display(),
@@ -160,7 +258,7 @@ pub fn read_table(
         if !more {
             break;
         }
-        let line = record.position().map_or(0, |p| p.line()) as usize;
+        let line = record.position().map_or(0, |p| line_of(p.byte()));
         for ((h, field), column) in headers.iter().zip(record.iter()).zip(values.iter_mut()) {
             let field = field.trim();
             let v: f64 = field.parse().map_err(|_| {
@@ -179,18 +277,7 @@ pub fn read_table(
         }
         lines.push(line);
     }
-    let columns: HashMap<String, Vec<f64>> = headers.iter().cloned().zip(values).collect();
-    if lines.is_empty() {
-        return Err(InputError(format!(
-            "{}: {what} has a header but no data rows",
-            path.display()
-        )));
-    }
-    Ok(Table {
-        path: path.to_path_buf(),
-        columns,
-        lines,
-    })
+    Ok((values, lines))
 }
 
 fn csv_problem(e: &csv::Error) -> String {
@@ -201,5 +288,82 @@ fn csv_problem(e: &csv::Error) -> String {
             format!("has {len} fields but the header has {expected_len}")
         }
         _ => e.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// What the csv reader makes of `text` (header skipped), as `read_table` would.
+    fn by_csv(text: &str, columns: usize) -> Option<Rows> {
+        let mut reader = csv::ReaderBuilder::new()
+            .comment(Some(b'#'))
+            .flexible(false)
+            .from_reader(text.as_bytes());
+        let headers: Vec<String> = reader.headers().ok()?.iter().map(String::from).collect();
+        if headers.len() != columns {
+            return None;
+        }
+        csv_rows(reader, text, Path::new("t.csv"), &headers).ok()
+    }
+
+    #[test]
+    fn the_plain_reader_reads_what_the_csv_reader_reads() {
+        let files = [
+            "x,phi\n0,0\n1.5,0.25\n2,1e-3\n",
+            "# a comment\n\nx,phi\n# another\n0, 0\n\n 1 ,-2.5E+2\n3,4",
+            "x,phi,mass\n0,0,1\n1,0.5,2\n",
+            "a\n1\n2\n\n\n3\n",
+            "x,phi\n+1.,.5\n-0.0,7\n",
+        ];
+        for f in files {
+            let cols = f
+                .lines()
+                .find(|l| !l.is_empty() && !l.starts_with('#'))
+                .map_or(0, |h| h.split(',').count());
+            let plain = plain_rows(f, cols);
+            assert!(plain.is_some(), "{f:?}: the plain reader declined");
+            assert_eq!(plain, by_csv(f, cols), "{f:?}");
+        }
+    }
+
+    #[test]
+    fn lines_are_file_lines_through_the_csv_reader_too() {
+        // Carriage returns send this file through the csv reader; its rows and its errors
+        // name the lines of the file, comments and blank lines counted.
+        let f = "# c\r\nx,phi\r\n# c\r\n\r\n0,1\r\n1,2\r\n";
+        assert_eq!(plain_rows(f, 2), None);
+        assert_eq!(by_csv(f, 2).map(|r| r.1), Some(vec![5, 6]));
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.csv");
+        std::fs::write(&path, "x,phi\r\n# c\r\n0,1\r\n\r\n1,abc\r\n").unwrap();
+        let e = read_table(&path, "t", &["x", "phi"], &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 5: column `phi`: 'abc'"), "{e}");
+        std::fs::write(&path, "x,phi\n# c\n0,1\n\n1,abc\n").unwrap();
+        let e = read_table(&path, "t", &["x", "phi"], &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 5: column `phi`: 'abc'"), "{e}");
+    }
+
+    #[test]
+    fn the_plain_reader_declines_what_it_does_not_handle() {
+        for f in [
+            "x,phi\n0,0\n1,2,3\n",
+            "x,phi\n0\n",
+            "x,phi\n0,abc\n",
+            "x,phi\n0,inf\n",
+            "x,phi\n0,NaN\n",
+            "x,phi\n\"0\",1\n",
+            "x,phi\r\n0,1\r\n",
+            "\u{feff}x,phi\n0,1\n",
+            "x,phi\n  # not a comment\n",
+            "x,phi\n1,\n",
+        ] {
+            assert_eq!(plain_rows(f, 2), None, "{f:?}");
+        }
     }
 }
