@@ -675,6 +675,9 @@ mod property {
             ratio in 0.05..0.5f64, from_above in proptest::bool::ANY,
         ) {
             let level = p0 + ratio * p1;
+            // A damping level must be positive (the structure's damping ratio is level-based):
+            // the ranges above can give p0 + ratio·p1 ≤ 0, which is no record to simulate.
+            prop_assume!(level > 0.05);
             let exact = -c * ratio.ln();
             let env = Envelope::new(p0, vec![Term { p: p1, c }]).unwrap();
             // ρD²/m = 0.05: settles within a few tens of periods.
