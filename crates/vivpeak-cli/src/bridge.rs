@@ -744,15 +744,14 @@ impl RigidSolvers<'_> {
             envelope: self.envelope.as_ref().map(|s| s.peak(level)),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
-                s.iter()
-                    .map(|c| c.peak(level))
-                    .filter(|p| p.amplitude > 0.0)
-                    .max_by(|a, b| a.amplitude.total_cmp(&b.amplitude))
-                    .unwrap_or(Peak {
+                vivpeak::response::rigid::largest_peak(s, level).map_or(
+                    Peak {
                         amplitude: 0.0,
                         tail: Tail::Settles,
                         extrapolated: false,
-                    })
+                    },
+                    |b| b.1,
+                )
             }),
             vdp: self.vdp.as_ref().map(|s| s.peak(level)),
         }

@@ -81,41 +81,20 @@ pub fn describing_function_flexible(
     solvers: &[SteadySolver<SpanAverage<Curve>>],
     level: f64,
 ) -> FlexibleDf {
-    let mut best = FlexibleDf {
-        peak: Peak {
-            amplitude: 0.0,
-            tail: Tail::Settles,
-            extrapolated: false,
+    match super::rigid::largest_peak(solvers, level) {
+        Some((i, peak)) => FlexibleDf {
+            peak,
+            ur_peak: Some(solvers[i].model().model().ur()),
         },
-        ur_peak: None,
-    };
-    // The curves by decreasing bound on their peak: once the bound falls below the best
-    // peak so far, no further curve can beat it, and its root is never solved (most curves'
-    // roots were solved only to lose the maximum). The answer is the plain loop's: the first
-    // curve, in the family's order, with the largest positive peak.
-    let mut order: smallvec::SmallVec<[(f64, usize); 64]> = solvers
-        .iter()
-        .enumerate()
-        .map(|(i, s)| (s.peak_bound(level), i))
-        .collect();
-    order.sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
-    let mut best_index = usize::MAX;
-    for (bound, i) in order {
-        if !(bound >= best.peak.amplitude && bound > 0.0) {
-            break;
-        }
-        let s = &solvers[i];
-        let p = s.peak(level);
-        let a = p.amplitude;
-        if a > 0.0 && (a > best.peak.amplitude || (a == best.peak.amplitude && i < best_index)) {
-            best = FlexibleDf {
-                peak: p,
-                ur_peak: Some(s.model().model().ur()),
-            };
-            best_index = i;
-        }
+        None => FlexibleDf {
+            peak: Peak {
+                amplitude: 0.0,
+                tail: Tail::Settles,
+                extrapolated: false,
+            },
+            ur_peak: None,
+        },
     }
-    best
 }
 
 /// λ = A_max(flexible) / A_max(rigid): `None` unless both are settled finite amplitudes and

@@ -591,6 +591,40 @@ pub struct LockIn {
     pub peak: Peak,
 }
 
+/// The largest positive peak of several solvers at damping `level` (the DF model's maximum
+/// over Ur) and the index of its solver: the first, in order, if several tie; `None` when
+/// no peak is positive. The solvers are visited by decreasing [`SteadySolver::peak_bound`],
+/// and once the bound falls below the best peak so far the rest are skipped unsolved (most
+/// curves' roots were solved only to lose the maximum).
+pub fn largest_peak<M: AeroDamping>(
+    solvers: &[SteadySolver<M>],
+    level: f64,
+) -> Option<(usize, Peak)> {
+    let mut order: smallvec::SmallVec<[(f64, usize); 64]> = solvers
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.peak_bound(level), i))
+        .collect();
+    order.sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
+    let mut best: Option<(usize, Peak)> = None;
+    for (bound, i) in order {
+        let floor = best.map_or(0.0, |b| b.1.amplitude);
+        if !(bound >= floor && bound > 0.0) {
+            break;
+        }
+        let p = solvers[i].peak(level);
+        let a = p.amplitude;
+        let better = match best {
+            None => a > 0.0,
+            Some((j, b)) => a > b.amplitude || (a == b.amplitude && i < j),
+        };
+        if better {
+            best = Some((i, p));
+        }
+    }
+    best
+}
+
 /// The describing-function model of a rigid section at one damping level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescribingFunctionResult {
@@ -860,7 +894,18 @@ mod tests {
             let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
             let level = hmin + t * (hmax - hmin);
             let e = SteadySolver::new(&env).peak(level);
-            let df = describing_function(&family_solvers(&fam), level);
+            let solvers = family_solvers(&fam);
+            let df = describing_function(&solvers, level);
+            // The pruned maximum is the full one, taken from the first curve that reaches it
+            // (several can: e.g. curves above their range at the same top amplitude).
+            let pruned = largest_peak(&solvers, level);
+            prop_assert_eq!(pruned.map_or(0.0, |b| b.1.amplitude), df.peak.amplitude);
+            let first = solvers.iter().position(|s| {
+                let a = s.peak(level).amplitude;
+                a > 0.0 && a == df.peak.amplitude
+            });
+            prop_assert_eq!(pruned.map(|b| b.0), first);
+            prop_assert_eq!(pruned.map(|b| b.1), first.map(|i| solvers[i].peak(level)));
             prop_assert_eq!(e.tail, df.peak.tail);
             prop_assert!((e.amplitude - df.peak.amplitude).abs() <= 1e-10 * (1.0 + df.peak.amplitude),
                 "envelope {} vs DF {}", e.amplitude, df.peak.amplitude);
