@@ -179,7 +179,20 @@ fn plain_rows(text: &str, columns: usize) -> Option<Rows> {
         .collect();
     let mut lines = Vec::new();
     let mut header = true;
-    for (k, line) in text.split('\n').enumerate() {
+    // Lines and fields are cut by plain byte scans (lines of a few tens of bytes: the
+    // general pattern searcher's set-up cost more than the scan).
+    let bytes = text.as_bytes();
+    let mut start = 0;
+    for k in 0.. {
+        if start > bytes.len() {
+            break;
+        }
+        let end = bytes[start..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(bytes.len(), |p| start + p);
+        let line = &text[start..end];
+        start = end + 1;
         // The csv reader skips empty lines and lines starting with the comment character.
         if line.is_empty() || line.starts_with('#') {
             continue;
@@ -191,20 +204,63 @@ fn plain_rows(text: &str, columns: usize) -> Option<Rows> {
             }
             continue;
         }
-        let mut fields = line.split(',');
-        for column in values.iter_mut() {
-            let v: f64 = fields.next()?.trim().parse().ok()?;
+        let lb = line.as_bytes();
+        let mut from = 0;
+        for (j, column) in values.iter_mut().enumerate() {
+            let to = lb[from..]
+                .iter()
+                .position(|&b| b == b',')
+                .map_or(lb.len(), |p| from + p);
+            // As many fields as columns: a comma after each but the last, none after it.
+            if (j + 1 < columns) != (to < lb.len()) {
+                return None;
+            }
+            let v = parse_field(&line[from..to])?;
             if !v.is_finite() {
                 return None;
             }
             column.push(v);
-        }
-        if fields.next().is_some() {
-            return None;
+            from = to + 1;
         }
         lines.push(k + 1);
     }
     Some((values, lines))
+}
+
+/// `field.trim().parse::<f64>()`, with the common plain decimals ("-12.5", "0.877311")
+/// done by hand: their digits as an integer m < 2^53 over 10^k with k ≤ 22 are both exact
+/// in an f64, so one (correctly rounded) division gives the correctly rounded value, the
+/// same as the standard parser's (Clinger's fast path). It was the standard parser's
+/// general machinery, not the arithmetic, that made it most of a mode shape's reading.
+fn parse_field(field: &str) -> Option<f64> {
+    const POW10: [f64; 23] = [
+        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
+        1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
+    ];
+    let b = field.trim_ascii().as_bytes();
+    let (neg, digits) = match b.first() {
+        Some(b'-') => (true, &b[1..]),
+        Some(b'+') => (false, &b[1..]),
+        _ => (false, b),
+    };
+    let (mut m, mut count, mut decimals, mut dot) = (0u64, 0usize, 0usize, false);
+    let mut simple = !digits.is_empty() && digits.len() <= 19;
+    for &c in digits {
+        match c {
+            b'0'..=b'9' if simple => {
+                m = 10 * m + u64::from(c - b'0');
+                count += 1;
+                decimals += usize::from(dot);
+            }
+            b'.' if !dot => dot = true,
+            _ => simple = false,
+        }
+    }
+    if simple && count > 0 && m <= 1 << 53 && decimals < POW10.len() {
+        let v = m as f64 / POW10[decimals];
+        return Some(if neg { -v } else { v });
+    }
+    field.trim().parse().ok()
 }
 
 /// The data rows through the csv reader (after its header), with errors naming the line.
@@ -347,6 +403,63 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 5: column `phi`: 'abc'"), "{e}");
+    }
+
+    #[test]
+    fn fields_parse_as_the_standard_parser_parses_them() {
+        let mut fields: Vec<String> = [
+            "0",
+            "-0",
+            "+1",
+            "1.",
+            ".5",
+            "-.5",
+            " 2.25 ",
+            "0.877311",
+            "-0.003961548",
+            "9007199254740992",
+            "9007199254740993",
+            "1234567890123456789",
+            "0.1",
+            "0.3",
+            "123.456e2",
+            "1E-3",
+            "12345678901234567890",
+            "1.5\u{a0}",
+            "inf",
+            "NaN",
+            ".",
+            "-",
+            "",
+            "1..2",
+            "1-2",
+            "0x10",
+            "١",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+        // and many decimals of every length and scale
+        let mut state = 0x2545_F491_4F6C_DD1Du64;
+        for _ in 0..20_000 {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            let digits = 1 + (state % 19) as usize;
+            let m = state % 10u64.pow(digits as u32);
+            let point = (state >> 40) as usize % (digits + 1);
+            let s = format!("{m:0digits$}");
+            fields.push(format!("{}.{}", &s[..digits - point], &s[digits - point..]));
+        }
+        for f in &fields {
+            let want = f.trim().parse::<f64>().ok();
+            let got = parse_field(f);
+            assert_eq!(
+                got.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "{f:?}: {got:?} vs {want:?}"
+            );
+        }
     }
 
     #[test]

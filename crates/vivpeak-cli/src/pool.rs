@@ -5,8 +5,9 @@
 //! yield or for the load balancer (about a millisecond) before it runs beside it; a run has
 //! several short parallel phases (reading shapes, building tables, solving, printing), and
 //! each lost that millisecond. The pool's workers are started before the case is even read,
-//! each placed on a core of its own where the process may run (Linux), and then sleep
-//! between jobs; waking a sleeping worker takes tens of microseconds.
+//! each kept on a core of its own among those the process may run on, other than the
+//! starting thread's (Linux), and sleep between jobs; waking a sleeping worker takes tens of
+//! microseconds. `VIVPEAK_THREADS=1` runs everything on the calling thread, with no pool.
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Mutex, OnceLock};
@@ -48,7 +49,7 @@ fn pool() -> Option<&'static rayon::ThreadPool> {
             .thread_name(|i| format!("vivpeak-{i}"))
             .start_handler(move |i| {
                 if cores.len() >= 2 {
-                    place(cores[i % cores.len()], &cores);
+                    place(cores[i % cores.len()]);
                 }
             })
             .build()
@@ -120,29 +121,23 @@ fn current_core() -> Option<usize> {
     None
 }
 
-/// Moves the calling thread to `core`, then lets it run on all of `cores` again: the move
-/// places it (the kernel migrates a thread at once when its own core is taken away), and
-/// nothing stays pinned, so that processes running side by side still share the machine.
-/// Best effort: a refusal changes nothing.
+/// Keeps the calling thread (a worker) on `core`. Pinned, because a worker left free is
+/// pulled back beside the thread that wakes it (measured here: a task then took four times
+/// as long, the two sharing one core); the calling thread itself is never pinned, so the
+/// scheduler still places it and other processes as it sees fit. Best effort: a refusal
+/// changes nothing.
 #[cfg(target_os = "linux")]
-fn place(core: usize, cores: &[usize]) {
-    // SAFETY: as above; the sets name cores the process may already use.
+fn place(core: usize) {
+    // SAFETY: as above; the set names one core the process may already use.
     unsafe {
-        let size = std::mem::size_of::<libc::cpu_set_t>();
         let mut one: libc::cpu_set_t = std::mem::zeroed();
         libc::CPU_SET(core, &mut one);
-        if libc::sched_setaffinity(0, size, &one) == 0 {
-            let mut all: libc::cpu_set_t = std::mem::zeroed();
-            for &c in cores {
-                libc::CPU_SET(c, &mut all);
-            }
-            libc::sched_setaffinity(0, size, &all);
-        }
+        libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &one);
     }
 }
 
 #[cfg(not(target_os = "linux"))]
-fn place(_core: usize, _cores: &[usize]) {}
+fn place(_core: usize) {}
 
 #[cfg(test)]
 mod tests {
