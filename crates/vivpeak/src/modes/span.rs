@@ -912,43 +912,64 @@ impl<M: AeroDamping> SpanAverage<M> {
     }
 
     fn nodes_average(&self, a: f64) -> (f64, f64) {
-        let (mut h, mut d) = (0.0, 0.0);
-        let mut add = |nodes: &[(f64, f64)]| {
-            for &(s, w) in nodes {
-                let (hv, dv) = self.held(a * s);
-                h += w * hv;
-                d += w * s * dv;
-            }
-        };
         match self.hold {
             Some((lo, h_lo)) if !self.raw.0.is_empty() => {
                 if a <= 0.0 {
                     return (h_lo, 0.0);
                 }
-                // The hold rule's kink sits at s = lo/a: bins below it are held whole, the
-                // one across it is summed point by point, the others use their nodes.
-                let t = lo / a;
-                let mut held = 0.0;
-                for b in &self.bins {
-                    if b.hi < t {
-                        held += b.weight;
-                    } else if b.lo >= t {
-                        add(&self.nodes[b.nodes.0..b.nodes.1]);
-                    } else {
-                        for k in b.start..b.end {
-                            let s = self.raw.0[k];
-                            if s < t {
-                                held += self.raw.1[k];
-                            } else {
-                                add(&[(s, self.raw.1[k])]);
-                            }
-                        }
-                    }
-                }
-                h += held * h_lo;
+                self.held_average(a, lo, h_lo, |_, s| self.model.h1_and_slope(a * s))
             }
-            _ => add(&self.nodes),
+            _ => {
+                let (mut h, mut d) = (0.0, 0.0);
+                for &(s, w) in &self.nodes {
+                    let (hv, dv) = self.held(a * s);
+                    h += w * hv;
+                    d += w * s * dv;
+                }
+                (h, d)
+            }
         }
+    }
+
+    /// H̄ and dH̄/da at a > 0 under the hold rule (kink at local amplitude `lo`, value
+    /// `h_lo` below it), with the model's value and slope at node n (value s) from `node`.
+    /// The bins are sorted and disjoint: those wholly below the kink s = lo/a come first
+    /// (held whole), then at most one across it (summed point by point), then those above
+    /// it (their nodes, in order). The sums run in the order of a bin-by-bin loop.
+    fn held_average(
+        &self,
+        a: f64,
+        lo: f64,
+        h_lo: f64,
+        node: impl Fn(usize, f64) -> (f64, f64),
+    ) -> (f64, f64) {
+        let (mut h, mut d) = (0.0, 0.0);
+        let t = lo / a;
+        let first = self.bins.partition_point(|b| b.hi < t);
+        let mut held = self.held_weight[first];
+        let mut upper = first;
+        if let Some(b) = self.bins.get(first).filter(|b| b.lo < t) {
+            upper += 1;
+            for k in b.start..b.end {
+                let s = self.raw.0[k];
+                if s < t {
+                    held += self.raw.1[k];
+                } else {
+                    let (hv, dv) = self.held(a * s);
+                    h += self.raw.1[k] * hv;
+                    d += self.raw.1[k] * s * dv;
+                }
+            }
+        }
+        if let Some(b) = self.bins.get(upper) {
+            for n in b.nodes.0..self.nodes.len() {
+                let (s, w) = self.nodes[n];
+                let (hv, dv) = if a * s < lo { (h_lo, 0.0) } else { node(n, s) };
+                h += w * hv;
+                d += w * s * dv;
+            }
+        }
+        h += held * h_lo;
         (h, d)
     }
 
@@ -1229,41 +1250,7 @@ impl<'m> SpanAverage<&'m Envelope> {
         if a <= 0.0 {
             return (h_lo, 0.0);
         }
-        let (mut h, mut d) = (0.0, 0.0);
-        let t = lo / a;
-        // The bins are sorted and disjoint: those wholly below the kink s = t come first
-        // (held whole), then at most one across it (summed point by point), then those
-        // above it (their nodes, in order). The sums run in the order of a bin-by-bin loop.
-        let first = self.bins.partition_point(|b| b.hi < t);
-        let mut held = self.held_weight[first];
-        let mut upper = first;
-        if let Some(b) = self.bins.get(first).filter(|b| b.lo < t) {
-            upper += 1;
-            for k in b.start..b.end {
-                let s = self.raw.0[k];
-                if s < t {
-                    held += self.raw.1[k];
-                } else {
-                    let (hv, dv) = self.held(a * s);
-                    h += self.raw.1[k] * hv;
-                    d += self.raw.1[k] * s * dv;
-                }
-            }
-        }
-        if let Some(b) = self.bins.get(upper) {
-            for n in b.nodes.0..self.nodes.len() {
-                let (s, w) = self.nodes[n];
-                let (hv, dv) = if a * s < lo {
-                    (h_lo, 0.0)
-                } else {
-                    (ev.h[n], ev.d[n])
-                };
-                h += w * hv;
-                d += w * s * dv;
-            }
-        }
-        h += held * h_lo;
-        (h, d)
+        self.held_average(a, lo, h_lo, |n, _| (ev.h[n], ev.d[n]))
     }
 }
 
@@ -1538,7 +1525,11 @@ mod tests {
     /// lowest data amplitude below it.
     fn naive<M: AeroDamping>(shape: &ModeShape, m: &M, a: f64) -> f64 {
         let lo = m.domain().0;
-        let h = |amp: f64| if amp < lo { m.h1(lo) } else { m.h1(amp) };
+        quadrature_average(shape, |amp| if amp < lo { m.h1(lo) } else { m.h1(amp) }, a)
+    }
+
+    /// ∫ h(a|φ|) φ² dx / ∫ φ² dx by the shape's own quadrature in x.
+    fn quadrature_average(shape: &ModeShape, h: impl Fn(f64) -> f64, a: f64) -> f64 {
         let num: f64 = shape
             .weights()
             .iter()
@@ -1742,14 +1733,7 @@ mod tests {
             // ~1e-4 accurate for the steepest of these random envelopes (c1 = 0.001).
             for _ in 0..30 {
                 let a = rng.uniform(0.0, 0.15);
-                let held_env = |amp: f64| env.h1(amp.max(lo));
-                let num: f64 = shape
-                    .weights()
-                    .iter()
-                    .zip(shape.phi())
-                    .map(|(w, p)| w * p * p * held_env(a * p.abs()))
-                    .sum();
-                let e = num / shape.phi2_integral();
+                let e = quadrature_average(&shape, |amp| env.h1(amp.max(lo)), a);
                 assert!(
                     close(held.h1(a), e, 1e-4),
                     "held a={a}: {} vs {e}",
