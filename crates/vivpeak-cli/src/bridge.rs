@@ -30,6 +30,7 @@ use crate::case::Case;
 use crate::data::read_table;
 use crate::diag::positive;
 use crate::diag::{InputError, Source};
+use crate::pool::{parallel, threads};
 use crate::run::Models;
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
@@ -260,7 +261,7 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
             // over the cores; the first error in case order is the one reported, as it
             // would be one mode at a time.
             let load = |i: usize| load_mode(src, dir, i, &list[i], girder_modes.as_deref());
-            parallel(list.len(), crate::run::threads(), load)
+            parallel(list.len(), threads(), load)
                 .into_iter()
                 .collect::<Result<Vec<_>, _>>()?
         }
@@ -633,7 +634,7 @@ pub fn run_bridge(
     let env = models.envelope.as_ref().map(|(e, _)| e);
     let vdp = models.vdp.as_ref().map(|v| v.0);
     let n = bridge.modes.len();
-    let threads = crate::run::threads();
+    let threads = threads();
     // The rigid answers depend on the damping level only, which modes of the same mass and
     // damping ratios share: each distinct level is solved once.
     let mut levels: Vec<u64> = bridge
@@ -756,11 +757,6 @@ impl RigidSolvers<'_> {
             vdp: self.vdp.as_ref().map(|s| s.peak(level)),
         }
     }
-}
-
-/// `f(0..n)` on up to `threads` threads of the run's pool, in order.
-pub(crate) fn parallel<T: Send>(n: usize, threads: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    crate::pool::parallel(n, threads, f)
 }
 
 type EnvSolver<'m> = SteadySolver<SpanAverage<&'m vivpeak::aero::Envelope>>;

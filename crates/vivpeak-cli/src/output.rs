@@ -236,7 +236,7 @@ pub fn render_modes(report: &Report) -> String {
     }
     // Each mode's table is formatted on its own thread (hundreds of rows of numbers each),
     // then joined in case order.
-    let tables = crate::bridge::parallel(names.len(), crate::run::threads(), |k| {
+    let tables = crate::pool::parallel(names.len(), crate::pool::threads(), |k| {
         render_mode(names[k], rows)
     });
     for t in tables {

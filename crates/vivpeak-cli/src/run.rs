@@ -487,11 +487,6 @@ struct SweepJob<'a> {
     vdp: Option<VanDerPol>,
 }
 
-/// The number of threads a run may use (see [`crate::pool::threads`]).
-pub fn threads() -> usize {
-    crate::pool::threads()
-}
-
 /// Scruton numbers per thread below which a sweep stays on one thread (waking a worker of
 /// the pool and collecting its rows cost tens of µs; 20 000 envelope solves take ≈ 2 ms).
 const PER_THREAD: usize = 20_000;
@@ -501,7 +496,7 @@ impl SweepJob<'_> {
     /// over the machine's cores in contiguous chunks when the sweep is long (each chunk
     /// with its own cursor, so the answers do not depend on the split).
     fn run_parallel(&self, list: &[f64]) -> (crate::sweep::Sectional, usize, usize) {
-        let threads = threads().min(list.len() / PER_THREAD).max(1);
+        let threads = crate::pool::threads().min(list.len() / PER_THREAD).max(1);
         if threads == 1 {
             return self.run_chunk(list);
         }
@@ -531,7 +526,9 @@ impl SweepJob<'_> {
                 }
                 _ => (None, None),
             };
-            if peak.is_some_and(|p| p.extrapolated) {
+            let amax = peak.as_ref().and_then(finite_peak);
+            let row_extrapolated = peak.is_some_and(|p| p.extrapolated);
+            if row_extrapolated {
                 extrapolated += 1;
             }
             if peak.is_some_and(|p| p.tail == Tail::Unbounded) {
@@ -543,9 +540,9 @@ impl SweepJob<'_> {
                 rows.push_parts(crate::sweep::RowParts {
                     scruton: sc,
                     level,
-                    amax: peak.as_ref().and_then(finite_peak),
+                    amax,
                     amax_vdp,
-                    extrapolated: peak.is_some_and(|p| p.extrapolated),
+                    extrapolated: row_extrapolated,
                     tail,
                     steady: states.as_ref().map_or(&[], |s| &s.states),
                 });
@@ -554,13 +551,13 @@ impl SweepJob<'_> {
             rows.push(SectionalJson {
                 scruton: sc,
                 level,
-                amax: peak.as_ref().and_then(finite_peak),
+                amax,
                 amax_low: None,
                 amax_high: None,
                 amax_df: finite_peak(&df.peak),
                 ur_peak: df.ur_peak,
                 amax_vdp,
-                extrapolated: peak.is_some_and(|p| p.extrapolated),
+                extrapolated: row_extrapolated,
                 steady: states.map(|s| s.states).unwrap_or_default(),
                 tail,
                 lock_in: Some(
