@@ -28,10 +28,13 @@ pub fn quadrature_weights(x: &[f64]) -> Vec<f64> {
     while i + 2 < n {
         let (h0, h1) = (x[i + 1] - x[i], x[i + 2] - x[i + 1]);
         if h1 <= 2.0 * h0 && h0 <= 2.0 * h1 {
+            // Written in the ratio r = h1/h0 only, so that the weights scale exactly with x
+            // (no h0·h1 to underflow on a grid in 1e-150 m or overflow on one in 1e155).
+            let r = h1 / h0;
             let s = (h0 + h1) / 6.0;
-            w[i] += s * (2.0 - h1 / h0);
-            w[i + 1] += s * (h0 + h1) * (h0 + h1) / (h0 * h1);
-            w[i + 2] += s * (2.0 - h0 / h1);
+            w[i] += s * (2.0 - r);
+            w[i + 1] += s * (1.0 + r) * (1.0 + 1.0 / r);
+            w[i + 2] += s * (2.0 - 1.0 / r);
         } else {
             trap(&mut w, i);
             trap(&mut w, i + 1);
@@ -42,9 +45,10 @@ pub fn quadrature_weights(x: &[f64]) -> Vec<f64> {
         // One interval left over: integrate the quadratic through the last three points over
         // the last interval, unless that would make a weight non-positive.
         let (h0, h1) = (x[i] - x[i - 1], x[i + 1] - x[i]);
-        let c0 = -h1 * h1 * h1 / (6.0 * h0 * (h0 + h1));
-        let c1 = h1 * (h1 + 3.0 * h0) / (6.0 * h0);
-        let c2 = h1 * (2.0 * h1 + 3.0 * h0) / (6.0 * (h0 + h1));
+        let r = h1 / h0;
+        let c0 = -h1 * r * r / (6.0 * (1.0 + r));
+        let c1 = h1 * (r + 3.0) / 6.0;
+        let c2 = h1 * (2.0 * r + 3.0) / (6.0 * (1.0 + r));
         if h1 <= 2.0 * h0 && h0 <= 2.0 * h1 && w[i - 1] + c0 > 0.0 {
             w[i - 1] += c0;
             w[i] += c1;
@@ -86,6 +90,21 @@ mod tests {
             let got = integrate(&x, |x| 1.0 + 2.0 * x - 0.3 * x * x);
             let exact = 7.0 + 49.0 - 0.1 * 343.0;
             assert_relative_eq!(got, exact, max_relative = 1e-12);
+        }
+    }
+
+    /// x enters only through ratios: a grid in 1e-150 m or 1e155 m gives the same weights,
+    /// scaled, to rounding (h0·h1 would underflow or overflow there).
+    #[test]
+    fn weights_scale_with_x_at_any_magnitude() {
+        let x = uneven(2501, 1000.0);
+        let w = quadrature_weights(&x);
+        for scale in [1e-153, 1e-3, 1e3, 1e152] {
+            let xs: Vec<f64> = x.iter().map(|v| v * scale).collect();
+            let ws = quadrature_weights(&xs);
+            for (a, b) in w.iter().zip(&ws) {
+                assert_relative_eq!(b / scale, *a, max_relative = 1e-9);
+            }
         }
     }
 

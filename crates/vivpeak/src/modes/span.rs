@@ -407,8 +407,17 @@ fn bucket_index(s: &[f64]) -> (Vec<u32>, f64) {
     (lut, nb as f64 / top)
 }
 
-/// Two nodes per bin (bins uniform in √s) matching Σ W (s − c)^q, q = 0..3, about the bin
-/// centre c: the two-point Gauss rule of the bin's own weight distribution.
+/// Two nodes per bin (bins uniform in √s) matching the bin's moments Σ W s^q, q = 0..3:
+/// the two-point Gauss rule of the bin's own weight distribution.
+///
+/// The moments are taken about the bin's weighted mean μ (two passes), not a fixed point:
+/// with central moments (m0, 0, m2, m3) the orthogonal quadratic is x² − (m3/m2) x − m2/m0,
+/// whose roots are at least 2σ apart (σ² = m2/m0), so the nodes never coincide and the
+/// weights stay positive. (Raw moments about the bin centre lose every digit of the variance
+/// when a bin holds one tight cluster of s: a mirror-symmetric shape gives pairs of nearly
+/// equal |φ|, an FE export adds 1e-9 of noise; the nodes then coincided and the weights
+/// were ±∞.) A bin whose spread is below 1e-12 of its width is one node at its mean: the
+/// error is then O(σ²), far below any digit that matters.
 fn reduce(s: &[f64], w: &[f64]) -> (Vec<(f64, f64)>, Vec<Bin>) {
     let mut out = Vec::with_capacity(2 * BINS);
     let mut bins = Vec::with_capacity(BINS);
@@ -416,7 +425,6 @@ fn reduce(s: &[f64], w: &[f64]) -> (Vec<(f64, f64)>, Vec<Bin>) {
     for b in 0..BINS {
         let top = ((b + 1) as f64 / BINS as f64).powi(2);
         let bottom = (b as f64 / BINS as f64).powi(2);
-        let c = 0.5 * (top + bottom);
         let start = j;
         while j < s.len() && (s[j] < top || b + 1 == BINS) {
             j += 1;
@@ -424,41 +432,46 @@ fn reduce(s: &[f64], w: &[f64]) -> (Vec<(f64, f64)>, Vec<Bin>) {
         if j == start {
             continue;
         }
-        let mut m = [0.0f64; 4];
-        for k in start..j {
-            let d = s[k] - c;
-            m[0] += w[k];
-            m[1] += w[k] * d;
-            m[2] += w[k] * d * d;
-            m[3] += w[k] * d * d * d;
+        let (ss, ws) = (&s[start..j], &w[start..j]);
+        let m0: f64 = ws.iter().sum();
+        let mean = ss.iter().zip(ws).map(|(s, w)| w * s).sum::<f64>() / m0;
+        // The mean of values within [s_start, s_end−1] lies there too, up to rounding.
+        let mean = mean.clamp(ss[0], ss[ss.len() - 1]);
+        let (mut m2, mut m3) = (0.0f64, 0.0f64);
+        for (s, w) in ss.iter().zip(ws) {
+            let d = s - mean;
+            m2 += w * d * d;
+            m3 += w * d * d * d;
         }
-        let var = m[0] * m[2] - m[1] * m[1];
-        let width = top - bottom;
         let first = out.len();
         let mut bin = Bin {
-            lo: s[start],
-            hi: s[j - 1],
+            lo: ss[0],
+            hi: ss[ss.len() - 1],
             start,
             end: j,
-            weight: m[0],
+            weight: m0,
             nodes: (first, first + 1),
         };
-        if j - start == 1 || var <= 1e-14 * m[0] * m[0] * width * width {
-            out.push((c + m[1] / m[0], m[0]));
+        let var = m2 / m0;
+        let width = top - bottom;
+        if ss.len() == 1 || var.sqrt() <= 1e-12 * width {
+            out.push((mean, m0));
             bins.push(bin);
             continue;
         }
         bin.nodes.1 = first + 2;
         bins.push(bin);
-        // Monic orthogonal quadratic x² + p x + q: its roots are the Gauss nodes.
-        let p = (m[1] * m[2] - m[0] * m[3]) / var;
-        let q = (m[1] * m[3] - m[2] * m[2]) / var;
-        let disc = (0.25 * p * p - q).max(0.0).sqrt();
-        let (x1, x2) = (-0.5 * p - disc, -0.5 * p + disc);
-        let w2 = (m[1] - x1 * m[0]) / (x2 - x1);
-        let w1 = m[0] - w2;
-        out.push((c + x1, w1));
-        out.push((c + x2, w2));
+        // Nodes μ + x with x² − g x − σ² = 0, g = m3/m2 (|g| ≤ the bin's spread).
+        let g = m3 / m2;
+        let disc = (0.25 * g * g + var).sqrt();
+        let (x1, x2) = (0.5 * g - disc, 0.5 * g + disc);
+        // Weights from Σ W x = 0: W1 x1 + W2 x2 = 0, W1 + W2 = m0.
+        let w2 = -x1 / (x2 - x1) * m0;
+        let w1 = m0 - w2;
+        // The nodes lie within the bin's values (Gauss nodes of a distribution on them);
+        // the clamp only guards the sorted order against rounding at the ends.
+        out.push(((mean + x1).clamp(ss[0], ss[ss.len() - 1]), w1));
+        out.push(((mean + x2).clamp(ss[0], ss[ss.len() - 1]), w2));
     }
     // Gauss nodes lie within their bin's values, and the bins are disjoint: the nodes are
     // sorted by s (`first_free_node` relies on it).
@@ -1568,6 +1581,48 @@ mod tests {
 
     fn close(a: f64, b: f64, tol: f64) -> bool {
         (a - b).abs() <= tol * (1.0 + b.abs())
+    }
+
+    /// Mirror-symmetric shapes put pairs of nearly equal |φ| in one bin; an FE export adds
+    /// 1e-9 of noise. The reduced rule stays finite and exact there (it gave ±∞ weights and
+    /// NaN averages when its moments were taken about the bin centre).
+    #[test]
+    fn clustered_bins_give_finite_exact_averages() {
+        let env = Envelope::new(
+            -0.6,
+            vec![
+                Term {
+                    p: 25063.0,
+                    c: 0.0014,
+                },
+                Term { p: 74.7, c: 0.018 },
+            ],
+        )
+        .unwrap();
+        let mut rng = SplitMix64(7);
+        for (k, noise) in [(1usize, 0.0), (1, 1e-9), (2, 1e-7), (3, 1e-9), (1, 1e-5)] {
+            let n = 2001;
+            let x: Vec<f64> = (0..n).map(|i| 1000.0 * i as f64 / (n - 1) as f64).collect();
+            let phi: Vec<f64> = x
+                .iter()
+                .map(|&x| {
+                    (k as f64 * PI * x / 1000.0).sin() * (1.0 + noise * rng.uniform(-1.0, 1.0))
+                })
+                .collect();
+            let shape = ModeShape::new(x, phi).unwrap();
+            let dist = shape.distribution();
+            assert!(dist.nodes().iter().all(|&(s, w)| s.is_finite() && w > 0.0));
+            let sa = SpanAverage::new(&env, &dist);
+            for i in 0..60 {
+                let a = 0.0025 * i as f64;
+                let e = naive(&shape, &env, a);
+                assert!(
+                    close(sa.h1(a), e, 3e-6),
+                    "k={k} noise={noise} a={a}: {} vs {e}",
+                    sa.h1(a)
+                );
+            }
+        }
     }
 
     #[test]
