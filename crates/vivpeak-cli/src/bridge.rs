@@ -42,8 +42,7 @@ use vivpeak::aero::AeroDamping;
 use vivpeak::modes::girder::Girder;
 use vivpeak::modes::{ModeShape, SpanAverage, SpanDistribution, MIN_SHAPE_POINTS};
 use vivpeak::response::flexible::{
-    correction_factor, describing_function_flexible, df_solvers, envelope_solvers, required_level,
-    span_solver,
+    correction_factor, describing_function_flexible, df_solvers, required_level, span_solver,
 };
 use vivpeak::response::rigid::family_solvers;
 use vivpeak::response::{Peak, SteadySolver, Tail};
@@ -629,8 +628,10 @@ pub fn run_bridge(
     case: &Case,
     models: &Models,
     warnings: &mut Vec<String>,
-) -> Option<Vec<ModeJson>> {
-    let bridge = case.bridge.as_ref()?;
+) -> Result<Option<Vec<ModeJson>>, InputError> {
+    let Some(bridge) = case.bridge.as_ref() else {
+        return Ok(None);
+    };
     let env = models.envelope.as_ref().map(|(e, _)| e);
     let vdp = models.vdp.as_ref().map(|v| v.0);
     let n = bridge.modes.len();
@@ -657,17 +658,19 @@ pub fn run_bridge(
     let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
     let mut built = parallel(3 * n + 1, threads, |t| {
         if t == n {
-            let rigid = RigidSolvers {
-                envelope: env.map(SteadySolver::new),
-                df: models.family.as_ref().map(family_solvers),
-                vdp: vdp.map(SteadySolver::new),
-            };
-            return Built::Rigid(
+            let rigid = (|| {
+                Ok(RigidSolvers {
+                    envelope: env.map(SteadySolver::new).transpose()?,
+                    df: models.family.as_ref().map(family_solvers).transpose()?,
+                    vdp: vdp.map(SteadySolver::new).transpose()?,
+                })
+            })();
+            return Built::Rigid(rigid.map(|rigid| {
                 levels
                     .iter()
                     .map(|&l| (l, rigid.peaks(f64::from_bits(l))))
-                    .collect(),
-            );
+                    .collect()
+            }));
         }
         let (kind, i) = if t < n {
             (0, t)
@@ -675,23 +678,32 @@ pub fn run_bridge(
             ((t - 1) / n, (t - 1) % n)
         };
         match kind {
-            0 => Built::Df(models.family.as_ref().map(|f| df_solvers(f, dist(i)))),
-            1 => Built::Env(Box::new(match (env, lo) {
-                (Some(e), Some(lo)) => {
-                    let (held, plain) = envelope_solvers(e, lo, dist(i));
-                    if bridge.hold_envelope {
-                        (Some(held), Some(plain))
-                    } else {
-                        (Some(plain), Some(held))
-                    }
-                }
-                (Some(e), None) => (
-                    Some(SteadySolver::new(SpanAverage::of_envelope(e, dist(i)))),
-                    None,
-                ),
-                _ => (None, None),
-            })),
-            _ => Built::Vdp(Box::new(vdp.map(|v| span_solver(v, dist(i))))),
+            0 => Built::Df(
+                models
+                    .family
+                    .as_ref()
+                    .map(|f| df_solvers(f, dist(i)))
+                    .transpose(),
+            ),
+            1 => Built::Env((|| {
+                let Some(e) = env else {
+                    return Ok(Box::new((None, None)));
+                };
+                // Eq. 12 gives the table held below its data and the one as it is; the
+                // measured boundary (fit = "none") only the held one.
+                let (held, plain) = SpanAverage::of_envelope_model(e, lo, dist(i));
+                let held = SteadySolver::new(held)?;
+                let plain = plain.map(SteadySolver::new).transpose()?;
+                Ok(Box::new(match plain {
+                    Some(plain) if !bridge.hold_envelope => (Some(plain), Some(held)),
+                    plain => (Some(held), plain),
+                }))
+            })()),
+            _ => Built::Vdp(
+                vdp.map(|v| span_solver(v, dist(i)))
+                    .transpose()
+                    .map(Box::new),
+            ),
         }
     })
     .into_iter();
@@ -707,14 +719,15 @@ pub fn run_bridge(
     for t in 0..3 * n + 1 {
         let i = if t < n { t } else { (t + n - 1) % n };
         let m = &mut tables[i];
+        let err = |e| crate::diag::internal(&case.path, e);
         match built.next().expect("one result per task") {
-            Built::Rigid(r) => rigid_peaks = r,
-            Built::Df(x) => m.df = x,
-            Built::Env(pair) => (m.env, m.other_env) = *pair,
-            Built::Vdp(x) => m.vdp = *x,
+            Built::Rigid(r) => rigid_peaks = r.map_err(err)?,
+            Built::Df(x) => m.df = x.map_err(err)?,
+            Built::Env(pair) => (m.env, m.other_env) = *pair.map_err(err)?,
+            Built::Vdp(x) => m.vdp = *x.map_err(err)?,
         }
     }
-    let results: Vec<ModeResult> = parallel(n, threads, |i| {
+    let results: Vec<Result<ModeResult, InputError>> = parallel(n, threads, |i| {
         bridge_mode(
             case,
             models,
@@ -725,16 +738,17 @@ pub fn run_bridge(
         )
     });
     let mut rows = Vec::new();
-    for (r, w) in results {
+    for result in results {
+        let (r, w) = result?;
         rows.extend(r);
         warnings.extend(w);
     }
-    Some(rows)
+    Ok(Some(rows))
 }
 
 /// The rigid-deck solvers of the case's models.
 struct RigidSolvers<'m> {
-    envelope: Option<SteadySolver<&'m vivpeak::aero::Envelope>>,
+    envelope: Option<SteadySolver<&'m vivpeak::aero::EnvelopeModel>>,
     df: Option<Vec<SteadySolver<vivpeak::aero::Curve>>>,
     vdp: Option<SteadySolver<vivpeak::aero::VanDerPol>>,
 }
@@ -759,7 +773,7 @@ impl RigidSolvers<'_> {
     }
 }
 
-type EnvSolver<'m> = SteadySolver<SpanAverage<&'m vivpeak::aero::Envelope>>;
+type EnvSolver<'m> = SteadySolver<SpanAverage<&'m vivpeak::aero::EnvelopeModel>>;
 
 /// The span-average tables of one mode, as solvers.
 struct ModeTables<'m> {
@@ -769,12 +783,13 @@ struct ModeTables<'m> {
     vdp: Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>,
 }
 
-/// One task's tables (or the rigid peaks by damping level).
+/// One task's tables (or the rigid peaks by damping level); an error is a table whose
+/// values are not finite (an internal error).
 enum Built<'m> {
-    Rigid(HashMap<u64, RigidPeaks>),
-    Df(Option<Vec<SteadySolver<SpanAverage<vivpeak::aero::Curve>>>>),
-    Env(Box<(Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)>),
-    Vdp(Box<Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>>),
+    Rigid(vivpeak::error::Result<HashMap<u64, RigidPeaks>>),
+    Df(vivpeak::error::Result<Option<Vec<SteadySolver<SpanAverage<vivpeak::aero::Curve>>>>>),
+    Env(vivpeak::error::Result<Box<(Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)>>),
+    Vdp(vivpeak::error::Result<Box<Option<SteadySolver<SpanAverage<vivpeak::aero::VanDerPol>>>>>),
 }
 
 /// The rows of one mode and its warnings.
@@ -788,7 +803,7 @@ fn bridge_mode(
     mode: &BridgeMode,
     tables: &ModeTables,
     rigid: &HashMap<u64, RigidPeaks>,
-) -> ModeResult {
+) -> Result<ModeResult, InputError> {
     let (air, section) = (&case.air, &case.section);
     let d = section.depth;
     let env = models.envelope.as_ref().map(|(e, _)| e);
@@ -796,6 +811,8 @@ fn bridge_mode(
     let mut warnings = Vec::new();
     let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
     let (flex_env, other_env) = (&tables.env, &tables.other_env);
+    // The measured boundary (fit = "none") is not defined below its data: always held.
+    let hold = bridge.hold_envelope || env.is_some_and(|e| e.eq12().is_none());
     let (flex_df, flex_vdp) = (&tables.df, &tables.vdp);
     let f = mode.omega / (2.0 * PI);
     let lambda_vdp_closed_form = mode.shape.vdp_correction();
@@ -808,9 +825,14 @@ fn bridge_mode(
         (None, Some(st)) => Some([0.8 * f * d / st, 1.2 * f * d / st]),
         _ => None,
     };
-    let req_level = flex_env
-        .as_ref()
-        .and_then(|s| required_level(s, allowable / d));
+    let req_level = match flex_env.as_ref() {
+        Some(s) => {
+            required_level(s, allowable / d).map_err(|e| crate::diag::internal(&case.path, e))?
+        }
+        None => None,
+    };
+    // A level at or below 0 needs no damping at all: the section's own aerodynamic damping
+    // already keeps the peak below the limit (the level is finite here, so max is safe).
     let damping_required =
         req_level.map(|h| (h * air.density * d * d / (2.0 * mode.mass)).max(0.0));
     let mut held_share: f64 = 0.0;
@@ -829,7 +851,7 @@ fn bridge_mode(
         let rv = rigid.vdp;
         let amax = pe.as_ref().and_then(settled);
         let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
-        let (amax_hold, amax_extrapolate) = match (lo, bridge.hold_envelope) {
+        let (amax_hold, amax_extrapolate) = match (lo, hold) {
             (None, _) => (None, amax),
             (Some(_), true) => (amax, amax_other),
             (Some(_), false) => (amax_other, amax),
@@ -869,7 +891,7 @@ fn bridge_mode(
             amax_rigid: pr.as_ref().and_then(settled),
             amax_hold,
             amax_extrapolate,
-            below_data_rule: match (lo, bridge.hold_envelope) {
+            below_data_rule: match (lo, hold) {
                 (None, _) => "none (no data range)",
                 (Some(_), true) => "hold",
                 (Some(_), false) => "extrapolate",
@@ -927,5 +949,5 @@ fn bridge_mode(
             ));
         }
     }
-    (rows, warnings)
+    Ok((rows, warnings))
 }

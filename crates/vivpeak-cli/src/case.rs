@@ -45,6 +45,7 @@ struct RawAero {
     steady: Option<Spanned<String>>,
     peaks: Option<Spanned<String>>,
     terms: Option<Spanned<toml::Value>>,
+    fit: Option<Spanned<String>>,
     envelope: Option<Spanned<RawEnvelope>>,
     vdp: Option<RawVdp>,
     signal: Option<Spanned<Vec<Spanned<crate::signal::RawSignal>>>>,
@@ -83,8 +84,11 @@ struct RawSectional {
 pub struct SteadyData {
     /// Rows (Ur, Sc, A).
     pub rows: Vec<(f64, f64, f64)>,
-    /// The curves built from them, one per Ur.
-    pub family: Family,
+    /// The curves built from them, one per Ur with two or more Scruton numbers.
+    pub family: Option<Family>,
+    /// Rows (Ur, Sc, A) whose Ur has this one steady amplitude only: no curve, but still a
+    /// point (A, Sc·B/(2πD)) below the envelope, which the fit uses.
+    pub singles: Vec<(f64, f64, f64)>,
 }
 
 /// Peak amplitudes measured at several Scruton numbers.
@@ -96,17 +100,46 @@ pub struct PeakData {
     pub ur: Option<Vec<f64>>,
 }
 
+/// `[aero] fit`: how the envelope H1*max(A) is made from the data (docs/fitting.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FitChoice {
+    /// Eq. 12, fitted by least squares (`"least-squares"`, the default) or one-sided
+    /// (`"one-sided"`: nowhere below the data's upper boundary).
+    Eq12(vivpeak::fit::Fit),
+    /// No Eq. 12 (`"none"`): the upper boundary itself, interpolated monotonically.
+    None,
+}
+
+impl FitChoice {
+    /// The name in the case file and the JSON (`envelope.fit`).
+    pub fn name(self) -> &'static str {
+        match self {
+            FitChoice::Eq12(f) => f.name(),
+            FitChoice::None => "none",
+        }
+    }
+}
+
 /// The sources of H1* of a case.
 #[derive(Debug, Clone)]
 pub struct Aero {
     /// A tabulated family H1*(A, K) (`aero.family`).
     pub family: Option<Family>,
+    /// The files as written in the case (`aero.family`, `aero.steady`, `aero.peaks`), for
+    /// messages.
+    pub family_path: Option<PathBuf>,
+    /// See `family_path`.
+    pub steady_path: Option<PathBuf>,
+    /// See `family_path`.
+    pub peaks_path: Option<PathBuf>,
     /// Steady amplitudes (`aero.steady`).
     pub steady: Option<SteadyData>,
     /// Peak amplitudes (`aero.peaks`).
     pub peaks: Option<PeakData>,
     /// Number of Eq. 12 terms to fit (`aero.terms`, default 2).
     pub terms: Terms,
+    /// How the envelope is made from the data (`aero.fit`, a contract key).
+    pub fit: FitChoice,
     /// An envelope given directly (`[aero.envelope]`).
     pub envelope: Option<Envelope>,
     /// A van der Pol model given directly (`[aero.vdp]`).
@@ -149,10 +182,31 @@ impl Case {
     /// Validates case-file text `text` that was read from `path`.
     pub fn parse(path: &Path, text: &str) -> Result<Case, InputError> {
         let src = Source { path, text };
-        let raw: RawCase = toml::from_str(text).map_err(|e| {
-            let msg = e.message().replace("missing field", "missing key");
-            src.error(e.span(), "case file", reword_unknown_field(&msg))
-        })?;
+        // Through serde_path_to_error, so that a value of the wrong type is named by its key
+        // path (`section.width`), not only by its line.
+        let raw: RawCase = toml::Deserializer::parse(text)
+            .map_err(|e| src.error(e.span(), "case file", e.message()).0)
+            .and_then(|de| {
+                serde_path_to_error::deserialize(de).map_err(|e| {
+                    // toml's Spanned<T> is a struct with private field names: not the user's.
+                    let path = e
+                        .path()
+                        .to_string()
+                        .split('.')
+                        .filter(|k| !k.starts_with("$__serde_spanned"))
+                        .collect::<Vec<_>>()
+                        .join(".");
+                    let inner = e.into_inner();
+                    let msg = inner.message().replace("missing field", "missing key");
+                    let key = if path.is_empty() || path == "." {
+                        "case file".to_string()
+                    } else {
+                        path
+                    };
+                    src.error(inner.span(), &key, reword_unknown_field(&msg)).0
+                })
+            })
+            .map_err(InputError)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let air = match raw.air.as_ref().and_then(|a| a.density.as_ref()) {
             Some(d) => Air::new(positive(&src, d, "[air] density")?)
@@ -266,6 +320,7 @@ fn load_aero(
                     &["ur", "scruton", "amplitude"],
                     &[],
                 )?,
+                warnings,
             )
         })
         .transpose()?;
@@ -298,6 +353,24 @@ fn load_aero(
                     Some(t.span()),
                     "[aero] terms",
                     format!("must be 1, 2, 3 or \"auto\", got {other}"),
+                ))
+            }
+        },
+    };
+    let fit = match &ra.fit {
+        None => FitChoice::Eq12(vivpeak::fit::Fit::LeastSquares),
+        Some(f) => match f.get_ref().as_str() {
+            "least-squares" => FitChoice::Eq12(vivpeak::fit::Fit::LeastSquares),
+            "one-sided" => FitChoice::Eq12(vivpeak::fit::Fit::OneSided),
+            "none" => FitChoice::None,
+            other => {
+                return Err(src.error(
+                    Some(f.span()),
+                    "[aero] fit",
+                    format!(
+                        "must be \"least-squares\", \"one-sided\" or \"none\", got \"{}\"",
+                        other.escape_debug()
+                    ),
                 ))
             }
         },
@@ -365,11 +438,22 @@ fn load_aero(
             "no source of H1*: give family, steady, peaks, [[aero.signal]], [aero.envelope] or [aero.vdp]",
         ));
     }
+    if fit == FitChoice::None && ra.terms.is_some() {
+        warnings.push(format!(
+            "{}: [aero] terms is ignored with fit = \"none\" (no Eq. 12 is fitted)",
+            src.path.display()
+        ));
+    }
+    let written = |f: &Option<Spanned<String>>| f.as_ref().map(|f| PathBuf::from(f.get_ref()));
     Ok(Aero {
+        family_path: written(&ra.family),
+        steady_path: written(&ra.steady),
+        peaks_path: written(&ra.peaks),
         family,
         steady,
         peaks,
         terms,
+        fit,
         envelope,
         vdp,
         signal: None,
@@ -445,18 +529,27 @@ fn load_family(t: &Table) -> Result<Family, InputError> {
     Family::new(curves).map_err(|e| InputError(format!("{}: {e}", t.path.display())))
 }
 
-fn load_steady(section: &Section, t: &Table) -> Result<SteadyData, InputError> {
+fn load_steady(
+    section: &Section,
+    t: &Table,
+    warnings: &mut Vec<String>,
+) -> Result<SteadyData, InputError> {
     check_positive(t, "ur", false)?;
     check_positive(t, "scruton", false)?;
     check_positive(t, "amplitude", false)?;
     let (ur, sc, a) = (t.column("ur"), t.column("scruton"), t.column("amplitude"));
+    let mut singles = Vec::new();
     for (u, rows) in groups(t, "ur") {
         if rows.len() < 2 {
-            return Err(t.error_at(
-                rows[0],
-                "ur",
-                format!("Ur = {u} has a single steady amplitude; a curve of H1* needs two or more Scruton numbers"),
+            let i = rows[0];
+            singles.push((ur[i], sc[i], a[i]));
+            warnings.push(format!(
+                "{}: line {}: Ur = {u} has a single steady amplitude: it is an envelope point (A = {}, H1* = Sc·B/(2πD)), not a curve; a curve of H1* (for the DF model) needs two or more Scruton numbers",
+                t.path.display(),
+                t.lines[i],
+                a[i]
             ));
+            continue;
         }
         for (k, &i) in rows.iter().enumerate() {
             if let Some(&j) = rows[..k].iter().find(|&&j| a[j] == a[i]) {
@@ -472,9 +565,20 @@ fn load_steady(section: &Section, t: &Table) -> Result<SteadyData, InputError> {
         }
     }
     let rows: Vec<(f64, f64, f64)> = (0..t.len()).map(|i| (ur[i], sc[i], a[i])).collect();
-    let family = vivpeak::fit::steady_family(section, &rows)
+    let curves: Vec<(f64, f64, f64)> = rows
+        .iter()
+        .copied()
+        .filter(|r| !singles.contains(r))
+        .collect();
+    let family = (!curves.is_empty())
+        .then(|| vivpeak::fit::steady_family(section, &curves))
+        .transpose()
         .map_err(|e| InputError(format!("{}: {e}", t.path.display())))?;
-    Ok(SteadyData { rows, family })
+    Ok(SteadyData {
+        rows,
+        family,
+        singles,
+    })
 }
 
 fn load_peaks(

@@ -9,6 +9,18 @@ use std::path::Path;
 #[error("{0}")]
 pub struct InputError(pub String);
 
+/// A library error that is a defect, not bad input ([`vivpeak::error::Error::is_internal`]),
+/// worded with the case it happened in. `main` exits with status 3 for these (the message
+/// says what to send in); every other error is bad input (status 2).
+pub fn internal(case: &Path, e: vivpeak::error::Error) -> InputError {
+    InputError(format!("{}: {e}", case.display()))
+}
+
+/// Whether the error message is that of an internal error (see [`internal`]).
+pub fn is_internal(message: &str) -> bool {
+    message.contains("internal error: ")
+}
+
 /// A source text with its path, to turn byte spans into line numbers.
 #[derive(Debug, Clone)]
 pub struct Source<'a> {

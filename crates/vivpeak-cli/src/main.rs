@@ -96,8 +96,15 @@ fn main() -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
             }
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
+            let message = format!("{e:#}");
+            eprintln!("error: {message}");
+            // A defect of the tool, not of the input: its own status, so that scripts can
+            // tell the two apart.
+            if vivpeak_cli::diag::is_internal(&message) {
+                ExitCode::from(3)
+            } else {
+                ExitCode::from(2)
+            }
         }
     }
 }

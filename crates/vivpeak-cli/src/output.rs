@@ -75,20 +75,33 @@ pub fn render(report: &Report) -> String {
             ),
             _ => "given in the case file".to_string(),
         };
-        let _ = writeln!(
-            out,
-            "Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})"
-        );
-        let mut t = Table::new(["term", "P", "c"]);
-        t.row(vec!["0".into(), num(Some(e.p0), 6), "".into()]);
-        for (i, term) in e.terms.iter().enumerate() {
-            t.row(vec![
-                (i + 1).to_string(),
-                num(Some(term.p), 6),
-                num(Some(term.c), 6),
-            ]);
+        if let Some(p0) = e.p0 {
+            let how = if e.fit == "one-sided" {
+                format!("{how}, one-sided: nowhere below the data")
+            } else {
+                how
+            };
+            let _ = writeln!(
+                out,
+                "Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})"
+            );
+            let mut t = Table::new(["term", "P", "c"]);
+            t.row(vec!["0".into(), num(Some(p0), 6), "".into()]);
+            for (i, term) in e.terms.iter().enumerate() {
+                t.row(vec![
+                    (i + 1).to_string(),
+                    num(Some(term.p), 6),
+                    num(Some(term.c), 6),
+                ]);
+            }
+            t.render(&mut out);
+        } else {
+            let _ = writeln!(
+                out,
+                "Envelope H1*max(A): the upper boundary of the {} data points, interpolated monotonically (fit = \"none\": no Eq. 12; held below the data, undefined above it)",
+                report.points.len()
+            );
         }
-        t.render(&mut out);
         let _ = writeln!(
             out,
             "  H1*max(0) = {}: no VIV above Sc = {}",

@@ -5,9 +5,10 @@
 //! The [`Report`] is the JSON contract: add fields freely, never rename them.
 
 use crate::case::Case;
+use crate::case::FitChoice;
 use crate::diag::InputError;
 use serde::Serialize;
-use vivpeak::aero::{AeroDamping, Envelope, Family, VanDerPol};
+use vivpeak::aero::{AeroDamping, Envelope, EnvelopeModel, Family, UpperEnvelope, VanDerPol};
 use vivpeak::fit::{self, EnvelopePoint, Source, Terms};
 use vivpeak::response::rigid::States;
 use vivpeak::response::rigid::{describing_function, family_solvers};
@@ -25,17 +26,24 @@ pub struct TermJson {
 /// The envelope used, and how well it fits the data (`"envelope"`).
 #[derive(Debug, Clone, Serialize)]
 pub struct EnvelopeJson {
-    /// P0.
-    pub p0: f64,
-    /// The exponential terms.
+    /// P0 (null with `fit = "none"`: no Eq. 12).
+    pub p0: Option<f64>,
+    /// The exponential terms (empty with `fit = "none"`).
     pub terms: Vec<TermJson>,
+    /// How the envelope was made: "least-squares", "one-sided", "none" (the data's upper
+    /// boundary itself), or "case" (given in `[aero.envelope]`).
+    pub fit: &'static str,
+    /// Standard errors of the fitted parameters and the fit's conditioning (null unless
+    /// fitted).
+    pub uncertainty: Option<UncertaintyJson>,
     /// RMS residual in H1* at the envelope points (null when the envelope was given).
     pub rmse: Option<f64>,
     /// Amplitude range [min, max] of the data (null when given without data).
     pub amplitude_range: Option<[f64; 2]>,
     /// "fit" or "case".
     pub origin: &'static str,
-    /// H1*max(0) = P0 + ΣP_i: no VIV above this damping level.
+    /// H1*max(0) = P0 + ΣP_i: no VIV above this damping level (with `fit = "none"`, H1*max
+    /// at the data's smallest amplitude, where it is held).
     pub h1_at_zero: f64,
     /// RMS error of the amplitudes the fit predicts at the data's damping levels.
     pub rms_amplitude: Option<f64>,
@@ -47,6 +55,29 @@ pub struct EnvelopeJson {
     pub aicc: Vec<AiccJson>,
     /// Where the fit passes furthest below a data point, if it does.
     pub undershoot: Option<UndershootJson>,
+}
+
+/// Standard errors of the Eq. 12 parameters (`envelope.uncertainty`).
+#[derive(Debug, Clone, Serialize)]
+pub struct UncertaintyJson {
+    /// Standard error of P0 (null without spare points).
+    pub p0: Option<f64>,
+    /// Standard errors `{p, c}` of each term, in the order of `terms`.
+    pub terms: Vec<TermErrorJson>,
+    /// Condition number of the fit's Jacobian with unit-norm columns.
+    pub condition: f64,
+    /// Some P_i or c_i is not determined by the data (standard error above its size, or
+    /// condition number above 1e8).
+    pub ill_determined: bool,
+}
+
+/// Standard errors of one term.
+#[derive(Debug, Clone, Serialize)]
+pub struct TermErrorJson {
+    /// Of P_i.
+    pub p: Option<f64>,
+    /// Of c_i.
+    pub c: Option<f64>,
 }
 
 /// AICc of one candidate number of terms.
@@ -202,8 +233,9 @@ pub struct Models {
     pub points: Vec<EnvelopePoint>,
     /// The family of curves for the DF model (family and steady data together).
     pub family: Option<Family>,
-    /// The envelope and its fit, if any.
-    pub envelope: Option<(Envelope, Option<fit::EnvelopeFit>)>,
+    /// The envelope model (Eq. 12, or the upper boundary with `fit = "none"`) and its
+    /// Eq. 12 fit, if any.
+    pub envelope: Option<(EnvelopeModel, Option<fit::EnvelopeFit>)>,
     /// The van der Pol model and its fit residual, if any.
     pub vdp: Option<(VanDerPol, Option<f64>)>,
     /// Bootstrap replicates of the fitted envelope, from the replicates of the identified
@@ -225,8 +257,8 @@ impl Models {
             // A steady curve combined into an identified one enters through the latter.
             curves.extend(
                 s.family
-                    .curves()
                     .iter()
+                    .flat_map(|f| f.curves())
                     .filter(|c| !aero.signal.as_ref().is_some_and(|i| i.replaces(c.ur())))
                     .cloned(),
             );
@@ -249,7 +281,8 @@ impl Models {
             let steady_urs: Vec<f64> = aero
                 .steady
                 .as_ref()
-                .map(|s| s.family.curves().iter().map(|c| c.ur()).collect())
+                .and_then(|s| s.family.as_ref())
+                .map(|f| f.curves().iter().map(|c| c.ur()).collect())
                 .unwrap_or_default();
             // Label each boundary point by the file its maximising curve came from.
             points.extend(
@@ -266,31 +299,56 @@ impl Models {
             );
             Some(fam)
         };
+        if let Some(s) = &aero.steady {
+            // A lone steady amplitude at its Ur is no curve, but still a point below the
+            // envelope (Eq. 11).
+            points.extend(s.singles.iter().map(|&(ur, sc, a)| EnvelopePoint {
+                amplitude: a,
+                h1: case.section.damping_level(sc),
+                source: Source::Steady { ur },
+            }));
+        }
         if let Some(p) = &aero.peaks {
             points.extend(fit::peak_points(&case.section, &p.rows));
         }
-        let fitted = if points.is_empty() || aero.envelope.is_some() {
-            None
-        } else {
-            Some(fit::fit_envelope(&points, aero.terms).map_err(|e| {
-                InputError(format!(
-                    "{}: [aero]: cannot fit Eq. 12 to the {} envelope point(s): {e}",
-                    case.path.display(),
-                    points.len()
-                ))
-            })?)
-        };
-        let envelope = match (&aero.envelope, fitted) {
+        let sources = data_sources(case);
+        let envelope = match (&aero.envelope, aero.fit) {
             // A given envelope wins; the fit's statistics would describe another curve.
-            (Some(e), _) => Some((e.clone(), None)),
-            (None, Some(f)) => Some((f.envelope.clone(), Some(f))),
-            (None, None) => None,
+            (Some(e), _) => Some((EnvelopeModel::Eq12(e.clone()), None)),
+            _ if points.is_empty() => None,
+            (None, FitChoice::None) => {
+                let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.amplitude, p.h1)).collect();
+                let model = EnvelopeModel::boundary(&pts).map_err(|e| {
+                    InputError(format!(
+                        "{}: [aero] fit = \"none\": the {} envelope point(s) of {sources}: {e}",
+                        case.path.display(),
+                        points.len()
+                    ))
+                })?;
+                Some((model, None))
+            }
+            (None, FitChoice::Eq12(kind)) => {
+                let upper = family.as_ref().map(|f| UpperEnvelope::new(f.clone()));
+                let f = fit::fit_envelope_with(&points, aero.terms, kind, upper.as_ref())
+                    .map_err(|e| {
+                        InputError(format!(
+                            "{}: [aero]: cannot fit Eq. 12 to the {} envelope point(s) of {sources}: {e}",
+                            case.path.display(),
+                            points.len()
+                        ))
+                    })?;
+                Some((EnvelopeModel::Eq12(f.envelope.clone()), Some(f)))
+            }
         };
         let vdp = match &aero.vdp {
             Some(v) => Some((*v, None)),
             None if points.len() >= 2 => {
-                let f = fit::fit_van_der_pol(&points)
-                    .map_err(|e| InputError(format!("{}: [aero]: {e}", case.path.display())))?;
+                let f = fit::fit_van_der_pol(&points).map_err(|e| {
+                    InputError(format!(
+                        "{}: [aero]: cannot fit van der Pol to the envelope points of {sources}: {e}",
+                        case.path.display()
+                    ))
+                })?;
                 Some((f.model, Some(f.rms_h1)))
             }
             None => None,
@@ -328,6 +386,27 @@ fn serialize_states<S: serde::Serializer>(states: &[SteadyState], s: S) -> Resul
 
 fn finite_peak(p: &Peak) -> Option<f64> {
     p.amplitude.is_finite().then_some(p.amplitude)
+}
+
+/// The data files the envelope points come from, for messages ("family.csv and peaks.csv").
+fn data_sources(case: &Case) -> String {
+    let a = &case.aero;
+    let mut names: Vec<String> = [
+        ("family", a.family_path.as_ref()),
+        ("steady", a.steady_path.as_ref()),
+        ("peaks", a.peaks_path.as_ref()),
+    ]
+    .into_iter()
+    .filter_map(|(key, p)| p.map(|p| format!("[aero] {key} = {}", p.display())))
+    .collect();
+    if a.signal.is_some() {
+        names.push("[[aero.signal]]".into());
+    }
+    if names.is_empty() {
+        "the case".into()
+    } else {
+        names.join(", ")
+    }
 }
 
 /// Runs the sectional job of `case`.
@@ -369,15 +448,19 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
         .envelope
         .as_ref()
         .filter(|_| case.scruton.is_some() || case.aero.peaks.is_some())
-        .map(|(e, _)| SteadySolver::new(e));
+        .map(|(e, _)| SteadySolver::new(e))
+        .transpose()
+        .map_err(|e| crate::diag::internal(&case.path, e))?;
     let df_solvers = models
         .family
         .as_ref()
         .filter(|_| case.scruton.is_some())
-        .map(family_solvers);
+        .map(family_solvers)
+        .transpose()
+        .map_err(|e| crate::diag::internal(&case.path, e))?;
     let vdp = models.vdp.as_ref().map(|v| v.0);
 
-    let sectional = case.scruton.as_ref().map(|list| {
+    let sectional = case.scruton.as_ref().map(|list| -> Result<_, InputError> {
         let job = SweepJob {
             section,
             env: env_solver.as_ref(),
@@ -385,7 +468,8 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
             vdp,
         };
         let (mut rows, extrapolated, unbounded) = job.run_parallel(list);
-        crate::signal::peak_bands(&models.replicates, &mut rows);
+        crate::signal::peak_bands(&models.replicates, &mut rows)
+            .map_err(|e| crate::diag::internal(&case.path, e))?;
         if extrapolated > 0 {
             let range = models
                 .envelope
@@ -403,8 +487,9 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
                 "{unbounded} Scruton numbers lie below the envelope's limit P0·2πD/B: the envelope predicts unbounded growth there"
             ));
         }
-        rows
-    });
+        Ok(rows)
+    })
+    .transpose()?;
 
     let comparison = case.aero.peaks.as_ref().map(|p| {
         p.rows
@@ -453,7 +538,7 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
         })
         .collect();
 
-    let modes = crate::bridge::run_bridge(case, models, &mut warnings);
+    let modes = crate::bridge::run_bridge(case, models, &mut warnings)?;
     let (identified, records, envelope_band) = match &case.aero.signal {
         Some(i) => {
             warnings.extend(i.warnings.iter().cloned());
@@ -482,7 +567,7 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
 /// The sectional sweep: the models and the section, shared read-only by its threads.
 struct SweepJob<'a> {
     section: &'a vivpeak::section::Section,
-    env: Option<&'a SteadySolver<&'a Envelope>>,
+    env: Option<&'a SteadySolver<&'a EnvelopeModel>>,
     df: Option<&'a [SteadySolver<vivpeak::aero::Curve>]>,
     vdp: Option<VanDerPol>,
 }
@@ -583,12 +668,35 @@ fn vdp_amplitude(v: &VanDerPol, level: f64) -> Option<f64> {
 }
 
 fn envelope_json(
-    e: &Envelope,
+    model: &EnvelopeModel,
     f: Option<&fit::EnvelopeFit>,
     points: &[EnvelopePoint],
     terms: Terms,
     warnings: &mut Vec<String>,
 ) -> EnvelopeJson {
+    let Some(e) = model.eq12() else {
+        return EnvelopeJson {
+            p0: None,
+            terms: Vec::new(),
+            fit: "none",
+            uncertainty: None,
+            rmse: Some(0.0),
+            amplitude_range: model.data_range().map(|(lo, hi)| [lo, hi]),
+            origin: "fit",
+            h1_at_zero: model.at_zero(),
+            rms_amplitude: None,
+            max_relative_amplitude: None,
+            criterion: None,
+            aicc: Vec::new(),
+            undershoot: None,
+        };
+    };
+    if let Some(u) = f.map(|f| &f.uncertainty).filter(|u| u.ill_determined) {
+        warnings.push(format!(
+            "the Eq. 12 parameters are ill-determined by the data (condition number {:.3e}; a standard error exceeds its parameter): the curve may still fit, but its P's and c's mean little on their own — try fewer terms",
+            u.condition
+        ));
+    }
     if let Some(f) = f {
         if let Some((a, dh)) = f.undershoot {
             // In amplitude terms: how much lower than the data the fit predicts (the number a
@@ -629,7 +737,19 @@ fn envelope_json(
         }
     }
     EnvelopeJson {
-        p0: e.p0(),
+        p0: Some(e.p0()),
+        fit: f.map_or("case", |f| f.fit.name()),
+        uncertainty: f.map(|f| UncertaintyJson {
+            p0: f.uncertainty.p0,
+            terms: f
+                .uncertainty
+                .terms
+                .iter()
+                .map(|&(p, c)| TermErrorJson { p, c })
+                .collect(),
+            condition: f.uncertainty.condition,
+            ill_determined: f.uncertainty.ill_determined,
+        }),
         terms: e
             .terms()
             .iter()

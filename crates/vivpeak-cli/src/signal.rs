@@ -459,7 +459,7 @@ pub fn replicate_envelopes(
     // Steady curves not combined with a record: point-resampling replicates of their own.
     let mut resampled: Vec<(Curve, H1Curve)> = Vec::new();
     if let Some(s) = &aero.steady {
-        for c in s.family.curves() {
+        for c in s.family.iter().flat_map(|f| f.curves()) {
             if identified.replaces(c.ur()) {
                 continue;
             }
@@ -500,9 +500,12 @@ pub fn replicate_envelopes(
 
 /// Fills `amax_low`/`amax_high` of the sectional rows from the replicate envelopes (the
 /// bias-corrected, widened band of [`vivpeak::identify::bootstrap::corrected_band`]).
-pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut crate::sweep::Sectional) {
+pub fn peak_bands(
+    replicates: &[vivpeak::aero::Envelope],
+    rows: &mut crate::sweep::Sectional,
+) -> vivpeak::error::Result<()> {
     if replicates.len() < vivpeak::identify::bootstrap::MIN_REPLICATES {
-        return;
+        return Ok(());
     }
     // Each replicate is solved at every row: its own refined sub-grid pays for itself only
     // on long sweeps.
@@ -517,7 +520,7 @@ pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut crate::swee
             Some(g) => vivpeak::response::SteadySolver::with_sub_grid(e, g),
             None => vivpeak::response::SteadySolver::new(e),
         })
-        .collect();
+        .collect::<vivpeak::error::Result<_>>()?;
     let est: Vec<f64> = (0..rows.len())
         .map(|i| rows.amax(i).unwrap_or(f64::NAN))
         .collect();
@@ -551,6 +554,7 @@ pub fn peak_bands(replicates: &[vivpeak::aero::Envelope], rows: &mut crate::swee
         })
         .collect();
     rows.set_bands(bands);
+    Ok(())
 }
 
 /// The JSON rows of the identified curves, the records and the envelope band.

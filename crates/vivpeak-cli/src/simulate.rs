@@ -704,7 +704,12 @@ fn choose(spec: &SimulateSpec, models: &Models) -> Result<(Chosen, String), Inpu
         models
             .envelope
             .as_ref()
-            .map(|(e, _)| (Chosen::Envelope(e.clone()), "envelope".to_string()))
+            .map(|(e, _)| match e {
+                vivpeak::aero::EnvelopeModel::Eq12(e) => Chosen::Envelope(e.clone()),
+                // fit = "none": the measured boundary is one monotone curve.
+                vivpeak::aero::EnvelopeModel::Boundary(c) => Chosen::Curve(c.clone()),
+            })
+            .map(|c| (c, "envelope".to_string()))
     };
     let vdp = || {
         models
@@ -944,8 +949,8 @@ fn algebra<M: AeroDamping>(
     model: M,
     spec: &SimulateSpec,
     level: f64,
-) -> (Option<f64>, Option<f64>) {
-    let solver = SteadySolver::new(model);
+) -> vivpeak::error::Result<(Option<f64>, Option<f64>)> {
+    let solver = SteadySolver::new(model)?;
     // Held at its end values outside the data, H1* makes the amplitude flow there as it
     // does at the nearer end: start the algebra from there.
     let (lo, hi) = solver.model().domain();
@@ -959,7 +964,7 @@ fn algebra<M: AeroDamping>(
         let rate = 0.5 * spec.omega * ratio * solver.model().dh1(a).abs() * a;
         (rate > 0.0).then(|| 1.0 / rate)
     });
-    (a, tau)
+    Ok((a, tau))
 }
 
 /// Runs the `[simulate]` job of `case`, writing the series to `out` when given.
@@ -1022,7 +1027,11 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
                 kernel = "tabulated";
                 table_error = Some(t.max_error());
                 let run = run_tabulated(t, c, spec, air, out)?;
-                (run, algebra(&e, spec, level), e.data_range())
+                (
+                    run,
+                    algebra(&e, spec, level).map_err(|e| crate::diag::internal(&case.path, e))?,
+                    e.data_range(),
+                )
             } else {
                 // Eq. 12 with its exponentials taken from the last ones computed (the same
                 // H1* to rounding, faster), for the usual one to three terms.
@@ -1037,17 +1046,21 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
                         _ => None,
                     }
                     .unwrap_or_else(|| run_model(&e, c, spec, air, out))?;
-                (run, algebra(&e, spec, level), e.data_range())
+                (
+                    run,
+                    algebra(&e, spec, level).map_err(|e| crate::diag::internal(&case.path, e))?,
+                    e.data_range(),
+                )
             }
         }
         Chosen::Upper(u) => (
             run_model(&u, &structure, spec, &case.air, out)?,
-            algebra(&u, spec, level),
+            algebra(&u, spec, level).map_err(|e| crate::diag::internal(&case.path, e))?,
             u.data_range(),
         ),
         Chosen::Curve(c) => (
             run_model(&c, &structure, spec, &case.air, out)?,
-            algebra(&c, spec, level),
+            algebra(&c, spec, level).map_err(|e| crate::diag::internal(&case.path, e))?,
             c.data_range(),
         ),
         Chosen::VanDerPol(v) => {
@@ -1056,7 +1069,7 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             }
             (
                 run_vdp(v, &structure, spec, &case.air, out)?,
-                algebra(v, spec, level),
+                algebra(v, spec, level).map_err(|e| crate::diag::internal(&case.path, e))?,
                 None,
             )
         }

@@ -184,7 +184,8 @@ pub(super) fn run_mode(
         out: Option<&std::path::Path>,
     ) -> Result<ModeRun, InputError> {
         let run = run_model(&hbar, structure, spec, air, out)?;
-        Ok((run, algebra(&hbar, spec, level), hbar.data_range()))
+        let alg = algebra(&hbar, spec, level).map_err(|e| InputError(e.to_string()))?;
+        Ok((run, alg, hbar.data_range()))
     }
     match chosen {
         // As `bridge::run_bridge`: held below the data's smallest amplitude under the
@@ -219,7 +220,9 @@ pub(super) fn run_mode(
             // The true cubic force with ε·∫φ⁴/∫φ² (run_vdp reads the factor from spec),
             // beside the bridge job's span-averaged describing function.
             let run = run_vdp(v, structure, spec, air, out)?;
-            Ok((run, algebra(SpanAverage::new(v, &dist), spec, level), None))
+            let alg = algebra(SpanAverage::new(v, &dist), spec, level)
+                .map_err(|e| crate::diag::internal(&case.path, e))?;
+            Ok((run, alg, None))
         }
     }
 }

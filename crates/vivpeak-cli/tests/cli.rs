@@ -199,6 +199,81 @@ fn a_family_gives_the_df_model_beside_the_envelope() {
         .any(|p| p["source"] == "steady"));
 }
 
+/// The three ways of making the envelope from the Marra peaks: least squares (the
+/// default), one-sided (nowhere below a measured peak: never below it at the points' own
+/// Sc), and none (the peaks themselves, interpolated: each measured peak back exactly).
+#[test]
+fn the_fit_key_chooses_least_squares_one_sided_or_the_data_themselves() {
+    let mut amax = Vec::new();
+    for fit in ["least-squares", "one-sided", "none"] {
+        let d = Dir::valid();
+        d.write(
+            "case.toml",
+            &CASE
+                .replace("terms = 2", &format!("terms = 2\nfit = \"{fit}\""))
+                .replace(
+                    "scruton = [2.0, 10.0, 50.0]",
+                    "scruton = [1.9, 3.3, 6.0, 8.7, 13.0, 21.7, 38.7, 54.4, 78.1]",
+                ),
+        );
+        let out = d.run(&["run", "case.toml", "--json"]);
+        assert_eq!(out.code, 0, "{fit}: {}", out.stderr);
+        let v = json(&out);
+        assert_eq!(v["envelope"]["fit"], fit);
+        let rows = v["sectional"].as_array().unwrap();
+        let measured: Vec<f64> = util::PEAKS
+            .lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
+            .collect();
+        let a: Vec<f64> = rows.iter().map(|r| r["amax"].as_f64().unwrap()).collect();
+        for (got, want) in a.iter().zip(&measured) {
+            match fit {
+                "one-sided" => assert!(*got >= want * (1.0 - 1e-9), "{fit}: {got} < {want}"),
+                "none" => assert!((got - want).abs() <= 1e-6 * want, "{fit}: {got} vs {want}"),
+                _ => assert!((got - want).abs() <= 0.05 * want, "{fit}: {got} vs {want}"),
+            }
+        }
+        if fit == "none" {
+            assert!(v["envelope"]["p0"].is_null());
+            assert_eq!(v["envelope"]["terms"].as_array().unwrap().len(), 0);
+        } else {
+            let u = &v["envelope"]["uncertainty"];
+            assert!(u["condition"].as_f64().unwrap() >= 1.0, "{u}");
+        }
+        amax.push(a);
+    }
+    // One-sided lies on or above least squares' closest curve somewhere.
+    assert!(amax[1].iter().zip(&amax[0]).any(|(o, l)| o > l));
+}
+
+/// A Ur with one steady amplitude is no curve, but still a point of the envelope.
+#[test]
+fn a_single_steady_amplitude_is_an_envelope_point_with_a_warning() {
+    let d = Dir::valid();
+    d.write(
+        "case.toml",
+        &CASE.replace(
+            "peaks = \"peaks.csv\"",
+            "peaks = \"peaks.csv\"\nsteady = \"steady.csv\"",
+        ),
+    )
+    .write("steady.csv", &format!("{}9.1,7.0,0.05\n", util::STEADY));
+    let out = d.run(&["run", "case.toml", "--json"]);
+    assert_eq!(out.code, 0, "{}", out.stderr);
+    assert!(
+        out.stderr
+            .contains("steady.csv: line 7: Ur = 9.1 has a single steady amplitude"),
+        "{}",
+        out.stderr
+    );
+    let v = json(&out);
+    let p = v["points"].as_array().unwrap();
+    assert!(p
+        .iter()
+        .any(|p| p["source"] == "steady" && p["ur"] == 9.1 && p["amplitude"] == 0.05));
+}
+
 /// One malformed input: what to write, and what the error must say.
 struct Bad {
     what: &'static str,
@@ -231,7 +306,19 @@ fn bad_cases() -> Vec<Bad> {
             what: "wrong type",
             file: "case.toml",
             text: b"[section]\nwidth = \"wide\"\ndepth = 0.075\n[aero]\npeaks = \"peaks.csv\"\n",
-            expect: &["case.toml", "line 2", "invalid type"],
+            expect: &["case.toml", "line 2", "section.width", "invalid type"],
+        },
+        Bad {
+            what: "unknown fit",
+            file: "case.toml",
+            text: b"[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\npeaks = \"peaks.csv\"\nfit = \"best\"\n",
+            expect: &["case.toml", "line 6", "[aero] fit", "\"one-sided\"", "\"none\""],
+        },
+        Bad {
+            what: "all H1* zero",
+            file: "family.csv",
+            text: b"ur,amplitude,h1\n8.0,0.01,0.0\n8.0,0.02,0.0\n8.0,0.03,0.0\n9.0,0.01,0.0\n9.0,0.04,0.0\n",
+            expect: &["case.toml", "family.csv", "all H1* values are zero"],
         },
         Bad {
             what: "zero width",

@@ -70,6 +70,7 @@ fn write_records(dir: &Path) {
         |xi0: f64, h: &Envelope, xi: Option<&dyn Fn(f64) -> f64>, a0: f64, dur: f64, seed: u64| {
             let (t, mut y) = eq8(xi0).simulate(|a| h.h1(a), xi, a0, dur, fs);
             let a_s = SteadySolver::new(h)
+                .unwrap()
                 .peak(level(xi.map_or(xi0, |f| f(0.02))))
                 .amplitude;
             add_white_noise(&mut y, 0.01 * a_s * D, seed);
@@ -89,7 +90,7 @@ fn write_records(dir: &Path) {
     let mut s = String::from("ur,scruton,amplitude\n");
     for xi0 in [0.004, 0.0055, 0.007] {
         let sc = 4.0 * PI * MASS * xi0 / (RHO * B * D);
-        let a = SteadySolver::new(&h).peak(level(xi0)).amplitude;
+        let a = SteadySolver::new(&h).unwrap().peak(level(xi0)).amplitude;
         s.push_str(&format!("8.14,{sc:.4},{a:.6}\n"));
     }
     std::fs::write(dir.join("steady.csv"), s).unwrap();
@@ -203,9 +204,10 @@ fn the_example_identifies_h1_with_bands_and_peak_bands() {
         assert!(lo <= a && a <= hi, "Sc {sc}: {lo} {a} {hi}");
         let level = sc * B / (2.0 * PI * D);
         let truth = SteadySolver::new(&t1)
+            .unwrap()
             .peak(level)
             .amplitude
-            .max(SteadySolver::new(&t2).peak(level).amplitude);
+            .max(SteadySolver::new(&t2).unwrap().peak(level).amplitude);
         assert!((a - truth).abs() / truth < 0.03, "Sc {sc}: {a} vs {truth}");
     }
     assert!(r["envelope_band"].as_array().unwrap().len() > 5);
@@ -422,7 +424,10 @@ fn steady_curves_at_other_ur_enter_the_envelope_and_its_band() {
     let mut steady = String::from("ur,scruton,amplitude\n");
     for xi0 in [0.002, 0.003, 0.004, 0.005] {
         let sc = 4.0 * PI * MASS * xi0 / (RHO * B * D);
-        let a = SteadySolver::new(truth_900()).peak(level(xi0)).amplitude;
+        let a = SteadySolver::new(truth_900())
+            .unwrap()
+            .peak(level(xi0))
+            .amplitude;
         steady.push_str(&format!("9.5,{sc},{a}\n"));
     }
     let text = format!(

@@ -55,6 +55,25 @@ pub enum Error {
         /// The amplitude range of the data.
         fitted: (f64, f64),
     },
+    /// A computation produced a number that is not finite from inputs that were checked and
+    /// are: a defect of the library, never an answer. Callers report it as an internal error
+    /// (the command line exits with status 3) with what to send in.
+    #[error("internal error: {what} is not finite ({value}) at A = {amplitude}; please report it with the case and its data files")]
+    NonFinite {
+        /// The quantity (e.g. "H1* of the model").
+        what: &'static str,
+        /// The value found (NaN or ±∞).
+        value: f64,
+        /// The amplitude at which it was found.
+        amplitude: f64,
+    },
+}
+
+impl Error {
+    /// Whether this is a defect of the library rather than of the input.
+    pub fn is_internal(&self) -> bool {
+        matches!(self, Error::NonFinite { .. })
+    }
 }
 
 /// Result alias of the library.

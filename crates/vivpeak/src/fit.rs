@@ -10,7 +10,7 @@
 //! a Levenberg–Marquardt polish. With at most three nonlinear parameters a hand-written LM
 //! is shorter and faster than wrapping a general crate; the linear solves use nalgebra's SVD.
 
-use crate::aero::{AeroDamping, Curve, Envelope, Family, Term, VanDerPol};
+use crate::aero::{AeroDamping, Curve, Envelope, Family, Term, UpperEnvelope, VanDerPol};
 use crate::error::{Error, Result};
 use crate::response::SteadySolver;
 use crate::section::Section;
@@ -120,6 +120,10 @@ pub struct EnvelopeFit {
     pub undershoot: Option<(f64, f64)>,
     /// Amplitude predicted by the fit at each point's level, in the order of the points.
     pub predicted: Vec<f64>,
+    /// Which fit this is.
+    pub fit: Fit,
+    /// Standard errors and conditioning of the parameters.
+    pub uncertainty: Uncertainty,
 }
 
 /// The result of fitting the van der Pol polynomial H1* = c0 + c2 A² to the same points.
@@ -144,6 +148,12 @@ fn check_points(points: &[EnvelopePoint]) -> Result<(Vec<f64>, Vec<f64>)> {
             "need points at two or more different amplitudes, got {}",
             a.len()
         )));
+    }
+    if h.iter().all(|&v| v == 0.0) {
+        return Err(Error::Fit(
+            "all H1* values are zero (no aerodynamic excitation at any amplitude): there is no envelope to fit"
+                .into(),
+        ));
     }
     Ok((a, h))
 }
@@ -227,28 +237,187 @@ fn unconstrained_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64
 /// squares would pair them with huge opposite P's (a derivative in disguise, not Eq. 12).
 const MIN_SCALE_RATIO: f64 = 1.2;
 
-/// Least-squares P's for fixed scales `c` with P_i ≥ 0 for the exponential terms (P0 free):
-/// Eq. 12 as an envelope that falls with amplitude, the shape of every envelope in the paper.
-/// Without the bound, data that Eq. 12 does not suit are met by pairs of nearly equal scales
-/// with huge opposite P's, whose limit P0 then lies above the data (unbounded growth).
-/// The bound is enforced by trying every subset of terms (at most seven for three terms):
-/// exact, and cheap at this size.
-fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
-    let feasible = |p: &[f64]| p[1..].iter().all(|&x| x >= 0.0);
-    if let Some(full) = unconstrained_solve(a, h, c) {
-        if feasible(&full.0) {
-            return Some(full);
+/// Largest size of one signed term within the data, |P_i| e^{−A_min/c_i}, as a multiple of
+/// the spread of the data's H1*: a term larger than that must be cancelled by another one.
+const MAX_TERM_SPREAD: f64 = 10.0;
+
+/// Smallest ratio between the scales of two terms of opposite sign.
+const MIN_OPPOSITE_RATIO: f64 = 2.0;
+
+/// A term must reach this share of the data's H1* spread at two or more distinct amplitudes
+/// of the data: a term felt at one point only fits that point, not the curve.
+const SUPPORT_SHARE: f64 = 0.01;
+
+/// How the P's of Eq. 12 are chosen ([`Fit`] says which fit the caller asked for).
+///
+/// The constraints of a *sensible* Eq. 12, applied to every candidate (docs/fitting.md):
+/// - P_i of either sign (the paper puts no sign on them: a signed pair follows a plateau that
+///   then falls, which a sum of decaying exponentials with P_i ≥ 0, always convex, cannot);
+/// - non-increasing over the data's amplitude range (checked on a grid finer than c_i/4),
+///   unless the data themselves rise there;
+/// - no term larger than [`MAX_TERM_SPREAD`] × the spread of the data within their range
+///   (this is what rules out huge P's that cancel each other or P0), scales at least
+///   [`MIN_SCALE_RATIO`] apart, and terms of opposite sign at least [`MIN_OPPOSITE_RATIO`]
+///   apart (closer, a signed pair is a derivative in disguise);
+/// - every term felt (≥ [`SUPPORT_SHARE`] of the spread) at two or more data amplitudes.
+///
+/// A candidate whose unconstrained least-squares P's break a rule falls back to P_i ≥ 0
+/// (every subset of terms, exact), which is always monotone; the scale search then simply
+/// prefers the best candidate that keeps the rules.
+#[derive(Debug, Clone)]
+struct Rules {
+    /// Whether the fit must be non-increasing over [amin, amax] (false when the data rise).
+    monotone: bool,
+    amax: f64,
+    amin: f64,
+    spread: f64,
+    /// The distinct data amplitudes, sorted.
+    distinct: Vec<f64>,
+    /// One-sided fit: the values the curve must not pass below, (A, H1*).
+    floor: Vec<(f64, f64)>,
+}
+
+impl Rules {
+    fn new(a: &[f64], h: &[f64], floor: Vec<(f64, f64)>) -> Self {
+        let amin = a.iter().copied().fold(f64::INFINITY, f64::min);
+        let amax = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let hmin = h.iter().copied().fold(f64::INFINITY, f64::min);
+        let hmax = h.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        let spread = if hmax > hmin {
+            hmax - hmin
+        } else {
+            hmax.abs().max(1.0)
+        };
+        let mut order: Vec<usize> = (0..a.len()).collect();
+        order.sort_by(|&i, &j| a[i].total_cmp(&a[j]));
+        let mut distinct: Vec<f64> = order.iter().map(|&i| a[i]).collect();
+        distinct.dedup();
+        // The data rise when the upper boundary of the points, read from the largest amplitude
+        // down, climbs by more than 2 % of the spread somewhere: then a monotone fit would
+        // refuse what was measured.
+        let mut best_above = f64::NEG_INFINITY;
+        let mut rise = 0.0f64;
+        for &i in order.iter().rev() {
+            rise = rise.max(best_above - h[i]);
+            best_above = best_above.max(h[i]);
+        }
+        Self {
+            monotone: rise <= 0.02 * spread,
+            amax,
+            amin,
+            spread,
+            distinct,
+            floor,
+        }
+    }
+
+    /// Whether the P's `p` (P0 first) on scales `c` keep the rules; `signed` applies the rules
+    /// that only signed terms can break.
+    fn keeps(&self, p: &[f64], c: &[f64], signed: bool) -> bool {
+        let terms = || c.iter().zip(&p[1..]);
+        for (&ci, &pi) in terms() {
+            if pi == 0.0 {
+                continue;
+            }
+            let at = |x: f64| pi.abs() * (-x / ci).exp();
+            if at(self.amin) > MAX_TERM_SPREAD * self.spread {
+                return false;
+            }
+            let felt = self
+                .distinct
+                .iter()
+                .take_while(|&&x| at(x) >= SUPPORT_SHARE * self.spread)
+                .count();
+            if felt < 2 {
+                return false;
+            }
+        }
+        if signed {
+            // Terms of opposite sign on nearby scales are a derivative in disguise.
+            for (i, (&ci, &pi)) in terms().enumerate() {
+                for (&cj, &pj) in terms().skip(i + 1) {
+                    if pi * pj < 0.0 && (ci / cj).max(cj / ci) < MIN_OPPOSITE_RATIO {
+                        return false;
+                    }
+                }
+            }
+            if self.monotone {
+                // The curve may not climb by more than 1e-6 of the spread anywhere in the
+                // range: n exponentials turn at most n − 1 times, on the scale of the
+                // shortest c, so a grid c/16 apart sees every climb that size.
+                let cmin = c.iter().copied().fold(f64::INFINITY, f64::min);
+                let span = self.amax - self.amin;
+                let n = ((16.0 * span / cmin).ceil() as usize).clamp(64, 4096);
+                let mut low = f64::INFINITY;
+                for k in 0..=n {
+                    let v = eval(p, c, self.amin + span * k as f64 / n as f64);
+                    if v > low + 1e-6 * self.spread {
+                        return false;
+                    }
+                    low = low.min(v);
+                }
+            }
+        }
+        true
+    }
+
+    /// One-sided fit: raises P0 until the curve is nowhere below the floor.
+    fn lift(&self, p: &mut [f64], c: &[f64]) {
+        let deficit = self
+            .floor
+            .iter()
+            .map(|&(x, y)| y - eval(p, c, x))
+            .fold(f64::NEG_INFINITY, f64::max);
+        if deficit > 0.0 {
+            p[0] += deficit;
+        }
+    }
+}
+
+/// Eq. 12 with P's `p` (P0 first) and scales `c`, at `x`.
+fn eval(p: &[f64], c: &[f64], x: f64) -> f64 {
+    p[0] + c
+        .iter()
+        .zip(&p[1..])
+        .map(|(ci, pi)| pi * (-x / ci).exp())
+        .sum::<f64>()
+}
+
+/// The P's for fixed scales `c` under the [`Rules`]: the unconstrained least-squares P's when
+/// they keep the rules, else the best P_i ≥ 0 solution (every subset of terms: exact, and
+/// cheap at this size); for a one-sided fit, then lifted onto the floor. Returns the P's and
+/// the residual sum of squares of what is returned.
+fn linear_solve(a: &[f64], h: &[f64], c: &[f64], rules: &Rules) -> Option<(Vec<f64>, f64)> {
+    let finish = |mut p: Vec<f64>, rss: f64| {
+        if rules.floor.is_empty() {
+            return Some((p, rss));
+        }
+        rules.lift(&mut p, c);
+        let rss = a
+            .iter()
+            .zip(h)
+            .map(|(&x, &y)| (eval(&p, c, x) - y).powi(2))
+            .sum::<f64>();
+        rss.is_finite().then_some((p, rss))
+    };
+    if let Some((p, rss)) = unconstrained_solve(a, h, c) {
+        let signed = p[1..].iter().any(|&x| x < 0.0);
+        if rules.keeps(&p, c, signed) {
+            return finish(p, rss);
         }
     }
     let n = c.len();
     let mut best: Option<(Vec<f64>, f64)> = None;
-    for mask in 1u32..(1 << n) - 1 {
+    for mask in (1u32..1 << n).rev() {
         let kept: Vec<usize> = (0..n).filter(|i| mask >> i & 1 == 1).collect();
         let sub: Vec<f64> = kept.iter().map(|&i| c[i]).collect();
         let Some((p, rss)) = unconstrained_solve(a, h, &sub) else {
             continue;
         };
-        if feasible(&p) && best.as_ref().is_none_or(|b| rss < b.1) {
+        if p[1..].iter().all(|&x| x >= 0.0)
+            && rules.keeps(&p, &sub, false)
+            && best.as_ref().is_none_or(|b| rss < b.1)
+        {
             let mut full = vec![0.0; n + 1];
             full[0] = p[0];
             for (k, &i) in kept.iter().enumerate() {
@@ -257,10 +426,20 @@ fn linear_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
             best = Some((full, rss));
         }
     }
-    best
+    match best {
+        Some((p, rss)) => finish(p, rss),
+        None => {
+            // No term keeps the rules: the constant alone (P0 = the mean).
+            let mean = h.iter().sum::<f64>() / h.len() as f64;
+            let mut p = vec![0.0; n + 1];
+            p[0] = mean;
+            let rss = h.iter().map(|y| (y - mean).powi(2)).sum();
+            finish(p, rss)
+        }
+    }
 }
 
-fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64]) -> Option<Vec<f64>> {
+fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64], rules: &Rules) -> Option<Vec<f64>> {
     let mut sorted = theta.to_vec();
     sorted.sort_by(f64::total_cmp);
     if sorted
@@ -270,33 +449,26 @@ fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64]) -> Option<Vec<f64>> 
         return None;
     }
     let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-    let (p, _) = linear_solve(a, h, &c)?;
+    let (p, _) = linear_solve(a, h, &c, rules)?;
     Some(
         a.iter()
             .zip(h)
-            .map(|(&ai, &hi)| {
-                p[0] + c
-                    .iter()
-                    .zip(&p[1..])
-                    .map(|(ci, pi)| pi * (-ai / ci).exp())
-                    .sum::<f64>()
-                    - hi
-            })
+            .map(|(&ai, &hi)| eval(&p, &c, ai) - hi)
             .collect(),
     )
 }
 
 /// Levenberg–Marquardt on the log-scales θ = ln c of the projected problem, finite-difference
 /// Jacobian, θ kept inside [lo, hi].
-fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64) -> Vec<f64> {
+fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64, rules: &Rules) -> Vec<f64> {
     let n = theta.len();
     let rss = |t: &[f64]| {
-        projected_residuals(a, h, t).map_or(f64::INFINITY, |r| r.iter().map(|x| x * x).sum())
+        projected_residuals(a, h, t, rules).map_or(f64::INFINITY, |r| r.iter().map(|x| x * x).sum())
     };
     let mut f = rss(&theta);
     let mut mu = 1e-3;
     for _ in 0..50 {
-        let Some(r) = projected_residuals(a, h, &theta) else {
+        let Some(r) = projected_residuals(a, h, &theta, rules) else {
             break;
         };
         let step = 1e-6;
@@ -307,8 +479,8 @@ fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64) -> Vec<f6
             tp[j] += step;
             tm[j] -= step;
             let (Some(rp), Some(rm)) = (
-                projected_residuals(a, h, &tp),
-                projected_residuals(a, h, &tm),
+                projected_residuals(a, h, &tp, rules),
+                projected_residuals(a, h, &tm, rules),
             ) else {
                 return theta;
             };
@@ -356,7 +528,13 @@ fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64) -> Vec<f6
 
 /// Best scales for `n` terms: every point of a log-spaced grid of ordered scale tuples is
 /// tried, the best few are polished, and the best polished one is returned with its RSS.
-fn best_scales(a: &[f64], h: &[f64], n: usize, lo: f64, hi: f64) -> Option<(Vec<f64>, f64)> {
+fn best_scales(
+    a: &[f64],
+    h: &[f64],
+    n: usize,
+    (lo, hi): (f64, f64),
+    rules: &Rules,
+) -> Option<(Vec<f64>, f64)> {
     let grid_len = match n {
         1 => 60,
         2 => 28,
@@ -370,7 +548,7 @@ fn best_scales(a: &[f64], h: &[f64], n: usize, lo: f64, hi: f64) -> Option<(Vec<
     for idx in increasing_tuples(grid_len, n) {
         let theta: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
         let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-        if let Some((_, rss)) = linear_solve(a, h, &c) {
+        if let Some((_, rss)) = linear_solve(a, h, &c, rules) {
             starts.push((rss, theta));
         }
     }
@@ -379,9 +557,9 @@ fn best_scales(a: &[f64], h: &[f64], n: usize, lo: f64, hi: f64) -> Option<(Vec<
         .into_iter()
         .take(3)
         .map(|(_, t)| {
-            let t = polish(a, h, t, lo, hi);
+            let t = polish(a, h, t, lo, hi, rules);
             let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
-            let rss = linear_solve(a, h, &c).map_or(f64::INFINITY, |s| s.1);
+            let rss = linear_solve(a, h, &c, rules).map_or(f64::INFINITY, |s| s.1);
             (c, rss)
         })
         .min_by(|x, y| x.1.total_cmp(&y.1))
@@ -404,22 +582,71 @@ fn increasing_tuples(len: usize, n: usize) -> Vec<Vec<usize>> {
     out
 }
 
-fn envelope_from(a: &[f64], h: &[f64], c: &[f64]) -> Result<Envelope> {
-    let (p, _) =
-        linear_solve(a, h, c).ok_or_else(|| Error::Fit("singular least-squares problem".into()))?;
-    // A term held at P = 0 by the bound has no scale worth reporting: leave it out.
+fn envelope_from(a: &[f64], h: &[f64], c: &[f64], rules: &Rules) -> Result<Envelope> {
+    let (p, _) = linear_solve(a, h, c, rules)
+        .ok_or_else(|| Error::Fit("singular least-squares problem".into()))?;
+    // A term held at P = 0 (by the P_i ≥ 0 fallback) has no scale worth reporting: leave it out.
     let mut terms: Vec<Term> = c
         .iter()
         .zip(&p[1..])
-        .filter(|(_, &p)| p > 0.0)
+        .filter(|(_, &p)| p != 0.0)
         .map(|(&c, &p)| Term { p, c })
         .collect();
     terms.sort_by(|x, y| x.c.total_cmp(&y.c));
     Envelope::new(p[0], terms)
 }
 
-/// Fits Eq. 12 to envelope points.
+/// Which Eq. 12 fit (the case file's `[aero] fit`, a contract key).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Fit {
+    /// Least squares in H1* at the envelope points, under the [`Rules`] (the default).
+    #[default]
+    LeastSquares,
+    /// The fit closest to the data that is nowhere below the upper boundary of the curves
+    /// nor below any peak or steady point within the data's amplitude range (checked on a
+    /// fine grid): the envelope model is then conservative against the DF model.
+    OneSided,
+}
+
+impl Fit {
+    /// The name used in the case file and the JSON.
+    pub fn name(self) -> &'static str {
+        match self {
+            Fit::LeastSquares => "least-squares",
+            Fit::OneSided => "one-sided",
+        }
+    }
+}
+
+/// Standard errors of the fitted parameters and the conditioning of the fit.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Uncertainty {
+    /// Standard error of P0 (`None` when there are no spare points: m ≤ 2n + 1).
+    pub p0: Option<f64>,
+    /// Standard errors (of P_i, of c_i) of each term, in the order of the envelope's terms.
+    pub terms: Vec<(Option<f64>, Option<f64>)>,
+    /// Condition number of the Jacobian with unit-norm columns (≥ 1; large: the parameters
+    /// trade against each other and are ill-determined even where the curve is not).
+    pub condition: f64,
+    /// Some P_i or c_i has a standard error above its own size, or the condition number
+    /// exceeds 1e8.
+    pub ill_determined: bool,
+}
+
+/// Fits Eq. 12 to envelope points by least squares (see [`fit_envelope_with`]).
 pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFit> {
+    fit_envelope_with(points, terms, Fit::LeastSquares, None)
+}
+
+/// Fits Eq. 12 to envelope points: the kind of fit `fit`; for [`Fit::OneSided`], `boundary`
+/// is the upper boundary of the family the points came from (if any), which the curve must
+/// not pass below anywhere within the data's amplitude range.
+pub fn fit_envelope_with(
+    points: &[EnvelopePoint],
+    terms: Terms,
+    fit: Fit,
+    boundary: Option<&UpperEnvelope>,
+) -> Result<EnvelopeFit> {
     let (a, h) = check_points(points)?;
     let m = a.len();
     let amin = a.iter().copied().fold(f64::INFINITY, f64::min);
@@ -448,30 +675,48 @@ pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFi
             "{m} points are too few to choose the number of terms (need 5)"
         )));
     }
+    let floor = match fit {
+        Fit::LeastSquares => Vec::new(),
+        Fit::OneSided => floor_points(&a, &h, boundary, (amin, amax), 512),
+    };
+    let rules = Rules::new(&a, &h, floor);
     let mut criterion = Vec::new();
     let mut best: Option<(f64, Vec<f64>)> = None;
     for &n in &candidates {
-        let (c, rss) = best_scales(&a, &h, n, lo, hi)
+        let (c, rss) = best_scales(&a, &h, n, (lo, hi), &rules)
             .ok_or_else(|| Error::Fit("no start converged".into()))?;
         let k = (2 * n + 1) as f64;
         let mf = m as f64;
         let rss_floor = rss.max(1e-300 * mf);
-        let aicc = if mf - k - 1.0 > 0.0 {
-            mf * (rss_floor / mf).ln() + 2.0 * k + 2.0 * k * (k + 1.0) / (mf - k - 1.0)
-        } else {
-            f64::NAN
-        };
-        criterion.push((n, aicc));
-        let better = match &best {
-            None => true,
-            Some((best_aicc, _)) => aicc < *best_aicc,
-        };
-        if better {
-            best = Some((aicc, c));
+        // AICc needs m > k + 1; with fewer points a fixed n is taken without a criterion.
+        let aicc = (mf - k - 1.0 > 0.0)
+            .then(|| mf * (rss_floor / mf).ln() + 2.0 * k + 2.0 * k * (k + 1.0) / (mf - k - 1.0));
+        if let Some(v) = aicc {
+            criterion.push((n, v));
+        }
+        let value = aicc.unwrap_or(f64::INFINITY);
+        if best.as_ref().is_none_or(|(b, _)| value < *b) {
+            best = Some((value, c));
         }
     }
     let (_, c) = best.expect("at least one candidate");
-    let envelope = envelope_from(&a, &h, &c)?.with_data_range(amin, amax);
+    let mut envelope = envelope_from(&a, &h, &c, &rules)?;
+    if fit == Fit::OneSided {
+        // The floor was sampled on a grid; between its samples the curve may still dip below
+        // the boundary: find the largest dip exactly and lift by what is left.
+        let at_points = a
+            .iter()
+            .zip(&h)
+            .map(|(&x, &y)| y - envelope.h1(x))
+            .fold(0.0f64, f64::max);
+        let deficit = boundary
+            .map_or(0.0, |b| largest_deficit(&envelope, b, (amin, amax)))
+            .max(at_points);
+        if deficit > 0.0 {
+            envelope = Envelope::new(envelope.p0() + deficit, envelope.terms().to_vec())?;
+        }
+    }
+    let envelope = envelope.with_data_range(amin, amax);
     let rms_h1 = (a
         .iter()
         .zip(&h)
@@ -487,7 +732,7 @@ pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFi
             initial: 64,
             max: 64,
         },
-    );
+    )?;
     let predicted: Vec<f64> = h.iter().map(|&y| solver.peak(y).amplitude).collect();
     let rms_amplitude = (predicted
         .iter()
@@ -507,6 +752,7 @@ pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFi
         .map(|(&x, &y)| (x, y - envelope.h1(x)))
         .filter(|d| d.1 > 1e-9 * (1.0 + d.1.abs()))
         .max_by(|x, y| x.1.total_cmp(&y.1));
+    let uncertainty = uncertainty(&a, &h, &envelope);
     Ok(EnvelopeFit {
         envelope,
         rms_h1,
@@ -516,7 +762,142 @@ pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFi
         criterion,
         undershoot,
         predicted,
+        fit,
+        uncertainty,
     })
+}
+
+/// What a one-sided fit must not pass below: every data point, and the upper boundary of
+/// the family sampled at `n` amplitudes across the data's range (where a curve covers them).
+fn floor_points(
+    a: &[f64],
+    h: &[f64],
+    boundary: Option<&UpperEnvelope>,
+    (amin, amax): (f64, f64),
+    n: usize,
+) -> Vec<(f64, f64)> {
+    let mut floor: Vec<(f64, f64)> = a.iter().copied().zip(h.iter().copied()).collect();
+    if let Some(b) = boundary {
+        floor.extend(
+            (0..n)
+                .map(|k| amin + (amax - amin) * k as f64 / (n - 1) as f64)
+                .map(|x| (x, b.h1(x)))
+                .filter(|p| p.1.is_finite()),
+        );
+    }
+    floor
+}
+
+/// The largest b(A) − H1*max(A) over [lo, hi] where the boundary b is defined: between two
+/// breaks of b (its knots and crossings) both are smooth, so 16 samples per interval and a
+/// golden-section search around the largest find the maximum to rounding.
+fn largest_deficit(env: &Envelope, b: &UpperEnvelope, (lo, hi): (f64, f64)) -> f64 {
+    let d = |x: f64| {
+        let v = b.h1(x) - env.h1(x);
+        if v.is_finite() {
+            v
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    let mut xs: Vec<f64> = b
+        .monotone_breaks()
+        .into_iter()
+        .filter(|&x| x > lo && x < hi)
+        .collect();
+    xs.push(lo);
+    xs.push(hi);
+    xs.sort_by(f64::total_cmp);
+    xs.dedup();
+    let mut worst = f64::NEG_INFINITY;
+    for w in xs.windows(2) {
+        let (x0, x1) = (w[0], w[1]);
+        let step = (x1 - x0) / 16.0;
+        let (k, v) = (0..=16usize)
+            .map(|k| (k, d(x0 + step * k as f64)))
+            .max_by(|p, q| p.1.total_cmp(&q.1))
+            .expect("17 samples");
+        worst = worst.max(v);
+        let (mut l, mut r) = (
+            x0 + step * k.saturating_sub(1) as f64,
+            x0 + step * (k + 1).min(16) as f64,
+        );
+        const G: f64 = 0.618_033_988_749_894_9;
+        for _ in 0..60 {
+            let (m1, m2) = (r - G * (r - l), l + G * (r - l));
+            if d(m1) >= d(m2) {
+                r = m2;
+            } else {
+                l = m1;
+            }
+        }
+        worst = worst.max(d(0.5 * (l + r)));
+    }
+    worst
+}
+
+/// Standard errors from the Jacobian of Eq. 12 in (P0, P_i, c_i) at the fit, with the
+/// residual variance s² = RSS/(m − k), and the condition number of that Jacobian with its
+/// columns scaled to unit norm (nalgebra's SVD).
+fn uncertainty(a: &[f64], h: &[f64], env: &Envelope) -> Uncertainty {
+    let terms = env.terms();
+    let k = 1 + 2 * terms.len();
+    let m = a.len();
+    let mut jac = DMatrix::zeros(m, k);
+    for (i, &x) in a.iter().enumerate() {
+        jac[(i, 0)] = 1.0;
+        for (j, t) in terms.iter().enumerate() {
+            let e = (-x / t.c).exp();
+            jac[(i, 1 + 2 * j)] = e;
+            jac[(i, 2 + 2 * j)] = t.p * x / (t.c * t.c) * e;
+        }
+    }
+    let norms: Vec<f64> = (0..k).map(|j| jac.column(j).norm()).collect();
+    let mut scaled = jac.clone();
+    for (j, &nj) in norms.iter().enumerate() {
+        if nj > 0.0 {
+            scaled.column_mut(j).scale_mut(1.0 / nj);
+        }
+    }
+    let sv = scaled.clone().svd(false, false).singular_values;
+    let smax = sv.iter().copied().fold(0.0f64, f64::max);
+    let smin = sv.iter().copied().fold(f64::INFINITY, f64::min);
+    let condition = if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    };
+    let rss: f64 = a
+        .iter()
+        .zip(h)
+        .map(|(&x, &y)| (env.h1(x) - y).powi(2))
+        .sum();
+    // Covariance of the scaled parameters, then back to the parameters' own units.
+    let se: Vec<Option<f64>> = match (m > k, (scaled.transpose() * &scaled).try_inverse()) {
+        (true, Some(inv)) => {
+            let s2 = rss / (m - k) as f64;
+            (0..k)
+                .map(|j| {
+                    let v = s2 * inv[(j, j)];
+                    (v.is_finite() && v >= 0.0 && norms[j] > 0.0).then(|| v.sqrt() / norms[j])
+                })
+                .collect()
+        }
+        _ => vec![None; k],
+    };
+    let term_se: Vec<(Option<f64>, Option<f64>)> = (0..terms.len())
+        .map(|j| (se[1 + 2 * j], se[2 + 2 * j]))
+        .collect();
+    let loose = terms
+        .iter()
+        .zip(&term_se)
+        .any(|(t, (sp, sc))| sp.is_some_and(|e| e > t.p.abs()) || sc.is_some_and(|e| e > t.c));
+    Uncertainty {
+        p0: se[0],
+        terms: term_se,
+        condition,
+        ill_determined: loose || condition > 1e8,
+    }
 }
 
 /// Fits the van der Pol describing function H1* = c0 + c2 A² (h0 = c0, ε = −4c2/c0) to the
@@ -624,10 +1005,73 @@ mod tests {
         assert!(steady_family(&s, &[(8.0, 10.0, 0.03), (8.0, 20.0, 0.03)]).is_err());
     }
 
+    /// A plateau that then falls (logistic), as H1*(A) identified from real sections often is:
+    /// concave where it turns, which a sum of decaying exponentials with P_i ≥ 0 (convex)
+    /// cannot follow.
+    fn plateau(x: f64) -> f64 {
+        12.0 / (1.0 + ((x - 0.04) / 0.012).exp()) - 1.0
+    }
+
+    fn plateau_points(n: usize) -> Vec<EnvelopePoint> {
+        (0..n)
+            .map(|i| {
+                let x = 0.005 + 0.075 * i as f64 / (n - 1) as f64;
+                EnvelopePoint {
+                    amplitude: x,
+                    h1: plateau(x),
+                    source: Source::Peak { scruton: 0.0 },
+                }
+            })
+            .collect()
+    }
+
     #[test]
-    fn the_fitted_terms_are_never_negative() {
-        // Data with a hump Eq. 12 cannot follow: without the bound, least squares pairs two
-        // nearly equal scales with huge opposite P's.
+    fn signed_terms_follow_a_plateau_then_fall() {
+        let p = plateau_points(30);
+        let fit = fit_envelope(&p, Terms::Auto).unwrap();
+        let e = &fit.envelope;
+        assert!(e.terms().iter().any(|t| t.p < 0.0), "{e:?}");
+        // Judged by the amplitudes it predicts at the points' own levels (docs/model.md),
+        // over the steep part of the fall (on the plateau and on the flat tail |dH1*/dA| → 0
+        // and any error in H1* is an unbounded error in A).
+        let worst = p
+            .iter()
+            .zip(&fit.predicted)
+            .filter(|(q, _)| q.amplitude > 0.03 && q.amplitude < 0.06)
+            .map(|(q, a)| ((a - q.amplitude) / q.amplitude).abs())
+            .fold(0.0f64, f64::max);
+        assert!(worst < 0.05, "worst {worst}: {e:?} {:?}", fit.criterion);
+        // Non-increasing over the data (to 1e-6 of its spread of 12).
+        let mut low = f64::INFINITY;
+        for k in 0..=20_000 {
+            let x = 0.005 + 0.075 * k as f64 / 20_000.0;
+            assert!(e.h1(x) <= low + 2e-5, "rises at {x}: {e:?}");
+            low = low.min(e.h1(x));
+        }
+        // The P_i ≥ 0 fit of the past (one decaying exponential family) missed by far more.
+        let mut convex = f64::INFINITY;
+        for c in [0.01, 0.02, 0.04, 0.08] {
+            let (a, h): (Vec<f64>, Vec<f64>) = p.iter().map(|q| (q.amplitude, q.h1)).unzip();
+            let rules = Rules::new(&a, &h, Vec::new());
+            if let Some((pp, _)) = linear_solve(&a, &h, &[c], &rules) {
+                if pp[1] >= 0.0 {
+                    let rss: f64 = a
+                        .iter()
+                        .zip(&h)
+                        .map(|(&x, &y)| (eval(&pp, &[c], x) - y).powi(2))
+                        .sum();
+                    convex = convex.min(rss);
+                }
+            }
+        }
+        let rss: f64 = p.iter().map(|q| (e.h1(q.amplitude) - q.h1).powi(2)).sum();
+        assert!(rss < 0.25 * convex, "signed rss {rss} vs convex {convex}");
+    }
+
+    #[test]
+    fn the_rules_keep_signed_fits_sensible() {
+        // Data with a hump Eq. 12 cannot follow: unconstrained least squares pairs two nearly
+        // equal scales with huge opposite P's.
         let a: Vec<f64> = (0..20).map(|i| 0.004 + 0.0018 * i as f64).collect();
         let p: Vec<EnvelopePoint> = a
             .iter()
@@ -637,15 +1081,91 @@ mod tests {
                 source: Source::Peak { scruton: 0.0 },
             })
             .collect();
+        let hs: Vec<f64> = p.iter().map(|q| q.h1).collect();
+        let spread = hs.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+            - hs.iter().copied().fold(f64::INFINITY, f64::min);
         for terms in [Terms::Fixed(2), Terms::Fixed(3), Terms::Auto] {
             let fit = fit_envelope(&p, terms).unwrap();
-            assert!(
-                fit.envelope.terms().iter().all(|t| t.p > 0.0),
-                "{:?}",
-                fit.envelope
-            );
-            // A falling envelope: its limit lies below every data point.
-            assert!(fit.envelope.p0() < p.iter().map(|q| q.h1).fold(f64::INFINITY, f64::min));
+            let t = fit.envelope.terms();
+            for q in t {
+                assert!(
+                    q.p.abs() * (-a[0] / q.c).exp() <= MAX_TERM_SPREAD * spread * (1.0 + 1e-12),
+                    "{:?}",
+                    fit.envelope
+                );
+            }
+            for w in t.windows(2) {
+                assert!(w[1].c / w[0].c >= MIN_SCALE_RATIO * (1.0 - 1e-9), "{t:?}");
+            }
+            // No unbounded growth at a level the data reach.
+            assert!(fit.envelope.p0() < hs.iter().copied().fold(f64::INFINITY, f64::min) + 1e-9);
+        }
+    }
+
+    #[test]
+    fn a_one_sided_fit_is_nowhere_below_the_boundary_or_the_points() {
+        // Three crossing curves; their upper boundary is what the DF model can reach.
+        let curve = |ur: f64, shift: f64, scale: f64| {
+            let a: Vec<f64> = (0..15).map(|i| 0.006 + 0.005 * i as f64).collect();
+            let h = a.iter().map(|&x| scale * plateau(x - shift)).collect();
+            Curve::new(ur, a, h).unwrap()
+        };
+        let fam = Family::new(vec![
+            curve(8.0, -0.01, 0.8),
+            curve(8.5, 0.0, 1.0),
+            curve(9.0, 0.012, 0.7),
+        ])
+        .unwrap();
+        let pts = boundary_points(&fam, false);
+        let upper = UpperEnvelope::new(fam);
+        let ls = fit_envelope(&pts, Terms::Fixed(2)).unwrap();
+        let one = fit_envelope_with(&pts, Terms::Fixed(2), Fit::OneSided, Some(&upper)).unwrap();
+        assert_eq!(one.fit, Fit::OneSided);
+        let (lo, hi) = one.amplitude_range;
+        let mut ls_below = false;
+        for k in 0..=20_000 {
+            let x = lo + (hi - lo) * k as f64 / 20_000.0;
+            let b = upper.h1(x);
+            if b.is_finite() {
+                assert!(
+                    one.envelope.h1(x) >= b - 1e-9 * b.abs().max(1.0),
+                    "below at {x}"
+                );
+                ls_below |= ls.envelope.h1(x) < b - 1e-6;
+            }
+        }
+        assert!(one.undershoot.is_none(), "{:?}", one.undershoot);
+        // The least-squares fit does pass below (else this test would show nothing).
+        assert!(ls_below);
+        // Closest to the data among such curves: not far above the least-squares one.
+        assert!(
+            one.rms_h1 < 3.0 * ls.rms_h1 + 0.05,
+            "{} vs {}",
+            one.rms_h1,
+            ls.rms_h1
+        );
+    }
+
+    #[test]
+    fn uncertainty_flags_a_fit_the_data_cannot_determine() {
+        let one = Envelope::new(-0.2, vec![Term { p: 30.0, c: 0.015 }]).unwrap();
+        let a: Vec<f64> = (0..12).map(|i| 0.005 + 0.006 * i as f64).collect();
+        let mut p = pts(&one, &a);
+        for (i, q) in p.iter_mut().enumerate() {
+            q.h1 += 0.01 * if i % 3 == 0 { 1.0 } else { -0.5 };
+        }
+        let fit = fit_envelope(&p, Terms::Fixed(1)).unwrap();
+        let u = &fit.uncertainty;
+        assert!(!u.ill_determined, "{u:?}");
+        let (sp, sc) = u.terms[0];
+        assert!(
+            sp.unwrap() < 0.05 * 30.0 && sc.unwrap() < 0.05 * 0.015,
+            "{u:?}"
+        );
+        // Three terms on one-term data: the extra parameters trade against each other.
+        let fit3 = fit_envelope(&p, Terms::Fixed(3)).unwrap();
+        if fit3.envelope.terms().len() > 1 {
+            assert!(fit3.uncertainty.ill_determined, "{:?}", fit3.uncertainty);
         }
     }
 

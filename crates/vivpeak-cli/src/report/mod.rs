@@ -232,8 +232,15 @@ fn intro(case: &Case, report: &Report) -> String {
 fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
     let mut out = Vec::new();
     let mut models = String::new();
-    if let Some(e) = &report.envelope {
-        let mut rows = vec![vec!["P0".to_string(), num(Some(e.p0), 6), String::new()]];
+    if report.envelope.as_ref().is_some_and(|e| e.p0.is_none()) {
+        let _ = write!(
+            models,
+            "<p>Envelope H1*max(A): the upper boundary of the {} data points, interpolated monotonically (fit = \"none\": no Eq. 12; held below the data, undefined above it).</p>",
+            report.points.len()
+        );
+    }
+    if let Some((e, p0)) = report.envelope.as_ref().and_then(|e| e.p0.map(|p| (e, p))) {
+        let mut rows = vec![vec!["P0".to_string(), num(Some(p0), 6), String::new()]];
         for (i, t) in e.terms.iter().enumerate() {
             rows.push(vec![
                 format!("term {}", i + 1),

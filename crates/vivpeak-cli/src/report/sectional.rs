@@ -128,8 +128,13 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
             Style::Markers,
         ));
     }
-    if let Some((e, _)) = &models.envelope {
-        let s = SteadySolver::new(e);
+    // The solvers were built once already by `run` on the same models, which would have
+    // stopped on a non-finite table: here they cannot fail.
+    if let Some(s) = models
+        .envelope
+        .as_ref()
+        .and_then(|(e, _)| SteadySolver::new(e).ok())
+    {
         series.push(Series::new(
             "envelope model (Eq. 12)",
             grid.iter()
@@ -138,8 +143,7 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
             Style::Line,
         ));
     }
-    if let Some(f) = &models.family {
-        let solvers = family_solvers(f);
+    if let Some(solvers) = models.family.as_ref().and_then(|f| family_solvers(f).ok()) {
         series.push(Series::new(
             "describing-function model",
             grid.iter()

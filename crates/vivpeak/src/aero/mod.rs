@@ -5,10 +5,12 @@
 //! know nothing else about the model.
 
 mod envelope;
+mod model;
 mod tabulated;
 mod vdp;
 
 pub use envelope::{Envelope, Term};
+pub use model::EnvelopeModel;
 pub use tabulated::{Curve, Family, UpperEnvelope};
 pub use vdp::VanDerPol;
 

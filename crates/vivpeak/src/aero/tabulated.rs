@@ -21,6 +21,14 @@ pub struct Curve {
 }
 
 impl Curve {
+    /// A curve through the points without a reduced speed of its own (`ur()` is 0): the
+    /// upper boundary of a family taken as one curve ([`super::EnvelopeModel::Boundary`]).
+    pub(crate) fn unlabelled(amplitudes: Vec<f64>, h1: Vec<f64>) -> Result<Self> {
+        let mut c = Self::new(1.0, amplitudes, h1)?;
+        c.ur = 0.0;
+        Ok(c)
+    }
+
     /// A curve at reduced speed `ur` through the points (`amplitudes[i]`, `h1[i]`).
     /// Amplitudes must be finite, non-negative and strictly increasing; at least two points.
     pub fn new(ur: f64, amplitudes: Vec<f64>, h1: Vec<f64>) -> Result<Self> {

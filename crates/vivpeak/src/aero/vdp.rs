@@ -24,7 +24,13 @@ impl VanDerPol {
     }
 
     /// The model H1* = c0 + c2 A² written in van der Pol form: h0 = c0, ε = −4 c2 / c0.
+    /// `c0 = 0` has no van der Pol form (ε = −4c2/c0 is undefined): refused with that reason.
     pub fn from_polynomial(c0: f64, c2: f64) -> Result<Self> {
+        if c0 == 0.0 || !(c0.is_finite() && c2.is_finite()) {
+            return Err(crate::error::Error::Fit(format!(
+                "the van der Pol polynomial H1* = c0 + c2 A² has c0 = {c0}, c2 = {c2}: with c0 = 0 (no self-excitation at small amplitude) ε = −4c2/c0 is undefined"
+            )));
+        }
         Self::new(c0, -4.0 * c2 / c0)
     }
 

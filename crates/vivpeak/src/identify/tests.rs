@@ -69,6 +69,7 @@ fn noisy(xi0: f64, a0: f64, duration: f64, fs: f64, seed: u64) -> Record {
 /// The true steady amplitude at ξ0 (Eq. 11 on the true curve).
 fn steady(xi0: f64) -> f64 {
     SteadySolver::new(truth())
+        .unwrap()
         .peak(SETUP.h1_per_damping() * xi0)
         .amplitude
 }
@@ -107,7 +108,7 @@ fn coverage(c: &H1Curve) -> (usize, usize) {
 fn peak_error(c: &H1Curve) -> f64 {
     let e = truth();
     let curve = c.curve(8.14).unwrap();
-    let solver = SteadySolver::new(&curve);
+    let solver = SteadySolver::new(&curve).unwrap();
     let (lo, hi) = (c.amplitudes[0], c.amplitudes[c.amplitudes.len() - 1]);
     let mut worst: f64 = 0.0;
     for k in 1..10 {

@@ -22,7 +22,7 @@
 //! it is, and [`SpanAverage::below_data_excess`] says how much its extrapolation adds.
 
 use super::ModeShape;
-use crate::aero::{AeroDamping, Curve, Envelope, SubGrid, UpperEnvelope};
+use crate::aero::{AeroDamping, Curve, Envelope, EnvelopeModel, SubGrid, UpperEnvelope};
 use std::sync::Arc;
 
 /// The φ²-weighted distribution of s = |φ| over the deck: W_j = w_j φ_j² / Σ w φ² with the
@@ -915,6 +915,27 @@ impl<M: AeroDamping> SpanAverage<M> {
         &self.model
     }
 
+    /// The same table with its model replaced by `f(model)`, which must be the same function
+    /// of A (e.g. the model wrapped in [`crate::aero::EnvelopeModel`]): the table is kept,
+    /// and the new model serves the evaluations beyond it.
+    pub fn map_model<N: AeroDamping>(self, f: impl FnOnce(M) -> N) -> SpanAverage<N> {
+        SpanAverage {
+            model: f(self.model),
+            hold: self.hold,
+            nodes: self.nodes,
+            bins: self.bins,
+            held_weight: self.held_weight,
+            raw: self.raw,
+            grid: self.grid,
+            values: self.values,
+            slopes: self.slopes,
+            breaks: self.breaks,
+            domain: self.domain,
+            data_lo: self.data_lo,
+            s_sorted_share: self.s_sorted_share,
+        }
+    }
+
     /// The model with the hold rule: H(lo) below its lowest amplitude, slope 0 there.
     #[inline]
     fn held(&self, amp: f64) -> (f64, f64) {
@@ -1061,19 +1082,32 @@ impl<M: AeroDamping> SpanAverage<M> {
         if a > self.domain.1 {
             return Some(f64::NEG_INFINITY);
         }
+        // A NaN anywhere is kept (f64::max would skip it and report a level that was never
+        // computed); the caller turns it into an error.
+        let nan_max = |x: f64, y: f64| {
+            if x.is_nan() || y.is_nan() {
+                f64::NAN
+            } else {
+                x.max(y)
+            }
+        };
         let mut best = self.h1(a);
         for &b in self.breaks.iter().filter(|&&b| b > a) {
-            best = best.max(self.h1(b));
+            best = nan_max(best, self.h1(b));
         }
         if self.domain.1.is_infinite() {
             let top = self.grid[self.grid.len() - 1].max(a);
             let (h_top, d_top) = self.nodes_average(top);
+            best = nan_max(best, h_top);
             if d_top > 0.0 {
                 // Rising beyond the table: follow it outwards while it rises.
                 let mut x = top;
                 let mut h = h_top;
                 for _ in 0..200 {
                     let next = self.nodes_average(2.0 * x).0;
+                    if next.is_nan() {
+                        return Some(f64::NAN);
+                    }
                     if !next.is_finite() || next <= h {
                         break;
                     }
@@ -1083,7 +1117,7 @@ impl<M: AeroDamping> SpanAverage<M> {
                         return None;
                     }
                 }
-                best = best.max(h);
+                best = nan_max(best, h);
             }
         }
         Some(best)
@@ -1465,6 +1499,33 @@ fn exp_kernel<const FMA: bool>(xs: &mut [f64]) {
     // A plain loop without branches, which the compiler vectorises.
     for v in xs.iter_mut() {
         *v = one::<FMA>(*v);
+    }
+}
+
+impl<'m> SpanAverage<&'m EnvelopeModel> {
+    /// The span averages of an envelope model over a mode. For Eq. 12 with a data range
+    /// starting at `lo`: (held below `lo`, as it is), built in step
+    /// ([`SpanAverage::envelope_pair`]); without one, (as it is, `None`). For the boundary of
+    /// the data (`fit = "none"`): one table by the exact moment sums, held below its first
+    /// amplitude as every tabulated model is, and `None`.
+    pub fn of_envelope_model(
+        model: &'m EnvelopeModel,
+        lo: Option<f64>,
+        dist: &SpanDistribution,
+    ) -> (Self, Option<Self>) {
+        match (model, lo) {
+            (EnvelopeModel::Eq12(e), Some(lo)) => {
+                let (held, plain) = SpanAverage::envelope_pair(e, lo, dist);
+                (held.map_model(|_| model), Some(plain.map_model(|_| model)))
+            }
+            (EnvelopeModel::Eq12(e), None) => {
+                (SpanAverage::of_envelope(e, dist).map_model(|_| model), None)
+            }
+            (EnvelopeModel::Boundary(c), _) => (
+                SpanAverage::with_cubic(model, PiecewiseCubic::from_curve(c), dist),
+                None,
+            ),
+        }
     }
 }
 

@@ -19,14 +19,15 @@
 //!   λ_vdP = √(∫φ²/∫φ⁴) at every damping.
 
 use super::rigid::{Peak, SteadySolver, Tail};
-use crate::aero::{AeroDamping, Curve, Envelope, Family};
+use crate::aero::{AeroDamping, Curve, Family};
+use crate::error::{Error, Result};
 use crate::modes::{SpanAverage, SpanDistribution};
 
 /// The steady-state solver of a model averaged over a mode.
 pub fn span_solver<M: AeroDamping>(
     model: M,
     dist: &SpanDistribution,
-) -> SteadySolver<SpanAverage<M>> {
+) -> Result<SteadySolver<SpanAverage<M>>> {
     SteadySolver::new(SpanAverage::new(model, dist))
 }
 
@@ -36,22 +37,8 @@ pub fn span_solver_held<M: AeroDamping>(
     model: M,
     lo: f64,
     dist: &SpanDistribution,
-) -> SteadySolver<SpanAverage<M>> {
+) -> Result<SteadySolver<SpanAverage<M>>> {
     SteadySolver::new(SpanAverage::held_below(model, lo, dist))
-}
-
-/// The steady-state solvers of Eq. 12 averaged over a mode, held below `lo` and as it is
-/// (the two tables built in step, see [`SpanAverage::envelope_pair`]).
-pub fn envelope_solvers<'m>(
-    env: &'m Envelope,
-    lo: f64,
-    dist: &SpanDistribution,
-) -> (
-    SteadySolver<SpanAverage<&'m Envelope>>,
-    SteadySolver<SpanAverage<&'m Envelope>>,
-) {
-    let (held, plain) = SpanAverage::envelope_pair(env, lo, dist);
-    (SteadySolver::new(held), SteadySolver::new(plain))
 }
 
 /// Solvers of every curve of a family averaged over a mode, for the DF model; built once per
@@ -59,7 +46,7 @@ pub fn envelope_solvers<'m>(
 pub fn df_solvers(
     family: &Family,
     dist: &SpanDistribution,
-) -> Vec<SteadySolver<SpanAverage<Curve>>> {
+) -> Result<Vec<SteadySolver<SpanAverage<Curve>>>> {
     SpanAverage::of_curves(family.curves(), dist)
         .into_iter()
         .map(SteadySolver::new)
@@ -107,13 +94,21 @@ pub fn correction_factor(flexible: &Peak, rigid: &Peak) -> Option<f64> {
 }
 
 /// The damping level at which the mode's peak amplitude comes down to `a_allow`: the largest
-/// H̄ on [a_allow, ∞) (for a decreasing H̄ simply H̄(a_allow), the issue's
-/// ξ_req = ρD² H̄(a_allow)/(2 m_eq)). `None` when H̄ grows without bound.
+/// H̄ on [a_allow, ∞) (for a decreasing H̄ simply H̄(a_allow), so
+/// ξ_req = ρD² H̄(a_allow)/(2 m_eq)). `Ok(None)` when H̄ grows without bound; a value of H̄
+/// that is not finite is [`Error::NonFinite`], never a level.
 pub fn required_level<M: AeroDamping>(
     solver: &SteadySolver<SpanAverage<M>>,
     a_allow: f64,
-) -> Option<f64> {
-    solver.model().max_from(a_allow)
+) -> Result<Option<f64>> {
+    match solver.model().max_from(a_allow) {
+        Some(h) if h.is_nan() || h == f64::INFINITY => Err(Error::NonFinite {
+            what: "the span average H̄ of the model",
+            value: h,
+            amplitude: a_allow,
+        }),
+        other => Ok(other),
+    }
 }
 
 #[cfg(test)]
@@ -164,8 +159,8 @@ mod tests {
         let shape = sine_shape(2001, 1);
         let dist = shape.distribution();
         let v = VanDerPol::new(31.88, 1137.6).unwrap();
-        let flex = span_solver(v, &dist);
-        let rigid = SteadySolver::new(v);
+        let flex = span_solver(v, &dist).unwrap();
+        let rigid = SteadySolver::new(v).unwrap();
         for level in [-5.0, 0.0, 5.0, 20.0, 31.0] {
             let lam = correction_factor(&flex.peak(level), &rigid.peak(level)).unwrap();
             assert!(
@@ -184,10 +179,16 @@ mod tests {
         let env = marra_like();
         let fam = lock_in_family(9, 30);
         let v = VanDerPol::new(31.88, 1137.6).unwrap();
-        let (fe, re) = (span_solver(&env, &dist), SteadySolver::new(&env));
-        let (fv, rv) = (span_solver(v, &dist), SteadySolver::new(v));
-        let fdf = df_solvers(&fam, &dist);
-        let rdf = family_solvers(&fam);
+        let (fe, re) = (
+            span_solver(&env, &dist).unwrap(),
+            SteadySolver::new(&env).unwrap(),
+        );
+        let (fv, rv) = (
+            span_solver(v, &dist).unwrap(),
+            SteadySolver::new(v).unwrap(),
+        );
+        let fdf = df_solvers(&fam, &dist).unwrap();
+        let rdf = family_solvers(&fam).unwrap();
         for level in [1.0, 3.0, 8.0, 15.0, 30.0] {
             let l = correction_factor(&fe.peak(level), &re.peak(level)).unwrap();
             // The tables are refined to ~1e-6 of H̄: λ = 1 to that.
@@ -219,8 +220,8 @@ mod tests {
         let solve = |n: usize| {
             let d = sine_shape(n, 3).distribution();
             (
-                span_solver(&env, &d).peak(level).amplitude,
-                describing_function_flexible(&df_solvers(&fam, &d), level)
+                span_solver(&env, &d).unwrap().peak(level).amplitude,
+                describing_function_flexible(&df_solvers(&fam, &d).unwrap(), level)
                     .peak
                     .amplitude,
             )
@@ -258,8 +259,8 @@ mod tests {
         for seed in 0..6 {
             let fam = random_family(seed, 6);
             let upper = UpperEnvelope::new(fam.clone());
-            let env = SteadySolver::new(SpanAverage::of_upper_envelope(upper, &dist));
-            let df = df_solvers(&fam, &dist);
+            let env = SteadySolver::new(SpanAverage::of_upper_envelope(upper, &dist)).unwrap();
+            let df = df_solvers(&fam, &dist).unwrap();
             for i in 0..30 {
                 let level = 0.5 + 0.6 * i as f64;
                 let e = env.peak(level).amplitude;
@@ -314,9 +315,9 @@ mod tests {
             let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
             let level = hmin + t * (hmax - hmin);
-            let table = SteadySolver::new(SpanAverage::of_upper_envelope(upper, &dist));
+            let table = SteadySolver::new(SpanAverage::of_upper_envelope(upper, &dist)).unwrap();
             let env = table.peak(level);
-            let df = describing_function_flexible(&df_solvers(&fam, &dist), level);
+            let df = describing_function_flexible(&df_solvers(&fam, &dist).unwrap(), level);
             // Both sides are solved on tables of H̄ refined to ~1e-6 of H̄, so amplitudes agree
             // to that over the slope of H̄: where H̄ is nearly flat (levels close to its
             // maximum) a lower envelope root is allowed if, at the DF peak, the envelope's H̄
@@ -337,7 +338,7 @@ mod tests {
         ) {
             let fam = random_family(seed, n);
             let dist = random_shape(seed ^ 0xd1f).distribution();
-            let solvers = df_solvers(&fam, &dist);
+            let solvers = df_solvers(&fam, &dist).unwrap();
             let pts = fam.upper_boundary_points();
             let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);

@@ -3,6 +3,7 @@
 //! the same at every Ur, and the maximum over Ur.
 
 use crate::aero::{AeroDamping, Family, SubGrid};
+use crate::error::{Error, Result};
 use smallvec::SmallVec;
 
 /// One steady amplitude (limit cycle) A = y/D.
@@ -102,7 +103,12 @@ const START_TOLERANCE: f64 = 1e-9;
 impl<M: AeroDamping> SteadySolver<M> {
     /// Prepares the solver for `model`, with the sub-grid the model asks for
     /// ([`AeroDamping::sub_grid`]).
-    pub fn new(model: M) -> Self {
+    ///
+    /// Every value the solver will read (the model at its breaks, on its sub-grid and at the
+    /// points the search above the last break visits) is checked here: a NaN or infinite
+    /// value is [`Error::NonFinite`], never a tail or a peak. Models checked on input are
+    /// finite, so this is a defect of the model's construction when it happens.
+    pub fn new(model: M) -> Result<Self> {
         let grid = model.sub_grid();
         Self::with_sub_grid(model, grid)
     }
@@ -110,7 +116,7 @@ impl<M: AeroDamping> SteadySolver<M> {
     /// Prepares the solver for `model` with the sub-grid `grid` instead of the model's own
     /// (e.g. a coarse one when only a few levels will be solved: the answers are the same,
     /// Newton just takes a step or two more from a coarser start).
-    pub fn with_sub_grid(model: M, grid: SubGrid) -> Self {
+    pub fn with_sub_grid(model: M, grid: SubGrid) -> Result<Self> {
         let breaks = model.monotone_breaks();
         let infinite = model.domain().1.is_infinite();
         let data_range = model.data_range();
@@ -188,7 +194,46 @@ impl<M: AeroDamping> SteadySolver<M> {
                 }
             })
             .collect();
-        me
+        me.check_finite()?;
+        Ok(me)
+    }
+
+    /// [`Error::NonFinite`] at the first value of the model the solver would read that is
+    /// not finite.
+    fn check_finite(&self) -> Result<()> {
+        let bad = |what, value: f64, amplitude| {
+            Err(Error::NonFinite {
+                what,
+                value,
+                amplitude,
+            })
+        };
+        if self.breaks.is_empty() {
+            return bad("the model's amplitude range", f64::NAN, f64::NAN);
+        }
+        for (x, v) in self.breaks.iter().zip(&self.values) {
+            if !v.is_finite() {
+                return bad("H1* of the model", *v, *x);
+            }
+        }
+        for (x, v) in self.sub_x.iter().zip(&self.sub_h) {
+            if !v.is_finite() {
+                return bad("H1* of the model", *v, *x);
+            }
+        }
+        if self.infinite {
+            // The points `tail` visits above the last break.
+            let a_last = self.breaks[self.breaks.len() - 1];
+            let mut hi = if a_last > 0.0 { 2.0 * a_last } else { 1e-3 };
+            while hi <= 2e12 {
+                let v = self.model.h1(hi);
+                if !v.is_finite() {
+                    return bad("H1* of the model", v, hi);
+                }
+                hi *= 2.0;
+            }
+        }
+        Ok(())
     }
 
     /// Halves every sub-grid interval whose inverse-Hermite start misses the root at its
@@ -259,6 +304,7 @@ impl<M: AeroDamping> SteadySolver<M> {
     fn states_at(&self, level: f64, mut cursor: Option<&mut Cursor>) -> SteadyStates {
         let mut states = States::new();
         let g0 = self.values[0] - level;
+        states.extend(self.root_at_start(level));
         for i in 0..self.breaks.len().saturating_sub(1) {
             let hint = cursor.as_deref_mut().and_then(|c| c.at.get_mut(i));
             if let Some(s) = self.root_on_piece(i, level, hint) {
@@ -337,7 +383,23 @@ impl<M: AeroDamping> SteadySolver<M> {
                 return self.make_peak(s.amplitude, Tail::Settles);
             }
         }
-        self.make_peak(0.0, Tail::Settles)
+        let a = self.root_at_start(level).map_or(0.0, |s| s.amplitude);
+        self.make_peak(a, Tail::Settles)
+    }
+
+    /// A root exactly at the lower end of a domain that starts above A = 0 (a model of data
+    /// whose smallest amplitude has H1* equal to the level, as a measured peak does at its
+    /// own Scruton number), where H1* then falls: a stable steady state. (A root at a break
+    /// otherwise belongs to the piece that ends there, and no piece ends at the first one.)
+    fn root_at_start(&self, level: f64) -> Option<SteadyState> {
+        (self.breaks.len() >= 2
+            && self.breaks[0] > 0.0
+            && self.values[0] == level
+            && self.values[1] < level)
+            .then(|| SteadyState {
+                amplitude: self.breaks[0],
+                stable: true,
+            })
     }
 
     /// An upper bound on `self.peak(level).amplitude` at the cost of one bisection: the top
@@ -357,7 +419,7 @@ impl<M: AeroDamping> SteadySolver<M> {
             .min(pieces);
         // A root on piece i lies in [breaks[i], breaks[i + 1]].
         if top == 0 {
-            0.0
+            self.root_at_start(level).map_or(0.0, |s| s.amplitude)
         } else {
             self.breaks[top]
         }
@@ -673,7 +735,7 @@ pub fn describing_function(
 }
 
 /// Solvers for every curve of a family, prepared once for a DF sweep over many levels.
-pub fn family_solvers(family: &Family) -> Vec<SteadySolver<crate::aero::Curve>> {
+pub fn family_solvers(family: &Family) -> Result<Vec<SteadySolver<crate::aero::Curve>>> {
     family
         .curves()
         .iter()
@@ -692,7 +754,7 @@ mod tests {
     #[test]
     fn one_term_envelope_matches_the_closed_form() {
         let env = Envelope::new(-0.8, vec![Term { p: 55.0, c: 0.0125 }]).unwrap();
-        let solver = SteadySolver::new(&env);
+        let solver = SteadySolver::new(&env).unwrap();
         for i in 1..200 {
             let h = -0.79 + 54.98 * i as f64 / 200.0;
             let exact = -0.0125 * ((h + 0.8) / 55.0).ln();
@@ -712,7 +774,7 @@ mod tests {
             vec![Term { p: 40.0, c: 0.01 }, Term { p: 15.0, c: 0.04 }],
         )
         .unwrap();
-        let solver = SteadySolver::new(&env);
+        let solver = SteadySolver::new(&env).unwrap();
         let h0 = env.at_zero();
         assert_eq!(solver.peak(h0 * (1.0 + 1e-9)).amplitude, 0.0);
         assert!(solver.steady_states(h0 + 1.0).rest_stable);
@@ -722,7 +784,7 @@ mod tests {
     #[test]
     fn an_envelope_that_never_falls_below_the_level_is_unbounded() {
         let env = Envelope::new(2.0, vec![Term { p: 10.0, c: 0.01 }]).unwrap();
-        let p = SteadySolver::new(&env).peak(1.0);
+        let p = SteadySolver::new(&env).unwrap().peak(1.0);
         assert_eq!(p.tail, Tail::Unbounded);
         assert!(p.settled().is_none());
     }
@@ -730,7 +792,7 @@ mod tests {
     #[test]
     fn van_der_pol_matches_its_closed_form() {
         let v = VanDerPol::new(20.0, 2000.0).unwrap();
-        let solver = SteadySolver::new(v);
+        let solver = SteadySolver::new(v).unwrap();
         for h in [-5.0, 0.0, 5.0, 19.0] {
             assert_relative_eq!(
                 solver.peak(h).amplitude,
@@ -750,12 +812,12 @@ mod tests {
             vec![3.0, 0.0, 3.0, 6.0, 0.0],
         )
         .unwrap();
-        let s = SteadySolver::new(&c).steady_states(1.0);
+        let s = SteadySolver::new(&c).unwrap().steady_states(1.0);
         let kinds: Vec<bool> = s.states.iter().map(|x| x.stable).collect();
         assert_eq!(kinds, vec![true, false, true]);
         assert!(!s.rest_stable);
         assert_eq!(
-            SteadySolver::new(&c).peak(1.0).amplitude,
+            SteadySolver::new(&c).unwrap().peak(1.0).amplitude,
             s.states[2].amplitude
         );
     }
@@ -763,7 +825,7 @@ mod tests {
     #[test]
     fn a_curve_still_rising_at_its_last_point_is_above_range() {
         let c = Curve::new(8.0, vec![0.01, 0.02], vec![5.0, 4.0]).unwrap();
-        let p = SteadySolver::new(&c).peak(1.0);
+        let p = SteadySolver::new(&c).unwrap().peak(1.0);
         assert_eq!(p.tail, Tail::AboveRange { hi: 0.02 });
         assert!(p.extrapolated);
     }
@@ -828,8 +890,8 @@ mod tests {
         )
         .unwrap();
         let counting = Counting(&env, std::cell::Cell::new(0));
-        let solver = SteadySolver::new(&counting);
-        let reference = SteadySolver::new(&env);
+        let solver = SteadySolver::new(&counting).unwrap();
+        let reference = SteadySolver::new(&env).unwrap();
         let mut cursor = solver.cursor();
         let levels = 2000;
         counting.1.set(0);
@@ -852,12 +914,12 @@ mod tests {
         fn every_path_to_the_peak_agrees(seed in 0u64..100_000, n in 1usize..6) {
             let fam = crate::testing::random_family(seed, n);
             let env = UpperEnvelope::new(fam.clone());
-            let solvers: Vec<_> = fam.curves().iter().map(SteadySolver::new).collect();
+            let solvers: Vec<_> = fam.curves().iter().map(|c| SteadySolver::new(c).unwrap()).collect();
             let mut rng = crate::testing::SplitMix64(seed);
             let pts = fam.upper_boundary_points();
             let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
-            let env_solver = SteadySolver::new(&env);
+            let env_solver = SteadySolver::new(&env).unwrap();
             let mut cursors: Vec<_> = solvers.iter().map(|s| s.cursor()).collect();
             let mut env_cursor = env_solver.cursor();
             for _ in 0..40 {
@@ -893,8 +955,8 @@ mod tests {
             let hmin = pts.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
             let hmax = pts.iter().map(|p| p.1).fold(f64::NEG_INFINITY, f64::max);
             let level = hmin + t * (hmax - hmin);
-            let e = SteadySolver::new(&env).peak(level);
-            let solvers = family_solvers(&fam);
+            let e = SteadySolver::new(&env).unwrap().peak(level);
+            let solvers = family_solvers(&fam).unwrap();
             let df = describing_function(&solvers, level);
             // The pruned maximum is the full one, taken from the first curve that reaches it
             // (several can: e.g. curves above their range at the same top amplitude).

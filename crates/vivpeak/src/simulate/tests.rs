@@ -137,7 +137,7 @@ fn settles_at<S: Oscillator>(
 
 /// The amplitude harmonic balance predicts from `a0`, asserting it is not trivial.
 fn algebraic<M: AeroDamping>(model: M, level: f64, a0: f64) -> f64 {
-    let solver = SteadySolver::new(model);
+    let solver = SteadySolver::new(model).unwrap();
     let a = reached_amplitude(&solver, level, a0).expect("a steady state is reached");
     assert!(
         a > 0.0 && (a - a0).abs() > 0.2 * a0.min(a),
@@ -278,7 +278,7 @@ fn envelope_single_mode_grows_and_decays_to_harmonic_balance() {
         );
         let s = settles_at(&sys, a0, 150.0, expected, 1e-5);
         // The flexible deck's peak is above the rigid one at the same Sc (λ > 1).
-        let rigid = SteadySolver::new(envelope()).peak(level).amplitude;
+        let rigid = SteadySolver::new(envelope()).unwrap().peak(level).amplitude;
         assert!(s.steady_amplitude > rigid);
     }
 }
@@ -536,7 +536,7 @@ fn reached_amplitude_follows_the_flow_of_the_amplitude() {
     )
     .unwrap();
     let level = 15.0;
-    let solver = SteadySolver::new(&e);
+    let solver = SteadySolver::new(&e).unwrap();
     let st = solver.steady_states(level);
     assert_eq!(st.states.len(), 2);
     let (thr, top) = (st.states[0].amplitude, st.states[1].amplitude);
@@ -630,8 +630,12 @@ fn the_envelope_lanes_kernel_gives_each_lane_what_it_gives_alone() {
             "lane {k}"
         );
         // And with harmonic balance where a steady state is reached (level 60 > H1*(0): rest).
-        let expected =
-            reached_amplitude(&SteadySolver::new(&env), levels[k], starts[k].0 / DEPTH).unwrap();
+        let expected = reached_amplitude(
+            &SteadySolver::new(&env).unwrap(),
+            levels[k],
+            starts[k].0 / DEPTH,
+        )
+        .unwrap();
         if expected > 0.0 {
             assert_relative_eq!(m.steady_amplitude, expected, max_relative = 1e-5);
         } else {

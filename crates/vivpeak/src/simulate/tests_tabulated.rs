@@ -118,7 +118,7 @@ fn the_tabulated_record_has_the_exact_records_steady_amplitude() {
     let env = envelopes().remove(1);
     let tab = TabulatedEnvelope::new(env.clone()).unwrap();
     let settings = Settings::per_period(OMEGA, 64.0, 200.0);
-    let solver = crate::response::SteadySolver::new(&env);
+    let solver = crate::response::SteadySolver::new(&env).unwrap();
     for level in [6.0, 15.0, 30.0] {
         let st = structure_at_level(level);
         let exact = Sectional::new(&env, &st, &air(), DEPTH).unwrap();

@@ -1,0 +1,126 @@
+//! The envelope model H1*max(A) as a case uses it: Eq. 12, or — when no Eq. 12 is wanted
+//! (`[aero] fit = "none"`) — the measured upper boundary itself, interpolated monotonically.
+
+use super::{AeroDamping, Curve, Envelope, SubGrid};
+use crate::error::{Error, Result};
+
+/// H1*max(A): the fitted or given Eq. 12, or the data's upper boundary without a fit.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EnvelopeModel {
+    /// Eq. 12, P0 + Σ P_i exp(−A/c_i).
+    Eq12(Envelope),
+    /// The envelope points (the exact upper boundary of the curves at every amplitude of
+    /// their grids, and the peak points) joined by monotone cubic Hermite interpolation
+    /// (PCHIP). Defined only over the data's amplitude range: below it a mode's span average
+    /// holds it at its first value, above it the answer is "above the data".
+    Boundary(Curve),
+}
+
+impl EnvelopeModel {
+    /// The boundary model through envelope points (A, H1*max): sorted by A, the largest H1*
+    /// kept where several points share an amplitude. Needs two distinct amplitudes.
+    pub fn boundary(points: &[(f64, f64)]) -> Result<Self> {
+        let mut pts: Vec<(f64, f64)> = points.to_vec();
+        if pts.iter().any(|p| !(p.0.is_finite() && p.1.is_finite())) {
+            return Err(Error::Fit("an envelope point is not finite".into()));
+        }
+        pts.sort_by(|x, y| x.0.total_cmp(&y.0).then(y.1.total_cmp(&x.1)));
+        pts.dedup_by(|later, first| later.0 == first.0);
+        let (a, h): (Vec<f64>, Vec<f64>) = pts.into_iter().unzip();
+        if a.len() < 2 {
+            return Err(Error::Fit(
+                "the upper boundary needs points at two or more different amplitudes".into(),
+            ));
+        }
+        Ok(Self::Boundary(Curve::unlabelled(a, h)?))
+    }
+
+    /// The Eq. 12 envelope, if this is one.
+    pub fn eq12(&self) -> Option<&Envelope> {
+        match self {
+            Self::Eq12(e) => Some(e),
+            Self::Boundary(_) => None,
+        }
+    }
+
+    /// H1*max at A → 0 (no VIV above this damping level): P0 + ΣP_i for Eq. 12; the value at
+    /// the first point for the boundary (which is held below it).
+    pub fn at_zero(&self) -> f64 {
+        match self {
+            Self::Eq12(e) => e.at_zero(),
+            Self::Boundary(c) => c.values()[0],
+        }
+    }
+}
+
+impl AeroDamping for EnvelopeModel {
+    #[inline]
+    fn h1(&self, a: f64) -> f64 {
+        match self {
+            Self::Eq12(e) => e.h1(a),
+            Self::Boundary(c) => c.h1(a),
+        }
+    }
+    #[inline]
+    fn dh1(&self, a: f64) -> f64 {
+        match self {
+            Self::Eq12(e) => e.dh1(a),
+            Self::Boundary(c) => c.dh1(a),
+        }
+    }
+    #[inline]
+    fn h1_and_slope(&self, a: f64) -> (f64, f64) {
+        match self {
+            Self::Eq12(e) => e.h1_and_slope(a),
+            Self::Boundary(c) => c.h1_and_slope(a),
+        }
+    }
+    fn domain(&self) -> (f64, f64) {
+        match self {
+            Self::Eq12(e) => e.domain(),
+            Self::Boundary(c) => c.domain(),
+        }
+    }
+    fn monotone_breaks(&self) -> Vec<f64> {
+        match self {
+            Self::Eq12(e) => e.monotone_breaks(),
+            Self::Boundary(c) => c.monotone_breaks(),
+        }
+    }
+    fn data_range(&self) -> Option<(f64, f64)> {
+        match self {
+            Self::Eq12(e) => e.data_range(),
+            Self::Boundary(c) => c.data_range(),
+        }
+    }
+    fn sub_grid(&self) -> SubGrid {
+        match self {
+            Self::Eq12(e) => e.sub_grid(),
+            Self::Boundary(c) => c.sub_grid(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_boundary_passes_through_its_points_and_keeps_the_highest() {
+        let m = EnvelopeModel::boundary(&[(0.03, 5.0), (0.01, 20.0), (0.03, 6.0), (0.05, 1.0)])
+            .unwrap();
+        assert_eq!(m.h1(0.01), 20.0);
+        assert_eq!(m.h1(0.03), 6.0);
+        assert_eq!(m.h1(0.05), 1.0);
+        assert_eq!(m.domain(), (0.01, 0.05));
+        // Monotone data stay monotone (PCHIP).
+        let mut last = f64::INFINITY;
+        for k in 0..=400 {
+            let v = m.h1(0.01 + 0.04 * k as f64 / 400.0);
+            assert!(v <= last + 1e-12);
+            last = v;
+        }
+        assert!(EnvelopeModel::boundary(&[(0.01, 1.0), (0.01, 2.0)]).is_err());
+        assert!(EnvelopeModel::boundary(&[(0.01, f64::NAN), (0.02, 2.0)]).is_err());
+    }
+}
