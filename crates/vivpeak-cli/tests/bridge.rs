@@ -224,3 +224,97 @@ fn the_bundled_bridges_run_and_the_envelope_is_above_df() {
         }
     }
 }
+
+/// A single 1000 m span from `[bridge.girder]` with the Marra envelope and van der Pol:
+/// every mode answers (no null, no NaN, the peaks settle), and the damping required is the
+/// exact sine's ρD²H̄(a_allow)/(2m), H̄ by Simpson's rule, H1* held below A = 0.011.
+#[test]
+fn a_single_span_girder_answers_every_mode_with_the_exact_sines_damping_required() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "case.toml",
+        r#"
+[air]
+density = 1.225
+[section]
+width = 24.0
+depth = 6.0
+[aero.envelope]
+p0 = -0.6007375220397368
+terms = [ { p = 25063.131432395967, c = 0.001398001681499896 },
+          { p = 74.74679687993105, c = 0.01811759773794742 } ]
+amplitude_range = [0.011, 0.06545]
+[aero.vdp]
+h0 = 31.879973999076057
+epsilon = 1137.618282022777
+[bridge]
+damping = [0.001, 0.003]
+allowable = 0.2
+[bridge.girder]
+spans = [1000.0]
+stiffness = 2.0e12
+mass = 30.0e3
+"#,
+    );
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json", "-q"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let rows = v["modes"].as_array().unwrap();
+    assert_eq!(
+        rows.len(),
+        5 * 2,
+        "five girder modes (the default) × two dampings"
+    );
+    // H̄(a_allow) of the exact sine (the same for every number of half waves), Eq. 12 held
+    // at its value at A = 0.011 below it; Simpson's rule with 10^5 intervals on [0, π].
+    let (p0, terms) = (
+        -0.6007375220397368,
+        [
+            (25063.131432395967, 0.001398001681499896),
+            (74.74679687993105, 0.01811759773794742),
+        ],
+    );
+    let h1 = |a: f64| p0 + terms.iter().map(|(p, c)| p * (-a / c).exp()).sum::<f64>();
+    let a_allow = 0.2 / 6.0;
+    let n = 100_000;
+    let (mut num, mut den) = (0.0, 0.0);
+    for i in 0..=n {
+        let u = PI * i as f64 / n as f64;
+        let w = if i == 0 || i == n {
+            1.0
+        } else if i % 2 == 1 {
+            4.0
+        } else {
+            2.0
+        };
+        let s = u.sin();
+        num += w * s * s * h1((a_allow * s).max(0.011));
+        den += w * s * s;
+    }
+    let xi_req = 1.225 * 6.0 * 6.0 * (num / den) / (2.0 * 30.0e3);
+    assert!((xi_req - 0.0118669).abs() < 1e-6, "reference {xi_req}");
+    for r in rows {
+        let what = format!("{} at ξ0 = {}", r["name"], r["damping"]);
+        for key in ["amax", "amax_vdp", "lambda", "amax_m"] {
+            let x = r[key].as_f64();
+            assert!(
+                x.is_some_and(|x| x.is_finite() && x > 0.0),
+                "{what}: {key} = {}",
+                r[key]
+            );
+        }
+        assert!(r["passes"].is_boolean(), "{what}: passes = {}", r["passes"]);
+        assert_eq!(r["tail"], "settles", "{what}");
+        assert!(
+            (r["mass"].as_f64().unwrap() - 30.0e3).abs() < 1e-6 * 30.0e3,
+            "{what}"
+        );
+        let got = r["damping_required"].as_f64();
+        assert!(
+            got.is_some_and(|g| (g - xi_req).abs() <= 2e-3 * xi_req),
+            "{what}: damping_required {} vs the exact sine's {xi_req}",
+            r["damping_required"]
+        );
+    }
+}
