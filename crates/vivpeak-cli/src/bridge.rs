@@ -479,42 +479,57 @@ pub fn load_shape(path: &Path) -> Result<ModeShape, InputError> {
             t.len()
         )));
     }
-    let (x, phi) = (t.column("x"), t.column("phi"));
-    for i in 1..x.len() {
-        if x[i] <= x[i - 1] {
-            let what = if x[i] == x[i - 1] {
-                "repeats"
-            } else {
-                "is below"
-            };
-            return Err(t.error_at(
-                i,
-                "x",
-                format!(
-                    "{} {what} the previous x = {} (line {}); x must be strictly increasing",
-                    x[i],
-                    x[i - 1],
-                    t.lines[i - 1]
-                ),
-            ));
+    // FE programs write nodes in their own order, from either end, and a node shared by two
+    // elements twice: rows are sorted by x, and a repeated x is one point when its φ (and
+    // mass) agree; a repeated x with another φ is a discontinuous shape.
+    let (x0, phi0, mass0) = (t.column("x"), t.column("phi"), t.optional("mass"));
+    let mut order: Vec<usize> = (0..x0.len()).collect();
+    order.sort_by(|&i, &j| x0[i].total_cmp(&x0[j]));
+    let big = phi0.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    let mut rows: Vec<usize> = Vec::with_capacity(order.len());
+    for i in order {
+        if let Some(&j) = rows.last().filter(|&&j| x0[j] == x0[i]) {
+            let mass_differs = mass0.is_some_and(|m| m[i] != m[j]);
+            if (phi0[i] - phi0[j]).abs() > 1e-9 * big || mass_differs {
+                return Err(t.error_at(
+                    i,
+                    if mass_differs { "mass" } else { "phi" },
+                    format!(
+                        "x = {} is given twice (also on line {}) with different values; a mode shape is continuous: give each x once, or the same values",
+                        x0[i], t.lines[j]
+                    ),
+                ));
+            }
+            continue;
         }
+        rows.push(i);
     }
+    if rows.len() < MIN_SHAPE_POINTS {
+        return Err(InputError(format!(
+            "{}: the mode shape has {} distinct point(s); it needs at least {MIN_SHAPE_POINTS}",
+            path.display(),
+            rows.len()
+        )));
+    }
+    let pick = |c: &[f64]| -> Vec<f64> { rows.iter().map(|&i| c[i]).collect() };
+    let (x, phi) = (pick(x0), pick(phi0));
+    let mass = mass0.map(pick);
     if phi.iter().all(|&p| p == 0.0) {
         return Err(InputError(format!(
             "{}: column `phi` is zero everywhere; a mode shape needs some deflection",
             path.display()
         )));
     }
-    if let Some(m) = t.optional("mass") {
+    if let Some(m) = mass0 {
         if let Some(i) = m.iter().position(|&v| v <= 0.0) {
             return Err(t.error_at(i, "mass", format!("{} must be positive (kg/m)", m[i])));
         }
     }
-    let shape = ModeShape::new(x.to_vec(), phi.to_vec())
-        .map_err(|e| InputError(format!("{}: {e}", path.display())))?;
-    match t.optional("mass") {
+    let shape =
+        ModeShape::new(x, phi).map_err(|e| InputError(format!("{}: {e}", path.display())))?;
+    match mass {
         Some(m) => shape
-            .with_mass(m.to_vec())
+            .with_mass(m)
             .map_err(|e| InputError(format!("{}: {e}", path.display()))),
         None => Ok(shape),
     }

@@ -156,7 +156,7 @@ fn bad_bridge_inputs_get_clear_errors() {
     let d = dir.path();
     write(d, "ok.csv", &sine_csv(11, 100.0));
     write(d, "two.csv", "x,phi\n0,0\n1,1\n");
-    write(d, "back.csv", "x,phi\n0,0\n2,1\n1,0.5\n3,0\n");
+    write(d, "back.csv", "x,phi\n0,0\n1,1\n2,0.5\n1,0.7\n3,0\n");
     write(d, "zero.csv", "x,phi\n0,0\n1,0\n2,0\n");
     write(d, "text.csv", "x,phi\n0,0\n1,abc\n2,0\n");
     write(d, "badmass.csv", "x,phi,mass\n0,0,1\n1,1,-3\n2,0,1\n");
@@ -165,7 +165,7 @@ fn bad_bridge_inputs_get_clear_errors() {
     };
     let cases: Vec<(&str, String, &[&str])> = vec![
         ("two points", mode("omega = 1.0\nmass = 3e4\nshape = \"two.csv\""), &["two.csv", "at least 3"]),
-        ("x back", mode("omega = 1.0\nmass = 3e4\nshape = \"back.csv\""), &["back.csv", "line 4", "strictly increasing"]),
+        ("x back", mode("omega = 1.0\nmass = 3e4\nshape = \"back.csv\""), &["back.csv", "line 5", "x = 1 is given twice (also on line 3)"]),
         ("zero", mode("omega = 1.0\nmass = 3e4\nshape = \"zero.csv\""), &["zero.csv", "zero everywhere"]),
         ("text", mode("omega = 1.0\nmass = 3e4\nshape = \"text.csv\""), &["text.csv", "line 3", "not a number"]),
         ("bad mass col", mode("omega = 1.0\nshape = \"badmass.csv\""), &["badmass.csv", "line 3", "mass"]),
@@ -316,5 +316,52 @@ mass = 30.0e3
             "{what}: damping_required {} vs the exact sine's {xi_req}",
             r["damping_required"]
         );
+    }
+}
+
+/// A shape file as an FE program may write it — from the far end, each support node twice,
+/// x in millimetres — gives the designer's numbers of the plain file.
+#[test]
+fn an_fe_export_in_any_order_and_unit_gives_the_same_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = sine_csv(401, 1000.0);
+    let mut rows: Vec<&str> = plain.lines().skip(1).collect();
+    rows.reverse();
+    let mut fe = String::from("x,phi\n");
+    for (i, r) in rows.iter().enumerate() {
+        let (x, p) = r.split_once(',').unwrap();
+        let line = format!("{},{p}\n", x.parse::<f64>().unwrap() * 1000.0);
+        fe.push_str(&line);
+        if i % 100 == 0 {
+            fe.push_str(&line);
+        }
+    }
+    write(dir.path(), "plain.csv", &plain);
+    write(dir.path(), "fe.csv", &fe);
+    let mut json = Vec::new();
+    for f in ["plain.csv", "fe.csv"] {
+        write(
+            dir.path(),
+            "case.toml",
+            &format!(
+                "{HEAD}\n[bridge]\ndamping = [0.001, 0.003]\nallowable = 0.2\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.2\nmass = 30.0e3\nshape = \"{f}\"\n"
+            ),
+        );
+        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+        assert!(ok, "{f}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        json.push(v["modes"].clone());
+    }
+    for (a, b) in json[0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(json[1].as_array().unwrap())
+    {
+        for key in ["amax", "amax_vdp", "lambda", "amax_m", "damping_required"] {
+            let (x, y) = (a[key].as_f64().unwrap(), b[key].as_f64().unwrap());
+            assert!((x - y).abs() <= 1e-9 * x.abs(), "{key}: {x} vs {y}");
+        }
+        assert_eq!(a["passes"], b["passes"]);
     }
 }

@@ -34,22 +34,52 @@ fn bad(problem: String) -> Error {
     Error::BadModeShape { problem }
 }
 
+/// The points sorted by x (stable: the input order decides among equal x), repeated x merged
+/// into one point when their φ agree to 1e-9 of max |φ|; points are numbered as given.
+fn sort_and_merge(x: &[f64], phi: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+    let mut order: Vec<usize> = (0..x.len()).collect();
+    order.sort_by(|&i, &j| x[i].total_cmp(&x[j]));
+    let big = phi.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    let (mut xs, mut ps, mut from) = (
+        Vec::with_capacity(x.len()),
+        Vec::with_capacity(x.len()),
+        Vec::new(),
+    );
+    for i in order {
+        if xs.last() == Some(&x[i]) {
+            let (q, j): (f64, usize) = (ps[ps.len() - 1], from[from.len() - 1]);
+            if (phi[i] - q).abs() > 1e-9 * big {
+                return Err(bad(format!(
+                    "x = {} is given twice with different φ: {q} (point {}) and {} (point {}); a mode shape is continuous",
+                    x[i],
+                    j + 1,
+                    phi[i],
+                    i + 1
+                )));
+            }
+            continue;
+        }
+        xs.push(x[i]);
+        ps.push(phi[i]);
+        from.push(i);
+    }
+    Ok((xs, ps))
+}
+
 impl ModeShape {
-    /// A mode shape through the points (`x[i]`, `phi[i]`): x finite and strictly increasing,
-    /// φ finite and not all zero, at least [`MIN_SHAPE_POINTS`] points. Any sign and scale:
-    /// φ is divided by its value of largest magnitude (so the largest value becomes +1).
+    /// A mode shape through the points (`x[i]`, `phi[i]`), as an FE program exports them:
+    /// x and φ finite, at least [`MIN_SHAPE_POINTS`] distinct x, in any order (the points
+    /// are sorted by x; a shape written from the far end is the same shape). A node written
+    /// twice (where two elements meet) is one point when its φ agree to 1e-9 of max |φ|; two
+    /// φ at one x that differ more are a discontinuous shape and refused. Any sign and scale:
+    /// φ is divided by its value of largest magnitude (so the largest value becomes +1). Only
+    /// ratios of x enter the answers (any length unit).
     pub fn new(x: Vec<f64>, phi: Vec<f64>) -> Result<Self> {
         if x.len() != phi.len() {
             return Err(bad(format!(
                 "{} x values but {} φ values",
                 x.len(),
                 phi.len()
-            )));
-        }
-        if x.len() < MIN_SHAPE_POINTS {
-            return Err(bad(format!(
-                "has {} point(s); a mode shape needs at least {MIN_SHAPE_POINTS}",
-                x.len()
             )));
         }
         for (i, (&xi, &pi)) in x.iter().zip(&phi).enumerate() {
@@ -60,17 +90,16 @@ impl ModeShape {
                 return Err(bad(format!("φ = {pi} (point {}) is not finite", i + 1)));
             }
         }
-        for (i, w) in x.windows(2).enumerate() {
-            if w[1] <= w[0] {
-                let what = if w[1] == w[0] { "repeats" } else { "is below" };
-                return Err(bad(format!(
-                    "x must be strictly increasing: x = {} (point {}) {what} x = {} (point {})",
-                    w[1],
-                    i + 2,
-                    w[0],
-                    i + 1
-                )));
-            }
+        let (x, phi) = if x.windows(2).all(|w| w[1] > w[0]) {
+            (x, phi)
+        } else {
+            sort_and_merge(&x, &phi)?
+        };
+        if x.len() < MIN_SHAPE_POINTS {
+            return Err(bad(format!(
+                "has {} distinct point(s); a mode shape needs at least {MIN_SHAPE_POINTS}",
+                x.len()
+            )));
         }
         let peak = phi
             .iter()
@@ -237,14 +266,38 @@ mod tests {
         assert_relative_eq!(m.equivalent_mass().unwrap(), 2.0e4, max_relative = 1e-12);
     }
 
+    /// FE exports: rows from the far end, nodes written twice where elements meet.
+    #[test]
+    fn reversed_and_duplicated_points_are_the_same_shape() {
+        let plain = sine(101, 100.0, 0.0);
+        let (x, p) = (plain.x().to_vec(), plain.phi().to_vec());
+        let mut rx: Vec<f64> = x.iter().rev().copied().collect();
+        let mut rp: Vec<f64> = p.iter().rev().copied().collect();
+        for k in [10usize, 40, 70] {
+            rx.insert(k, rx[k]);
+            rp.insert(k, rp[k]);
+        }
+        let m = ModeShape::new(rx, rp).unwrap();
+        assert_eq!(m.x(), plain.x());
+        assert_eq!(m.phi(), plain.phi());
+        assert_eq!(m.weights(), plain.weights());
+    }
+
     #[test]
     fn bad_shapes_are_refused_with_the_reason() {
         let e = ModeShape::new(vec![0.0, 1.0], vec![0.0, 1.0]).unwrap_err();
         assert!(e.to_string().contains("at least 3"), "{e}");
-        let e = ModeShape::new(vec![0.0, 2.0, 1.0], vec![0.0, 1.0, 0.0]).unwrap_err();
-        assert!(e.to_string().contains("strictly increasing"), "{e}");
-        let e = ModeShape::new(vec![0.0, 1.0, 1.0], vec![0.0, 1.0, 0.0]).unwrap_err();
-        assert!(e.to_string().contains("repeats"), "{e}");
+        let e = ModeShape::new(vec![0.0, 1.0, 1.0, 2.0], vec![0.0, 1.0, 0.5, 0.0]).unwrap_err();
+        assert!(
+            e.to_string().contains("given twice with different φ"),
+            "{e}"
+        );
+        assert!(
+            e.to_string().contains("(point 2)") && e.to_string().contains("(point 3)"),
+            "{e}"
+        );
+        let e = ModeShape::new(vec![0.0, 1.0, 1.0], vec![0.0, 1.0, 1.0]).unwrap_err();
+        assert!(e.to_string().contains("2 distinct point(s)"), "{e}");
         let e = ModeShape::new(vec![0.0, 1.0, 2.0], vec![0.0, 0.0, 0.0]).unwrap_err();
         assert!(e.to_string().contains("zero everywhere"), "{e}");
         let e = ModeShape::new(vec![0.0, f64::NAN, 2.0], vec![0.0, 1.0, 0.0]).unwrap_err();

@@ -36,6 +36,10 @@ pub struct SpanDistribution {
     nodes: Vec<(f64, f64)>,
     bins: Vec<Bin>,
     peaks: Vec<f64>,
+    /// Values of s shared by several points (a regular mesh repeats each |φ| in every half
+    /// wave), heaviest first: under the hold rule H̄ has a kink at a = lo/s for each, with a
+    /// slope jump proportional to the cluster's weight, so the tables put a point there.
+    clusters: Vec<f64>,
     /// Bucket index of s: lut[j] = #{s < j·top/NB} for j ≤ NB (top = the largest s, or
     /// 1), lut[NB + 1] = n, and `lut_scale` = NB/top. It narrows the
     /// search for the node count below a knot to a bucket or two (the searches for every
@@ -116,6 +120,7 @@ impl SpanDistribution {
         peaks.sort_by(|a, b| b.total_cmp(a));
         peaks.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * *b);
         peaks.truncate(MAX_PEAKS);
+        let clusters = clusters(&s, &w);
         let (lut, lut_scale) = bucket_index(&s);
         let share = share_table(&s, &prefix[0]).into();
         Self {
@@ -125,6 +130,7 @@ impl SpanDistribution {
             nodes,
             bins,
             peaks,
+            clusters,
             lut,
             lut_scale,
             share,
@@ -387,6 +393,31 @@ fn slope_sums(d: [f64; 3], len: f64) -> [f64; 3] {
     [d[0] * inv, 2.0 * d[1] * inv, 3.0 * d[2] * inv]
 }
 
+/// Most clusters of equal s whose kinks get table points of their own.
+const MAX_CLUSTERS: usize = 256;
+
+/// The values of the sorted `s` that two or more points share (to 1e-9 relative), heaviest
+/// first, at most [`MAX_CLUSTERS`].
+fn clusters(s: &[f64], w: &[f64]) -> Vec<f64> {
+    let mut out: Vec<(f64, f64)> = Vec::new();
+    let mut i = 0;
+    while i < s.len() {
+        let mut j = i + 1;
+        let mut weight = w[i];
+        while j < s.len() && s[j] - s[i] <= 1e-9 * s[i] {
+            weight += w[j];
+            j += 1;
+        }
+        if j - i >= 2 && s[i] > 0.0 {
+            out.push((s[i], weight));
+        }
+        i = j;
+    }
+    out.sort_by(|a, b| b.1.total_cmp(&a.1));
+    out.truncate(MAX_CLUSTERS);
+    out.into_iter().map(|c| c.0).collect()
+}
+
 /// The bucket index of the sorted `s` (≥ 0) and NB/top: NB = 2n buckets (at least 16) over
 /// [0, top], top = the largest s (1 for a normalised shape), entry j = #{s < j·top/NB} for
 /// j ≤ NB, then n.
@@ -578,7 +609,7 @@ const UNIFORM_POINTS: usize = 64;
 const GEOMETRIC_POINTS: usize = 240;
 const GEOMETRIC_SPAN: f64 = 1e5;
 /// Refinement of the table: passes, tolerance relative to the local |H̄|, and a cap on its size.
-const REFINE_PASSES: usize = 6;
+const REFINE_PASSES: usize = 12;
 /// (1e-6 keeps amplitudes within a few 1e-6 of the exact sums; tighter costs 3x the time.)
 const REFINE_TOLERANCE: f64 = 1e-6;
 const MAX_TABLE_POINTS: usize = 2500;
@@ -639,8 +670,12 @@ impl Refiner {
             let len = x1 - x0;
             let e = hermite_coefficients(v0, v1, len * s0, len * s1);
             let guess = e[0] + 0.5 * (e[1] + 0.5 * (e[2] + 0.5 * e[3]));
+            // The slope too: a kink of H̄ inside the interval (the hold rule's, at a = lo/s
+            // for every s) can leave the midpoint value right by chance, never its slope.
+            let guess_slope = e[1] + e[2] + 0.75 * e[3];
             let local = v0.abs().max(v1.abs()).max(1.0);
-            if (h - guess).abs() > REFINE_TOLERANCE * local && mid > x0 && mid < x1 {
+            let off = (h - guess).abs().max(0.25 * (len * d - guess_slope).abs());
+            if off > REFINE_TOLERANCE * local && mid > x0 && mid < x1 {
                 let m = self.points.len() as u32;
                 self.points.push((mid, h, d));
                 next.push((l, m));
@@ -845,6 +880,14 @@ impl<M: AeroDamping> SpanAverage<M> {
         }
         for &p in &dist.peaks {
             grid.extend(breaks.iter().map(|b| b / p).filter(|&b| b > lo && b < top));
+        }
+        if let Some((l, _)) = hold {
+            grid.extend(
+                dist.clusters
+                    .iter()
+                    .map(|s| l / s)
+                    .filter(|&b| b > lo && b < top),
+            );
         }
         grid.sort_by(f64::total_cmp);
         grid.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs().max(1e-300));

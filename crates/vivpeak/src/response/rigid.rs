@@ -222,15 +222,19 @@ impl<M: AeroDamping> SteadySolver<M> {
             }
         }
         if self.infinite {
-            // The points `tail` visits above the last break.
+            // The points `tail` visits above the last break lie between these two, and there
+            // the model is monotone (the trait's contract): finite at both ends, finite between.
             let a_last = self.breaks[self.breaks.len() - 1];
-            let mut hi = if a_last > 0.0 { 2.0 * a_last } else { 1e-3 };
-            while hi <= 2e12 {
-                let v = self.model.h1(hi);
+            let first = if a_last > 0.0 { 2.0 * a_last } else { 1e-3 };
+            let mut last = first;
+            while last * 2.0 <= 2e12 {
+                last *= 2.0;
+            }
+            for x in [first, last] {
+                let v = self.model.h1(x);
                 if !v.is_finite() {
-                    return bad("H1* of the model", v, hi);
+                    return bad("H1* of the model", v, x);
                 }
-                hi *= 2.0;
             }
         }
         Ok(())
