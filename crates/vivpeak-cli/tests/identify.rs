@@ -456,3 +456,66 @@ fn steady_curves_at_other_ur_enter_the_envelope_and_its_band() {
         assert!(lo <= a && a <= hi && hi > lo, "{lo} {a} {hi}");
     }
 }
+
+/// A plateau that then falls (logistic in A): concave where it turns, as H1* identified from
+/// real sections often is, and beyond any sum of decaying exponentials with P_i ≥ 0.
+fn plateau(a: f64) -> f64 {
+    12.0 / (1.0 + ((a - 0.04) / 0.012).exp()) - 1.0
+}
+
+/// The test of Eq. 12 on a curve it was not made for: identify the plateau from a
+/// grow-to-resonance record (1 % noise) and ask each fit for the peak at the record's own
+/// Scruton number. `terms = "auto"` lands within 3 % of the record's steady amplitude,
+/// `fit = "none"` within 1 %, and `"one-sided"` is never below it.
+#[test]
+fn a_concave_curve_identified_from_a_grow_record_gives_its_steady_amplitude_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let a_s = 0.045;
+    let xi0 = plateau(a_s) * RHO * D * D / (2.0 * MASS);
+    let (t, mut y) = eq8(xi0).simulate(plateau, None, 0.003, 60.0, 100.0);
+    // The record's own steady amplitude: the mean envelope over its last 5 s.
+    let steady = y[y.len() - 500..]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()))
+        / D;
+    assert!(
+        (steady - a_s).abs() < 2e-3 * a_s,
+        "record settles at {steady}"
+    );
+    add_white_noise(&mut y, 0.01 * a_s * D, 7);
+    write_csv(&dir.path().join("grow.csv"), &t, &y);
+    let sc = 4.0 * PI * MASS * xi0 / (RHO * B * D);
+    let mut got = Vec::new();
+    for (fit, terms) in [
+        ("least-squares", "\"auto\""),
+        ("none", "2"),
+        ("one-sided", "\"auto\""),
+    ] {
+        let case = format!(
+            "[air]\ndensity = 1.22\n[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nterms = {terms}\nfit = \"{fit}\"\n{}[sectional]\nscruton = [{sc}]\n",
+            signal("grow.csv", &format!("damping = {xi0}\nkind = \"grow\"\nbootstrap = 0"))
+        );
+        std::fs::write(dir.path().join("case.toml"), case).unwrap();
+        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json", "--quiet"]);
+        assert!(ok, "{fit}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_eq!(v["envelope"]["fit"], fit);
+        let amax = v["sectional"][0]["amax"].as_f64().unwrap_or(f64::NAN);
+        got.push((fit, amax));
+    }
+    let rel = |a: f64| (a - steady) / steady;
+    eprintln!("record's steady amplitude {steady}; peaks at its Sc: {got:?}");
+    let (auto, none, one) = (got[0].1, got[1].1, got[2].1);
+    assert!(
+        rel(auto).abs() < 0.03,
+        "auto: {auto} vs the record's {steady} ({got:?})"
+    );
+    assert!(
+        rel(none).abs() < 0.01,
+        "none: {none} vs the record's {steady} ({got:?})"
+    );
+    assert!(
+        one >= steady * (1.0 - 2e-3),
+        "one-sided: {one} below the record's {steady} ({got:?})"
+    );
+}

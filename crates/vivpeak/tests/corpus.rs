@@ -1200,3 +1200,53 @@ fn mm_km_mirrored_and_duplicated_variants_give_the_answers_of_their_base_file() 
     assert!(pairs >= 10, "only {pairs} variant files");
     f.finish("a variant's answers differ from its base file's");
 }
+
+/// With `fit = "one-sided"` the envelope model keeps the paper's promise on every shape of
+/// the corpus: its flexible peak is never below the DF model's (the largest over the curves
+/// of their span averages), at every damping. Family: the three lock-in curves, which cross;
+/// Eq. 12 with two terms fitted one-sided to their upper boundary, held below its data as
+/// the curves are.
+#[test]
+fn a_one_sided_envelope_is_never_below_the_df_model_on_any_shape() {
+    use vivpeak::aero::{Family, UpperEnvelope};
+    use vivpeak::fit::{boundary_points, fit_envelope_with, Fit, Terms};
+    let fam = Family::new(CURVES[..3].to_vec()).expect("family");
+    let upper = UpperEnvelope::new(fam.clone());
+    let pts = boundary_points(&fam, false);
+    let fit = fit_envelope_with(&pts, Terms::Fixed(2), Fit::OneSided, Some(&upper)).expect("fit");
+    let env = fit.envelope;
+    let lo = env.data_range().expect("a data range").0;
+    let mut f = Failures::default();
+    let mut closest = f64::INFINITY;
+    for e in CORPUS.iter() {
+        let table = solver(SpanAverage::held_below(&env, lo, &e.dist));
+        let df: Vec<_> = fam
+            .curves()
+            .iter()
+            .map(|c| solver(SpanAverage::of_curve(c.clone(), &e.dist)))
+            .collect();
+        for xi in DAMPING {
+            let lv = level(xi);
+            let a_env = table.peak(lv);
+            let a_df = df
+                .iter()
+                .filter_map(|s| s.peak(lv).settled())
+                .fold(0.0f64, f64::max);
+            // Growth beyond the data (unbounded, or above the range) is conservative too.
+            let Some(a) = a_env.settled() else {
+                f.check(a_env.amplitude >= a_df, || {
+                    format!("{}: ξ0 = {xi}: envelope {a_env:?} vs DF {a_df}", e.name)
+                });
+                continue;
+            };
+            if a_df > 0.0 {
+                closest = closest.min(a / a_df - 1.0);
+            }
+            f.check(a >= a_df * (1.0 - 1e-6), || {
+                format!("{}: ξ0 = {xi}: envelope {a} below DF {a_df}", e.name)
+            });
+        }
+    }
+    eprintln!("closest approach of the one-sided envelope to DF: {closest:.3e}");
+    f.finish("one-sided envelope below the DF model");
+}
