@@ -374,6 +374,68 @@ impl Rules {
     }
 }
 
+/// One-sided least squares for fixed scales by an active set: from the least-squares P's
+/// `p`, the floor point furthest above the curve becomes an equality constraint, the P's of
+/// the terms `p` uses are solved again with every constraint so far (the KKT system of
+/// equality-constrained least squares), and so on while fewer constraints than P's are
+/// active. What is left below the floor (if anything) the caller lifts away with P0. `None`
+/// when a system is singular.
+fn touch_floor(
+    a: &[f64],
+    h: &[f64],
+    c: &[f64],
+    p: &[f64],
+    floor: &[(f64, f64)],
+) -> Option<Vec<f64>> {
+    let cols: Vec<usize> = std::iter::once(0)
+        .chain((1..p.len()).filter(|&j| p[j] != 0.0))
+        .collect();
+    let k = cols.len();
+    let basis = |x: f64, j: usize| if j == 0 { 1.0 } else { (-x / c[j - 1]).exp() };
+    let scale = h.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let mut q = p.to_vec();
+    let mut active: Vec<usize> = Vec::new();
+    loop {
+        let (worst, deficit) = floor
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, y))| (i, y - eval(&q, c, x)))
+            .max_by(|u, v| u.1.total_cmp(&v.1))?;
+        if deficit <= 1e-12 * scale || active.contains(&worst) || active.len() + 1 >= k {
+            return Some(q);
+        }
+        active.push(worst);
+        let na = active.len();
+        let mut m = DMatrix::zeros(k + na, k + na);
+        let mut rhs = DVector::zeros(k + na);
+        for (&x, &y) in a.iter().zip(h) {
+            for (r, &jr) in cols.iter().enumerate() {
+                let br = basis(x, jr);
+                rhs[r] += br * y;
+                for (s, &js) in cols.iter().enumerate() {
+                    m[(r, s)] += br * basis(x, js);
+                }
+            }
+        }
+        for (i, &f) in active.iter().enumerate() {
+            let (x, y) = floor[f];
+            for (r, &jr) in cols.iter().enumerate() {
+                m[(k + i, r)] = basis(x, jr);
+                m[(r, k + i)] = basis(x, jr);
+            }
+            rhs[k + i] = y;
+        }
+        let sol = m.lu().solve(&rhs)?;
+        if sol.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        q = vec![0.0; p.len()];
+        for (r, &j) in cols.iter().enumerate() {
+            q[j] = sol[r];
+        }
+    }
+}
+
 /// Eq. 12 with P's `p` (P0 first) and scales `c`, at `x`.
 fn eval(p: &[f64], c: &[f64], x: f64) -> f64 {
     p[0] + c
@@ -391,6 +453,14 @@ fn linear_solve(a: &[f64], h: &[f64], c: &[f64], rules: &Rules) -> Option<(Vec<f
     let finish = |mut p: Vec<f64>, rss: f64| {
         if rules.floor.is_empty() {
             return Some((p, rss));
+        }
+        // The closest curve of these terms that touches the floor where the fit passes
+        // furthest below it, if it keeps the rules; else the fit itself, lifted.
+        if let Some(q) = touch_floor(a, h, c, &p, &rules.floor) {
+            let signed = q[1..].iter().any(|&x| x < 0.0);
+            if rules.keeps(&q, c, signed) {
+                p = q;
+            }
         }
         rules.lift(&mut p, c);
         let rss = a
