@@ -395,9 +395,13 @@ fn slope_sums(d: [f64; 3], len: f64) -> [f64; 3] {
 
 /// Most clusters of equal s whose kinks get table points of their own.
 const MAX_CLUSTERS: usize = 256;
+/// Least weight (share of ∫φ²) of a cluster whose kink gets a table point: lighter kinks are
+/// left to the refinement's slope test (a regular mesh of a high mode repeats each |φ| in
+/// every half wave, a few per cent of the weight each; a fine mesh spreads its repeats thin).
+const MIN_CLUSTER_WEIGHT: f64 = 0.005;
 
-/// The values of the sorted `s` that two or more points share (to 1e-9 relative), heaviest
-/// first, at most [`MAX_CLUSTERS`].
+/// The values of the sorted `s` that two or more points share (to 1e-9 relative) with at
+/// least [`MIN_CLUSTER_WEIGHT`] between them, heaviest first, at most [`MAX_CLUSTERS`].
 fn clusters(s: &[f64], w: &[f64]) -> Vec<f64> {
     let mut out: Vec<(f64, f64)> = Vec::new();
     let mut i = 0;
@@ -408,7 +412,7 @@ fn clusters(s: &[f64], w: &[f64]) -> Vec<f64> {
             weight += w[j];
             j += 1;
         }
-        if j - i >= 2 && s[i] > 0.0 {
+        if j - i >= 2 && s[i] > 0.0 && weight >= MIN_CLUSTER_WEIGHT {
             out.push((s[i], weight));
         }
         i = j;
@@ -603,13 +607,16 @@ enum Exact {
     Nodes,
 }
 
-/// Grid sizes of the table: uniform points on a finite domain, geometric ones on an
-/// infinite one (relative spacing 2.3 %, fine enough for the steep first term of Eq. 12).
-const UNIFORM_POINTS: usize = 64;
-const GEOMETRIC_POINTS: usize = 240;
+/// Grid sizes of the table before refinement: uniform points on a finite domain, geometric
+/// ones on an infinite one (relative spacing 7 %); the refinement (value and slope at every
+/// midpoint) does the rest, so a denser start only costs time.
+const UNIFORM_POINTS: usize = 40;
+const GEOMETRIC_POINTS: usize = 160;
 const GEOMETRIC_SPAN: f64 = 1e5;
-/// Refinement of the table: passes, tolerance relative to the local |H̄|, and a cap on its size.
-const REFINE_PASSES: usize = 12;
+/// Refinement of the table: passes (each halves the intervals it splits; eight reach 1/256 of
+/// the initial spacing, enough for the (a − lo/p)^{3/2} start of H̄ at each hold kink),
+/// tolerance relative to the local |H̄|, and a cap on its size.
+const REFINE_PASSES: usize = 8;
 /// (1e-6 keeps amplitudes within a few 1e-6 of the exact sums; tighter costs 3x the time.)
 const REFINE_TOLERANCE: f64 = 1e-6;
 const MAX_TABLE_POINTS: usize = 2500;
