@@ -320,7 +320,8 @@ mass = 30.0e3
 }
 
 /// A shape file as an FE program may write it — from the far end, each support node twice,
-/// x in millimetres — gives the designer's numbers of the plain file.
+/// x in millimetres — or with x in absurd units gives the designer's numbers of the plain
+/// file.
 #[test]
 fn an_fe_export_in_any_order_and_unit_gives_the_same_rows() {
     let dir = tempfile::tempdir().unwrap();
@@ -338,8 +339,18 @@ fn an_fe_export_in_any_order_and_unit_gives_the_same_rows() {
     }
     write(dir.path(), "plain.csv", &plain);
     write(dir.path(), "fe.csv", &fe);
+    // x in units of 1e-150 m or 1e155 m: only ratios of x enter (h0·h1 of the quadrature
+    // had underflowed and overflowed there).
+    for (name, scale) in [("tiny.csv", 1e-150), ("huge.csv", 1e155)] {
+        let mut t = String::from("x,phi\n");
+        for r in plain.lines().skip(1) {
+            let (x, p) = r.split_once(',').unwrap();
+            t.push_str(&format!("{:e},{p}\n", x.parse::<f64>().unwrap() * scale));
+        }
+        write(dir.path(), name, &t);
+    }
     let mut json = Vec::new();
-    for f in ["plain.csv", "fe.csv"] {
+    for f in ["plain.csv", "fe.csv", "tiny.csv", "huge.csv"] {
         write(
             dir.path(),
             "case.toml",

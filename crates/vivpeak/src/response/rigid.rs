@@ -751,6 +751,37 @@ pub fn family_solvers(family: &Family) -> Result<Vec<SteadySolver<crate::aero::C
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A model that is NaN somewhere: the solver refuses it (an internal error naming the
+    /// amplitude), it never reads it as a tail or a peak.
+    #[test]
+    fn a_non_finite_model_is_an_internal_error_not_a_tail() {
+        #[derive(Debug)]
+        struct Broken(f64);
+        impl AeroDamping for Broken {
+            fn h1(&self, a: f64) -> f64 {
+                if a > self.0 {
+                    f64::NAN
+                } else {
+                    10.0 - 100.0 * a
+                }
+            }
+            fn dh1(&self, _: f64) -> f64 {
+                -100.0
+            }
+            fn domain(&self) -> (f64, f64) {
+                (0.0, f64::INFINITY)
+            }
+            fn monotone_breaks(&self) -> Vec<f64> {
+                vec![0.0, 0.05]
+            }
+        }
+        for at in [0.02, 0.07, 1e6] {
+            let e = SteadySolver::new(Broken(at)).unwrap_err();
+            assert!(e.is_internal(), "{e}");
+            assert!(e.to_string().contains("internal error"), "{e}");
+        }
+    }
     use crate::aero::{Curve, Envelope, Term, UpperEnvelope, VanDerPol};
     use approx::assert_relative_eq;
     use proptest::prelude::*;
