@@ -704,6 +704,22 @@ pub struct Uncertainty {
 }
 
 /// Fits Eq. 12 to envelope points by least squares (see [`fit_envelope_with`]).
+///
+/// The Marra et al. (2015) peaks of a B/D = 4 rectangle, each a point of H1*max (Eq. 11),
+/// fitted with two terms; every measured peak comes back within 3 %:
+///
+/// ```
+/// use vivpeak::fit::{fit_envelope, peak_points, Terms};
+/// use vivpeak::section::Section;
+///
+/// let section = Section::new(0.3, 0.075)?; // B, D in m
+/// let peaks = [(1.9, 0.06545), (3.3, 0.06079), (6.0, 0.05083), (8.7, 0.04642), (13.0, 0.03862),
+///              (21.7, 0.0295), (38.7, 0.01975), (54.4, 0.01415), (78.1, 0.011)]; // (Sc, A)
+/// let fit = fit_envelope(&peak_points(&section, &peaks), Terms::Fixed(2))?;
+/// assert!(fit.max_relative_amplitude < 0.03);
+/// assert_eq!(fit.envelope.terms().len(), 2);
+/// # Ok::<(), vivpeak::Error>(())
+/// ```
 pub fn fit_envelope(points: &[EnvelopePoint], terms: Terms) -> Result<EnvelopeFit> {
     fit_envelope_with(points, terms, Fit::LeastSquares, None)
 }

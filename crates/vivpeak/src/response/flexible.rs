@@ -24,6 +24,25 @@ use crate::error::{Error, Result};
 use crate::modes::{SpanAverage, SpanDistribution};
 
 /// The steady-state solver of a model averaged over a mode.
+///
+/// A mode's peak through its shape (Eq. 10b): van der Pol over a sine mode is the rigid
+/// answer times λ_vdP = √(∫φ²/∫φ⁴) = √(4/3):
+///
+/// ```
+/// use vivpeak::aero::VanDerPol;
+/// use vivpeak::modes::ModeShape;
+/// use vivpeak::response::{flexible::span_solver, SteadySolver};
+///
+/// let x: Vec<f64> = (0..=1000).map(|i| i as f64).collect(); // m
+/// let phi = x.iter().map(|x| (std::f64::consts::PI * x / 1000.0).sin()).collect();
+/// let shape = ModeShape::new(x, phi)?;
+/// let vdp = VanDerPol::new(30.0, 1000.0)?;
+/// let level = 10.0; // 2 m_eq ξ0 / (ρ D²)
+/// let flexible = span_solver(vdp, &shape.distribution())?.peak(level).settled().unwrap();
+/// let rigid = SteadySolver::new(vdp)?.peak(level).settled().unwrap();
+/// assert!((flexible / rigid - (4.0f64 / 3.0).sqrt()).abs() < 1e-6);
+/// # Ok::<(), vivpeak::Error>(())
+/// ```
 pub fn span_solver<M: AeroDamping>(
     model: M,
     dist: &SpanDistribution,

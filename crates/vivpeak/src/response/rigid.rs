@@ -366,6 +366,22 @@ impl<M: AeroDamping> SteadySolver<M> {
 
     /// The peak amplitude at damping level `level`: the largest stable steady amplitude, found
     /// by scanning the pieces from the top down (the fast path of a Scruton sweep).
+    ///
+    /// The peak of a rigid section at Sc = 10 from a one-term envelope, against the closed
+    /// form A = −c1 ln[(h − P0)/P1] (Eq. 12, n = 1):
+    ///
+    /// ```
+    /// use vivpeak::aero::{Envelope, Term};
+    /// use vivpeak::response::SteadySolver;
+    /// use vivpeak::section::Section;
+    ///
+    /// let env = Envelope::new(-0.5, vec![Term { p: 30.0, c: 0.015 }])?;
+    /// let level = Section::new(0.3, 0.075)?.damping_level(10.0); // Sc·B/(2πD)
+    /// let peak = SteadySolver::new(&env)?.peak(level);
+    /// let closed = -0.015 * ((level + 0.5) / 30.0).ln();
+    /// assert!((peak.settled().unwrap() - closed).abs() < 1e-9);
+    /// # Ok::<(), vivpeak::Error>(())
+    /// ```
     pub fn peak(&self, level: f64) -> Peak {
         let mut tail_states = States::new();
         let tail = self.tail(level, &mut tail_states);
