@@ -1,7 +1,7 @@
 //! `[[aero.signal]]` from the command line: identification of H1* from records, its JSON,
 //! and bad records refused with messages that name the file and the line or key.
 //!
-//! `cargo test --test identify -- --ignored write_example_records` regenerates the synthetic
+//! `cargo test -p vivpeak-cli --test it -- --ignored write_example_records` regenerates the synthetic
 //! records of `examples/identification/` (see its SOURCE.md).
 
 use std::f64::consts::PI;

@@ -1,10 +1,8 @@
 //! Tests of the `vivpeak` command line: the real binary in a temporary directory.
 
-mod util;
-
+use crate::util::{self, Dir, CASE};
 use approx::assert_relative_eq;
 use serde_json::Value;
-use util::{Dir, CASE};
 
 fn json(out: &util::Output) -> Value {
     assert_eq!(out.code, 0, "stderr: {}", out.stderr);
@@ -552,7 +550,7 @@ fn every_malformed_input_gets_a_clear_located_error() {
 
 mod never_panics {
     //! Mangled case files and data: every outcome is a result, never a panic.
-    use super::util::{Dir, CASE, FAMILY, PEAKS};
+    use crate::util::{Dir, CASE, FAMILY, PEAKS};
     use proptest::prelude::*;
     use std::path::Path;
 

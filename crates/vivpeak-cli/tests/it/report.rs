@@ -2,10 +2,8 @@
 //! expected figure, each SVG has labelled axes with units and the right number of series, and
 //! (when Chromium is installed) the page renders without console errors.
 
-mod util;
-
+use crate::util::Dir;
 use std::path::Path;
-use util::Dir;
 
 /// The texts of an SVG document, trimmed.
 fn svg_texts(svg: &str) -> Vec<String> {

@@ -1,0 +1,12 @@
+//! The command line's integration tests, one binary (each file a module): the real
+//! `vivpeak` binary run in temporary directories. One binary links the crate once instead
+//! of seven times.
+
+mod bridge;
+mod cli;
+mod identify;
+mod report;
+mod simulate;
+mod simulate_kernel;
+mod simulate_mode;
+mod util;
