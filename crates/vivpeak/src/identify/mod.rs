@@ -747,6 +747,34 @@ impl H1Curve {
 /// The H1* curve of one wind-on record (transient method, Sec. 4):
 /// H1*(A) = 2m[ξ0(A) − ξ_tot(A)]/(ρD²). Amplitudes outside a measured still-air curve are
 /// dropped, with a warning.
+///
+/// A decay-to-resonance record made from a known H1*(A) (Eq. 8 integrated in time) gives
+/// that H1* back:
+///
+/// ```
+/// use vivpeak::aero::{AeroDamping, Envelope, Term};
+/// use vivpeak::identify::{identify, synthetic::Eq8, Options, Record, Setup, StillAir};
+/// use vivpeak::identify::signal::SignalProcessor;
+///
+/// let truth = Envelope::new(-4.0, vec![Term { p: 30.0, c: 0.015 }, Term { p: 10.0, c: 0.05 }])
+///     .unwrap();
+/// let (mass, omega, density, depth, xi0) = (7.3, 49.5, 1.22, 0.075, 0.005);
+/// let eq8 = Eq8 { mass, omega, damping: xi0, density, depth };
+/// let (t, y) = eq8.simulate(|a| truth.h1(a), None, 0.045, 25.0, 100.0); // from A = 0.045
+/// let setup = Setup { mass, omega, density, depth };
+/// let options = Options { bootstrap: 0, ..Options::default() };
+/// let h = identify(
+///     &mut SignalProcessor::new(),
+///     &Record::new(&t, &y)?,
+///     &setup,
+///     &StillAir::Constant(xi0),
+///     &options,
+/// )?;
+/// for (a, h1) in h.amplitudes.iter().zip(&h.h1) {
+///     assert!((h1 - truth.h1(*a)).abs() < 0.03 * truth.h1(*a).abs() + 0.1, "A = {a}");
+/// }
+/// # Ok::<(), vivpeak::identify::IdentifyError>(())
+/// ```
 pub fn identify(
     processor: &mut SignalProcessor,
     record: &Record,

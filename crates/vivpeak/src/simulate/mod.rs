@@ -435,6 +435,25 @@ pub struct Summary {
 
 /// Integrates `system` from y = `y0`, ẏ = `v0` at t = 0 with fixed-step RK4, calling
 /// `observe(step, t, y, ẏ)` at step 0 and after every step (a no-op closure costs nothing).
+///
+/// A section growing from rest (A = 0.001) settles at the harmonic-balance amplitude of
+/// Eq. 11, here the closed form of a one-term Eq. 12:
+///
+/// ```
+/// use vivpeak::aero::{Envelope, Term};
+/// use vivpeak::section::{Air, Structure};
+/// use vivpeak::simulate::{simulate, Sectional, Settings};
+///
+/// let env = Envelope::new(-0.5, vec![Term { p: 30.0, c: 0.015 }])?;
+/// let (structure, air, depth) = (Structure::new(7.3, 49.5, 0.003)?, Air::new(1.22)?, 0.075);
+/// let deck = Sectional::new(&env, &structure, &air, depth).unwrap();
+/// let settings = Settings::per_period(49.5, 64.0, 200.0); // 64 steps a period, 200 s
+/// let run = simulate(&deck, 0.001 * depth, 0.0, &settings, |_, _, _, _| {}).unwrap();
+/// let level = 2.0 * 7.3 * 0.003 / (1.22 * depth * depth); // 2mξ0/(ρD²)
+/// let closed = -0.015 * ((level + 0.5) / 30.0).ln();
+/// assert!((run.steady_amplitude / closed - 1.0).abs() < 1e-3);
+/// # Ok::<(), vivpeak::Error>(())
+/// ```
 pub fn simulate<S: Oscillator>(
     system: &S,
     y0: f64,
