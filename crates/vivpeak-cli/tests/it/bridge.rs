@@ -376,3 +376,32 @@ fn an_fe_export_in_any_order_and_unit_gives_the_same_rows() {
         assert_eq!(a["passes"], b["passes"]);
     }
 }
+
+/// A shape too coarse near its nodes to resolve H1* there is answered with a warning that
+/// says so; a fine one without.
+#[test]
+fn a_shape_coarse_near_its_nodes_is_answered_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    for (n, warned) in [(41usize, true), (1001, false)] {
+        write(dir.path(), "m.csv", &sine_csv(n, 1000.0));
+        write(
+            dir.path(),
+            "case.toml",
+            &format!(
+                "{HEAD}\n[bridge]\ndamping = [0.002]\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.2\nmass = 30.0e3\nshape = \"m.csv\"\n"
+            ),
+        );
+        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+        assert!(ok, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(
+            v["modes"][0]["amax"].as_f64().is_some(),
+            "{n} points still answer"
+        );
+        assert_eq!(
+            err.contains("coarse near its nodes"),
+            warned,
+            "{n} points: {err}"
+        );
+    }
+}
