@@ -35,6 +35,14 @@ fn amplitude_span(models: &Models) -> (f64, f64) {
     (0.0, hi * 1.15)
 }
 
+/// A legend entry for the envelope model: Eq. 12, or the data's boundary with `fit = "none"`.
+fn envelope_label(eq12: &str, none: &str, e: &vivpeak::aero::EnvelopeModel) -> String {
+    match e.eq12() {
+        Some(_) => eq12.to_string(),
+        None => none.to_string(),
+    }
+}
+
 /// H1*(A, K) curves, the envelope points, the Eq. 12 fit and van der Pol.
 pub fn h1_figure(models: &Models) -> Option<Figure> {
     if models.points.is_empty() && models.envelope.is_none() && models.family.is_none() {
@@ -82,7 +90,11 @@ pub fn h1_figure(models: &Models) -> Option<Figure> {
     };
     if let Some((e, _)) = &models.envelope {
         series.push(Series::new(
-            "H1*max, Eq. 12",
+            envelope_label(
+                "H1*max, Eq. 12",
+                "H1*max, the data's boundary (no Eq. 12)",
+                e,
+            ),
             clip(sample(e, lo, hi, 400)),
             Style::Line,
         ));
@@ -136,7 +148,11 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
         .and_then(|(e, _)| SteadySolver::new(e).ok())
     {
         series.push(Series::new(
-            "envelope model (Eq. 12)",
+            envelope_label(
+                "envelope model (Eq. 12)",
+                "envelope model (the data's boundary, no Eq. 12)",
+                s.model(),
+            ),
             grid.iter()
                 .map(|&x| (x, s.peak(level(x)).amplitude))
                 .collect(),
