@@ -16,7 +16,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use vivpeak::modes::girder::{Girder, SAMPLES_PER_ELEMENT};
 
-/// SplitMix64 (the generator of `vivpeak::testing`, copied so that the corpus does not
+/// SplitMix64 (the generator of vivpeak's bootstrap and noise, copied so that the corpus does not
 /// depend on that module).
 struct SplitMix64(u64);
 

@@ -36,8 +36,10 @@ pub mod fit;
 pub mod identify;
 pub mod modes;
 pub mod response;
+mod rng;
 pub mod section;
 pub mod simulate;
+#[cfg(any(test, feature = "testing"))]
 pub mod testing;
 
 pub use error::{Error, Result};

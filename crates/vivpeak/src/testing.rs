@@ -1,8 +1,10 @@
-//! Synthetic, reproducible H1*(A, K) families for tests and benchmarks. Not measured data:
+//! Synthetic, reproducible H1*(A, K) families for tests and benchmarks (compiled for the
+//! crate's own tests, and for others with the `testing` feature). Not measured data:
 //! their curves are shaped like those of a B/D = 4 rectangle (high H1* at small amplitude,
 //! falling with A; curves of different Ur crossing) so that the solvers meet realistic cases.
 
 use crate::aero::{Curve, Family};
+pub use crate::rng::SplitMix64;
 
 /// The Marra et al. (2015) peak amplitudes of a B/D = 4 rectangle, (Sc, A = y/D), as in
 /// `examples/marra2015/peaks.csv` (a digitisation of their figure, ±2 % reading error).
@@ -17,26 +19,6 @@ pub const MARRA_2015_PEAKS: [(f64, f64); 9] = [
     (54.4, 0.01415),
     (78.1, 0.01100),
 ];
-
-/// SplitMix64: a tiny, well-mixed generator, so that tests need no random-number crate.
-#[derive(Debug, Clone)]
-pub struct SplitMix64(pub u64);
-
-impl SplitMix64 {
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// A uniform number in [lo, hi).
-    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
 
 /// A random family of `n` curves on the common amplitude range [0.002, 0.08], each on its own
 /// grid, with random but physically shaped values: H1* = w (P1 e^{−A/c1} + P2 e^{−A/c2} + P0),

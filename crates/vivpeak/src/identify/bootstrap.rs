@@ -3,7 +3,7 @@
 //! correlation is not known), point resampling of steady amplitudes, and pointwise bands
 //! over replicates.
 
-use crate::testing::SplitMix64;
+use crate::rng::SplitMix64;
 
 /// Default confidence level of the bands.
 pub const LEVEL: f64 = 0.90;

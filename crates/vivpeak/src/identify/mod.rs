@@ -24,7 +24,7 @@ pub mod smooth;
 pub mod synthetic;
 
 use crate::aero::{AeroDamping, Curve};
-use crate::testing::SplitMix64;
+use crate::rng::SplitMix64;
 use signal::SignalProcessor;
 use smooth::PSplineFit;
 use std::f64::consts::PI;

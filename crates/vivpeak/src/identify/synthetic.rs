@@ -9,7 +9,7 @@
 //! kept independent of the identification code, so that records made from a known H1* can
 //! check what the identification recovers. These records are not measurements.
 
-use crate::testing::SplitMix64;
+use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// The structure and air of an Eq. 8 record.

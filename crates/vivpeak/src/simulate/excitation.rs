@@ -3,7 +3,7 @@
 //! Gaussian numbers behind them and behind measurement noise. Every random number comes
 //! from a seeded [`SplitMix64`], so a record is reproducible from its seed.
 
-use crate::testing::SplitMix64;
+use crate::rng::SplitMix64;
 
 /// An external force per unit mass (m/s²) as a function of time, added to the equation of
 /// motion. Implemented by [`Quiet`] (none: the fast path, compiled away) and [`Forcing`].

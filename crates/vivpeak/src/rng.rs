@@ -1,0 +1,25 @@
+//! The random numbers behind bootstrap replicates and simulated noise.
+//!
+//! SplitMix64, written out (ten lines) rather than taken from a crate: a case file's `seed`
+//! must give the same bands and records in every version of vivpeak, so the generator is
+//! pinned here, bit for bit, instead of following a crate's choice of algorithm.
+
+/// SplitMix64 (Steele, Lea & Flood 2014): 64 bits of state, well mixed, reproducible.
+#[derive(Debug, Clone)]
+pub struct SplitMix64(pub u64);
+
+impl SplitMix64 {
+    /// The next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// A uniform number in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((self.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
