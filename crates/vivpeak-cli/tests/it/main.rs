@@ -9,4 +9,5 @@ mod report;
 mod simulate;
 mod simulate_kernel;
 mod simulate_mode;
+mod snapshot;
 mod util;
