@@ -693,7 +693,7 @@ fn envelope_json(
     };
     if let Some(u) = f.map(|f| &f.uncertainty).filter(|u| u.ill_determined) {
         warnings.push(format!(
-            "the Eq. 12 parameters are ill-determined by the data (condition number {:.3e}; a standard error exceeds its parameter): the curve may still fit, but its P's and c's mean little on their own — try fewer terms",
+            "the Eq. 12 parameters are ill-determined by the data (condition number {:.3e}; a standard error exceeds its parameter): the curve is fixed by the data within their amplitude range, its P's and c's one by one are not (compare a fit with fewer terms, or fit = \"none\")",
             u.condition
         ));
     }
