@@ -40,7 +40,7 @@ use std::sync::OnceLock;
 use toml::Spanned;
 use vivpeak::aero::AeroDamping;
 use vivpeak::modes::girder::Girder;
-use vivpeak::modes::{ModeShape, SpanAverage, SpanDistribution, MIN_SHAPE_POINTS};
+use vivpeak::modes::{merged_order, ModeShape, SpanAverage, SpanDistribution, MIN_SHAPE_POINTS};
 use vivpeak::response::flexible::{
     correction_factor, describing_function_flexible, df_solvers, required_level, span_solver,
 };
@@ -483,27 +483,21 @@ pub fn load_shape(path: &Path) -> Result<ModeShape, InputError> {
     // elements twice: rows are sorted by x, and a repeated x is one point when its φ (and
     // mass) agree; a repeated x with another φ is a discontinuous shape.
     let (x0, phi0, mass0) = (t.column("x"), t.column("phi"), t.optional("mass"));
-    let mut order: Vec<usize> = (0..x0.len()).collect();
-    order.sort_by(|&i, &j| x0[i].total_cmp(&x0[j]));
-    let big = phi0.iter().fold(0.0f64, |m, p| m.max(p.abs()));
-    let mut rows: Vec<usize> = Vec::with_capacity(order.len());
-    for i in order {
-        if let Some(&j) = rows.last().filter(|&&j| x0[j] == x0[i]) {
-            let mass_differs = mass0.is_some_and(|m| m[i] != m[j]);
-            if (phi0[i] - phi0[j]).abs() > 1e-9 * big || mass_differs {
-                return Err(t.error_at(
-                    i,
-                    if mass_differs { "mass" } else { "phi" },
-                    format!(
-                        "x = {} is given twice (also on line {}) with different values; a mode shape is continuous: give each x once, or the same values",
-                        x0[i], t.lines[j]
-                    ),
-                ));
-            }
-            continue;
-        }
-        rows.push(i);
-    }
+    let rows = merged_order(x0, phi0, mass0).map_err(|r| {
+        let what = if mass0.is_some_and(|m| m[r.first] != m[r.second]) {
+            "mass"
+        } else {
+            "phi"
+        };
+        t.error_at(
+            r.second,
+            what,
+            format!(
+                "x = {} is given twice (also on line {}) with different values; a mode shape is continuous: give each x once, or the same values",
+                x0[r.second], t.lines[r.first]
+            ),
+        )
+    })?;
     if rows.len() < MIN_SHAPE_POINTS {
         return Err(InputError(format!(
             "{}: the mode shape has {} distinct point(s); it needs at least {MIN_SHAPE_POINTS}",

@@ -34,36 +34,45 @@ fn bad(problem: String) -> Error {
     Error::BadModeShape { problem }
 }
 
-/// The points sorted by x (stable: the input order decides among equal x), repeated x merged
-/// into one point when their φ agree to 1e-9 of max |φ|; points are numbered as given.
-fn sort_and_merge(x: &[f64], phi: &[f64]) -> Result<(Vec<f64>, Vec<f64>)> {
+/// Two points given at the same x with different values (indices as given, 0-based): a
+/// discontinuous shape, not an export quirk.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RepeatedPoint {
+    /// The point kept (the first of the two in the given order).
+    pub first: usize,
+    /// The point that disagrees with it.
+    pub second: usize,
+}
+
+/// The points of a shape as an FE program writes them, in the order to use: sorted by x
+/// (stable, so the given order decides among equal x), a repeated x kept once when its φ
+/// agree to 1e-9 of max |φ| (and its `mass`, if given, exactly). Returns the indices kept;
+/// a repeated x whose values differ is a [`RepeatedPoint`]. [`ModeShape::new`] applies it,
+/// and the command line applies it to a file's rows (mass column included) to name lines.
+pub fn merged_order(
+    x: &[f64],
+    phi: &[f64],
+    mass: Option<&[f64]>,
+) -> std::result::Result<Vec<usize>, RepeatedPoint> {
     let mut order: Vec<usize> = (0..x.len()).collect();
     order.sort_by(|&i, &j| x[i].total_cmp(&x[j]));
     let big = phi.iter().fold(0.0f64, |m, p| m.max(p.abs()));
-    let (mut xs, mut ps, mut from) = (
-        Vec::with_capacity(x.len()),
-        Vec::with_capacity(x.len()),
-        Vec::new(),
-    );
+    let mut kept: Vec<usize> = Vec::with_capacity(order.len());
     for i in order {
-        if xs.last() == Some(&x[i]) {
-            let (q, j): (f64, usize) = (ps[ps.len() - 1], from[from.len() - 1]);
-            if (phi[i] - q).abs() > 1e-9 * big {
-                return Err(bad(format!(
-                    "x = {} is given twice with different φ: {q} (point {}) and {} (point {}); a mode shape is continuous",
-                    x[i],
-                    j + 1,
-                    phi[i],
-                    i + 1
-                )));
+        if let Some(&j) = kept.last().filter(|&&j| x[j] == x[i]) {
+            let differs =
+                (phi[i] - phi[j]).abs() > 1e-9 * big || mass.is_some_and(|m| m[i] != m[j]);
+            if differs {
+                return Err(RepeatedPoint {
+                    first: j,
+                    second: i,
+                });
             }
             continue;
         }
-        xs.push(x[i]);
-        ps.push(phi[i]);
-        from.push(i);
+        kept.push(i);
     }
-    Ok((xs, ps))
+    Ok(kept)
 }
 
 impl ModeShape {
@@ -93,7 +102,20 @@ impl ModeShape {
         let (x, phi) = if x.windows(2).all(|w| w[1] > w[0]) {
             (x, phi)
         } else {
-            sort_and_merge(&x, &phi)?
+            let kept = merged_order(&x, &phi, None).map_err(|r| {
+                bad(format!(
+                    "x = {} is given twice with different φ: {} (point {}) and {} (point {}); a mode shape is continuous",
+                    x[r.second],
+                    phi[r.first],
+                    r.first + 1,
+                    phi[r.second],
+                    r.second + 1
+                ))
+            })?;
+            (
+                kept.iter().map(|&i| x[i]).collect(),
+                kept.iter().map(|&i| phi[i]).collect(),
+            )
         };
         if x.len() < MIN_SHAPE_POINTS {
             return Err(bad(format!(
