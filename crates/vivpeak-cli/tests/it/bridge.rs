@@ -1,21 +1,8 @@
 //! `vivpeak run` with a `[bridge]` table: the real binary in a temporary directory.
 
+use crate::util::vivpeak;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
-
-fn vivpeak(dir: &Path, args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("vivpeak runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
 
 const HEAD: &str = r#"
 [section]

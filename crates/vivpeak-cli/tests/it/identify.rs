@@ -4,9 +4,9 @@
 //! `cargo test -p vivpeak-cli --test it -- --ignored write_example_records` regenerates the synthetic
 //! records of `examples/identification/` (see its SOURCE.md).
 
+use crate::util::vivpeak;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
 use vivpeak::aero::{AeroDamping, Envelope, Term};
 use vivpeak::identify::synthetic::{add_white_noise, Eq8};
 use vivpeak::response::SteadySolver;
@@ -101,19 +101,6 @@ fn write_records(dir: &Path) {
 fn write_example_records() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/identification");
     write_records(&dir);
-}
-
-fn vivpeak(dir: &Path, args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
 }
 
 const HEAD: &str =

@@ -1,7 +1,7 @@
 //! `vivpeak simulate` end to end: the real binary in a temporary directory.
 
+use crate::util::run_in as vivpeak;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 const BASE: &str = r#"
 [air]
@@ -27,29 +27,10 @@ initial_amplitude = 0.001
 duration = 100.0
 "#;
 
-struct Run {
-    code: i32,
-    stdout: String,
-    stderr: String,
-}
-
 fn write_case(dir: &Path, text: &str) -> PathBuf {
     let p = dir.join("case.toml");
     std::fs::write(&p, text).unwrap();
     p
-}
-
-fn vivpeak(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    Run {
-        code: out.status.code().unwrap_or(-1),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
 }
 
 fn json(dir: &Path, text: &str) -> serde_json::Value {

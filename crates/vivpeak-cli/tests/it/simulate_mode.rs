@@ -2,9 +2,9 @@
 //! real binary in a temporary directory, against an independent quadrature of H̄ and the
 //! bridge job's own numbers.
 
+use crate::util::run_in as vivpeak;
 use std::f64::consts::PI;
 use std::path::Path;
-use std::process::Command;
 
 const RHO: f64 = 1.22;
 const B: f64 = 0.3;
@@ -48,25 +48,6 @@ initial_amplitude = 0.001
 duration = 100.0
 "#;
 
-struct Run {
-    ok: bool,
-    stdout: String,
-    stderr: String,
-}
-
-fn vivpeak(dir: &Path, args: &[&str]) -> Run {
-    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    Run {
-        ok: out.status.success(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
-}
-
 /// A one-span sine mode of 201 points, scaled and signed arbitrarily (the tool normalises).
 fn setup(case: &str) -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
@@ -83,7 +64,7 @@ fn setup(case: &str) -> tempfile::TempDir {
 
 fn json(dir: &Path, cmd: &str) -> serde_json::Value {
     let r = vivpeak(dir, &[cmd, "case.toml", "--json"]);
-    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(r.code, 0, "{}", r.stderr);
     serde_json::from_str(&r.stdout).unwrap()
 }
 
@@ -229,7 +210,7 @@ fn agreeing_mass_and_omega_are_accepted_and_text_output_names_the_mode() {
     // (an unknown key is still refused)
     let r = vivpeak(dir.path(), &["simulate", "case.toml"]);
     assert!(
-        !r.ok && r.stderr.contains("duration_unused"),
+        r.code != 0 && r.stderr.contains("duration_unused"),
         "{}",
         r.stderr
     );
@@ -238,7 +219,7 @@ fn agreeing_mass_and_omega_are_accepted_and_text_output_names_the_mode() {
         "damping = 0.002\nmass = 7.1905\nfrequency = 7.8782\n",
     ));
     let r = vivpeak(dir.path(), &["simulate", "case.toml"]);
-    assert!(r.ok, "{}", r.stderr);
+    assert_eq!(r.code, 0, "{}", r.stderr);
     assert!(r.stdout.contains("mode 1"), "{}", r.stdout);
 }
 
@@ -309,7 +290,7 @@ fn bad_mode_inputs_get_clear_errors() {
     for (text, needles, at) in cases {
         let dir = setup(&text);
         let r = vivpeak(dir.path(), &["simulate", "case.toml", "--json"]);
-        assert!(!r.ok, "accepted:\n{text}");
+        assert!(r.code != 0, "accepted:\n{text}");
         assert!(!r.stderr.contains("panicked"), "{}", r.stderr);
         for n in needles {
             assert!(r.stderr.contains(n), "want {n:?} in: {}", r.stderr);

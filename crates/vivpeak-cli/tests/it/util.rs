@@ -60,6 +60,12 @@ pub fn run_in(dir: &Path, args: &[&str]) -> Output {
     }
 }
 
+/// Runs the binary in `dir`: (success, stdout, stderr).
+pub fn vivpeak(dir: &Path, args: &[&str]) -> (bool, String, String) {
+    let out = run_in(dir, args);
+    (out.code == 0, out.stdout, out.stderr)
+}
+
 /// The workspace root (for the bundled examples).
 pub fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
