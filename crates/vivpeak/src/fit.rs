@@ -478,7 +478,8 @@ fn linear_solve(a: &[f64], h: &[f64], c: &[f64], rules: &Rules) -> Option<(Vec<f
     }
     let n = c.len();
     let mut best: Option<(Vec<f64>, f64)> = None;
-    for mask in (1u32..1 << n).rev() {
+    // The full set was tried above: under the same rules it cannot pass here either.
+    for mask in (1u32..(1 << n) - 1).rev() {
         let kept: Vec<usize> = (0..n).filter(|i| mask >> i & 1 == 1).collect();
         let sub: Vec<f64> = kept.iter().map(|&i| c[i]).collect();
         let Some((p, rss)) = unconstrained_solve(a, h, &sub) else {
