@@ -12,6 +12,7 @@ use toml::Spanned;
 use vivpeak::aero::{Curve, Envelope, Family, Term, VanDerPol};
 use vivpeak::fit::Terms;
 use vivpeak::section::{Air, Section, STANDARD_AIR_DENSITY};
+use vivpeak::study::AeroData;
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -79,52 +80,13 @@ struct RawSectional {
     scruton: Spanned<toml::Value>,
 }
 
-/// Steady amplitudes measured at several Scruton numbers (Eq. 11), as read.
-#[derive(Debug, Clone)]
-pub struct SteadyData {
-    /// Rows (Ur, Sc, A).
-    pub rows: Vec<(f64, f64, f64)>,
-    /// The curves built from them, one per Ur with two or more Scruton numbers.
-    pub family: Option<Family>,
-    /// Rows (Ur, Sc, A) whose Ur has this one steady amplitude only: no curve, but still a
-    /// point (A, Sc·B/(2πD)) below the envelope, which the fit uses.
-    pub singles: Vec<(f64, f64, f64)>,
-}
+pub use vivpeak::study::{FitChoice, PeakData, SteadyData};
 
-/// Peak amplitudes measured at several Scruton numbers.
-#[derive(Debug, Clone)]
-pub struct PeakData {
-    /// Rows (Sc, A).
-    pub rows: Vec<(f64, f64)>,
-    /// Reduced speed of each peak, when the file gives it (`ur_at_peak`).
-    pub ur: Option<Vec<f64>>,
-}
-
-/// `[aero] fit`: how the envelope H1*max(A) is made from the data (docs/fitting.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum FitChoice {
-    /// Eq. 12, fitted by least squares (`"least-squares"`, the default) or one-sided
-    /// (`"one-sided"`: nowhere below the data's upper boundary).
-    Eq12(vivpeak::fit::Fit),
-    /// No Eq. 12 (`"none"`): the upper boundary itself, interpolated monotonically.
-    None,
-}
-
-impl FitChoice {
-    /// The name in the case file and the JSON (`envelope.fit`).
-    pub fn name(self) -> &'static str {
-        match self {
-            FitChoice::Eq12(f) => f.name(),
-            FitChoice::None => "none",
-        }
-    }
-}
-
-/// The sources of H1* of a case.
+/// The sources of H1* of a case ([`AeroData`]) and the files they were read from.
 #[derive(Debug, Clone)]
 pub struct Aero {
-    /// A tabulated family H1*(A, K) (`aero.family`).
-    pub family: Option<Family>,
+    /// The data and models, for the library.
+    pub data: AeroData,
     /// The files as written in the case (`aero.family`, `aero.steady`, `aero.peaks`), for
     /// messages.
     pub family_path: Option<PathBuf>,
@@ -132,20 +94,6 @@ pub struct Aero {
     pub steady_path: Option<PathBuf>,
     /// See `family_path`.
     pub peaks_path: Option<PathBuf>,
-    /// Steady amplitudes (`aero.steady`).
-    pub steady: Option<SteadyData>,
-    /// Peak amplitudes (`aero.peaks`).
-    pub peaks: Option<PeakData>,
-    /// Number of Eq. 12 terms to fit (`aero.terms`, default 2).
-    pub terms: Terms,
-    /// How the envelope is made from the data (`aero.fit`, a contract key).
-    pub fit: FitChoice,
-    /// An envelope given directly (`[aero.envelope]`).
-    pub envelope: Option<Envelope>,
-    /// A van der Pol model given directly (`[aero.vdp]`).
-    pub vdp: Option<VanDerPol>,
-    /// H1* identified from free-vibration records (`[[aero.signal]]`, paper Sec. 4).
-    pub signal: Option<crate::signal::Identified>,
 }
 
 /// A validated case.
@@ -247,13 +195,13 @@ impl Case {
                     "the list of records is empty",
                 ));
             }
-            aero.signal = Some(crate::signal::load_signals(
+            aero.data.identified = Some(crate::signal::load_signals(
                 &src,
                 &dir,
                 &section,
                 &air,
                 sig.get_ref(),
-                aero.steady.as_ref(),
+                aero.data.steady.as_ref(),
             )?);
         }
         let scruton = raw
@@ -449,14 +397,16 @@ fn load_aero(
         family_path: written(&ra.family),
         steady_path: written(&ra.steady),
         peaks_path: written(&ra.peaks),
-        family,
-        steady,
-        peaks,
-        terms,
-        fit,
-        envelope,
-        vdp,
-        signal: None,
+        data: AeroData {
+            family,
+            steady,
+            peaks,
+            identified: None,
+            terms,
+            fit,
+            envelope,
+            vdp,
+        },
     })
 }
 

@@ -13,5 +13,4 @@ pub mod report;
 pub mod run;
 pub mod signal;
 pub mod simulate;
-pub mod sweep;
 pub mod table;

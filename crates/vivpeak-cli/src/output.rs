@@ -3,6 +3,7 @@
 use crate::run::Report;
 use crate::table::{num, pct, Table};
 use std::fmt::Write;
+use vivpeak::response::Tail;
 
 /// Largest number of Scruton rows printed in full; longer sweeps are thinned for the terminal
 /// (the JSON always has every row).
@@ -20,7 +21,7 @@ pub const COMPARISON_HEADER: [&str; 7] = [
 ];
 
 /// One row of the measured-against-models table.
-pub fn comparison_cells(r: &crate::run::ComparisonJson) -> Vec<String> {
+pub fn comparison_cells(r: &vivpeak::study::Comparison) -> Vec<String> {
     vec![
         num(Some(r.scruton), 4),
         num(r.ur, 4),
@@ -151,7 +152,7 @@ pub fn render(report: &Report) -> String {
             t.row(comparison_cells(r));
         }
         t.render(&mut out);
-        let worst = |f: fn(&crate::run::ComparisonJson) -> Option<f64>| {
+        let worst = |f: fn(&vivpeak::study::Comparison) -> Option<f64>| {
             let errs: Vec<f64> = rows.iter().filter_map(f).collect();
             (!errs.is_empty()).then(|| {
                 let max = errs.iter().map(|e| e.abs()).fold(0.0, f64::max);
@@ -178,7 +179,9 @@ pub fn render(report: &Report) -> String {
         out.push('\n');
     }
     if let Some(rows) = &report.sectional {
-        let has_df = rows.has_df();
+        let has_df = rows
+            .iter()
+            .any(|r| r.amax_df.is_some() || r.lock_in.is_some());
         let _ = writeln!(
             out,
             "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))"
@@ -187,16 +190,17 @@ pub fn render(report: &Report) -> String {
         if has_df {
             head.extend(["A DF", "Ur at peak"]);
         }
-        let has_band = rows.has_bands();
+        let has_band = rows
+            .iter()
+            .any(|r| r.amax_low.is_some() || r.amax_high.is_some());
         if has_band {
             head.extend(["90 % low", "90 % high"]);
         }
         head.extend(["A van der Pol", "note"]);
         let mut t = Table::new(head);
         let step = rows.len().div_ceil(MAX_TABLE_ROWS).max(1);
-        // Only the rows shown are expanded.
         let shown = (0..rows.len()).filter(|&i| i % step == 0 || i + 1 == rows.len());
-        for r in shown.map(|i| rows.get(i)) {
+        for r in shown.map(|i| &rows[i]) {
             let mut cells = vec![
                 num(Some(r.scruton), 4),
                 num(Some(r.level), 4),
@@ -209,8 +213,8 @@ pub fn render(report: &Report) -> String {
                 cells.extend([num(r.amax_low, 4), num(r.amax_high, 4)]);
             }
             let note = match (r.tail, r.extrapolated) {
-                ("unbounded", _) => "unbounded growth",
-                ("above_range", _) => "above data",
+                (Tail::Unbounded, _) => "unbounded growth",
+                (Tail::AboveRange { .. }, _) => "above data",
                 (_, true) => "extrapolated",
                 _ if r.amax == Some(0.0) => "no VIV",
                 _ => "",
@@ -259,10 +263,10 @@ pub fn render_modes(report: &Report) -> String {
 }
 
 /// The text table of the mode called `name`.
-fn render_mode(name: &str, rows: &[crate::bridge::ModeJson]) -> String {
+fn render_mode(name: &str, rows: &[vivpeak::study::ModeRow]) -> String {
     let mut out = String::new();
     {
-        let mode: Vec<&crate::bridge::ModeJson> = rows.iter().filter(|r| r.name == name).collect();
+        let mode: Vec<&vivpeak::study::ModeRow> = rows.iter().filter(|r| r.name == name).collect();
         let m = mode[0];
         let _ = writeln!(
             out,
@@ -362,8 +366,7 @@ pub const MAX_LOCK_IN_COLUMNS: usize = 8;
 
 /// The DF model's lock-in curves: the stable steady amplitudes at every Ur (rows) for each Sc
 /// (columns); two branches where there is hysteresis, separated by "/".
-fn render_lock_in(rows: &crate::sweep::Sectional, out: &mut String) {
-    let rows: Vec<crate::run::SectionalJson> = rows.iter().collect();
+fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String) {
     let Some(first) = rows.first().and_then(|r| r.lock_in.as_ref()) else {
         return;
     };
@@ -379,7 +382,7 @@ fn render_lock_in(rows: &crate::sweep::Sectional, out: &mut String) {
     let mut t = Table::new(head);
     for (k, curve) in first.iter().enumerate() {
         let mut cells = vec![num(Some(curve.ur), 4)];
-        for r in &rows {
+        for r in rows {
             let cell = r
                 .lock_in
                 .as_ref()
@@ -392,8 +395,8 @@ fn render_lock_in(rows: &crate::sweep::Sectional, out: &mut String) {
                         .map(|s| num(Some(s.amplitude), 3))
                         .collect();
                     match (stable.is_empty(), l.tail) {
-                        (_, "above_range") => "> data".to_string(),
-                        (_, "unbounded") => "unbounded".to_string(),
+                        (_, Tail::AboveRange { .. }) => "> data".to_string(),
+                        (_, Tail::Unbounded) => "unbounded".to_string(),
                         (true, _) => "0".to_string(),
                         (false, _) => stable.join("/"),
                     }

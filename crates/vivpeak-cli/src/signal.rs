@@ -10,7 +10,6 @@
 //! Gaussian band-pass, default 0.1), `points` (amplitudes reported, default 25), `bootstrap`
 //! (replicates for the 90 % bands, default 200, 0 for none) and `seed` (default 1).
 
-use crate::case::SteadyData;
 use crate::data::{read_table, Table};
 use crate::diag::positive;
 use crate::diag::{InputError, Source};
@@ -18,13 +17,13 @@ use serde::Deserialize;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
-use vivpeak::aero::Curve;
 use vivpeak::identify::signal::SignalProcessor;
 use vivpeak::identify::{
     self, combine_with_steady, damping_curve, merge, DampingCurve, H1Curve, IdentifyError, Kind,
     Options, Record, Setup, StillAir,
 };
 use vivpeak::section::{Air, Section};
+use vivpeak::study::SteadyData;
 
 /// One `[[aero.signal]]` entry as read.
 #[derive(Debug, Deserialize)]
@@ -48,73 +47,7 @@ pub struct RawSignal {
 /// Largest bootstrap count accepted.
 pub const MAX_BOOTSTRAP: i64 = 100_000;
 
-/// What one record gave, for the report.
-#[derive(Debug, Clone)]
-pub struct RecordInfo {
-    /// The record's file as given in the case.
-    pub file: String,
-    /// Reduced speed.
-    pub ur: f64,
-    /// Decay or grow (given or detected).
-    pub kind: &'static str,
-    /// The amplitude it settled at, if it did.
-    pub steady_amplitude: Option<f64>,
-    /// The amplitude range identified.
-    pub amplitude_range: [f64; 2],
-}
-
-/// The identified H1* of one Ur.
-#[derive(Debug, Clone)]
-pub struct IdentifiedCurve {
-    /// Reduced speed.
-    pub ur: f64,
-    /// The curve, with replicates.
-    pub curve: H1Curve,
-    /// The records it came from.
-    pub files: Vec<String>,
-    /// Whether the case's steady amplitudes at this Ur were combined into it.
-    pub with_steady: bool,
-}
-
-/// Everything the `[[aero.signal]]` entries gave.
-#[derive(Debug, Clone)]
-pub struct Identified {
-    /// One curve per Ur, sorted by Ur.
-    pub curves: Vec<IdentifiedCurve>,
-    /// Per record.
-    pub records: Vec<RecordInfo>,
-    /// Warnings, each naming its record.
-    pub warnings: Vec<String>,
-}
-
-impl Identified {
-    /// Whether a steady-amplitude curve of reduced speed `ur` was combined into an identified
-    /// curve (and so must not enter the family a second time).
-    pub fn replaces(&self, ur: f64) -> bool {
-        self.curves
-            .iter()
-            .any(|c| c.with_steady && same_ur(c.ur, ur))
-    }
-
-    /// Whether `ur` is the reduced speed of an identified curve.
-    pub fn has(&self, ur: f64) -> bool {
-        self.curves.iter().any(|c| same_ur(c.ur, ur))
-    }
-
-    /// The PCHIP curves, for the family.
-    pub fn family_curves(&self) -> vivpeak::Result<Vec<Curve>> {
-        self.curves.iter().map(|c| c.curve.curve(c.ur)).collect()
-    }
-
-    /// Number of bootstrap replicates every curve has (0 when one has none).
-    pub fn replicates(&self) -> usize {
-        self.curves
-            .iter()
-            .map(|c| c.curve.replicates.len())
-            .min()
-            .unwrap_or(0)
-    }
-}
+pub use vivpeak::study::{Identified, IdentifiedCurve, RecordInfo};
 
 /// The records of one Ur: (Ur, curves with their files, bootstrap count, seed).
 type UrGroup = (f64, Vec<(H1Curve, String)>, usize, u64);
@@ -392,237 +325,12 @@ pub fn load_signals(
     })
 }
 
-/// One identified point in the JSON (`"identified"` rows).
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct IdentifiedJson {
-    /// Reduced speed.
-    pub ur: f64,
-    /// A = y/D.
-    pub amplitude: f64,
-    /// H1*(A) at that Ur.
-    pub h1: f64,
-    /// Lower end of the 90 % band (null without bootstrap).
-    pub h1_low: Option<f64>,
-    /// Upper end of the 90 % band (null without bootstrap).
-    pub h1_high: Option<f64>,
-    /// The methods: "decay", "grow", "decay+grow", "decay+steady", …
-    pub source: String,
-    /// The records it came from.
-    pub records: Vec<String>,
-}
-
-/// One record in the JSON (`"records"` rows).
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct RecordJson {
-    /// The file as given.
-    pub file: String,
-    /// Reduced speed.
-    pub ur: f64,
-    /// "decay" or "grow".
-    pub kind: &'static str,
-    /// The amplitude it settled at (null when it never did).
-    pub steady_amplitude: Option<f64>,
-    /// The amplitude range identified from it.
-    pub amplitude_range: [f64; 2],
-}
-
-/// The band on the fitted envelope at one amplitude (`"envelope_band"` rows).
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct BandJson {
-    /// A = y/D.
-    pub amplitude: f64,
-    /// The fitted envelope H1*max(A).
-    pub h1: f64,
-    /// Lower end of the 90 % band.
-    pub low: f64,
-    /// Upper end.
-    pub high: f64,
-}
-
-fn finite(x: f64) -> Option<f64> {
-    x.is_finite().then_some(x)
-}
-
-/// The Eq. 12 envelope refitted to every bootstrap replicate of the identified curves, with
-/// the case's other steady-amplitude curves resampled by points (steady method) and its
-/// family and peaks held fixed; replicates whose fit fails are left out.
-pub fn replicate_envelopes(
-    case: &crate::case::Case,
-    identified: &Identified,
-) -> Vec<vivpeak::aero::Envelope> {
-    let aero = &case.aero;
-    let nrep = identified.replicates();
-    let mut fixed: Vec<Curve> = Vec::new();
-    if let Some(f) = &aero.family {
-        fixed.extend(f.curves().iter().cloned());
-    }
-    // Steady curves not combined with a record: point-resampling replicates of their own.
-    let mut resampled: Vec<(Curve, H1Curve)> = Vec::new();
-    if let Some(s) = &aero.steady {
-        for c in s.family.iter().flat_map(|f| f.curves()) {
-            if identified.replaces(c.ur()) {
-                continue;
-            }
-            let pts: Vec<(f64, f64)> = c
-                .amplitudes()
-                .iter()
-                .copied()
-                .zip(c.values().iter().copied())
-                .collect();
-            let seed = c.ur().to_bits();
-            resampled.push((c.clone(), identify::steady_curve(&pts, nrep, seed)));
-        }
-    }
-    let peaks = aero
-        .peaks
-        .as_ref()
-        .map(|p| vivpeak::fit::peak_points(&case.section, &p.rows))
-        .unwrap_or_default();
-    (0..nrep)
-        .filter_map(|b| {
-            let mut curves = fixed.clone();
-            for (c, h) in &resampled {
-                // a resample with fewer than two distinct amplitudes keeps the curve itself
-                curves.push(h.replicate_curve(c.ur(), b).unwrap_or_else(|| c.clone()));
-            }
-            for c in &identified.curves {
-                curves.push(c.curve.replicate_curve(c.ur, b)?);
-            }
-            let fam = vivpeak::aero::Family::new(curves).ok()?;
-            let mut points = vivpeak::fit::boundary_points(&fam, false);
-            points.extend(peaks.iter().copied());
-            vivpeak::fit::fit_envelope(&points, aero.terms)
-                .ok()
-                .map(|f| f.envelope)
-        })
-        .collect()
-}
-
-/// Fills `amax_low`/`amax_high` of the sectional rows from the replicate envelopes (the
-/// bias-corrected, widened band of [`vivpeak::identify::bootstrap::corrected_band`]).
-pub fn peak_bands(
-    replicates: &[vivpeak::aero::Envelope],
-    rows: &mut crate::sweep::Sectional,
-) -> vivpeak::error::Result<()> {
-    if replicates.len() < vivpeak::identify::bootstrap::MIN_REPLICATES {
-        return Ok(());
-    }
-    // Each replicate is solved at every row: its own refined sub-grid pays for itself only
-    // on long sweeps.
-    let grid = if rows.len() >= 10_000 {
-        None
-    } else {
-        Some(vivpeak::aero::SubGrid::UNIFORM)
-    };
-    let solvers: Vec<_> = replicates
-        .iter()
-        .map(|e| match grid {
-            Some(g) => vivpeak::response::SteadySolver::with_sub_grid(e, g),
-            None => vivpeak::response::SteadySolver::new(e),
-        })
-        .collect::<vivpeak::error::Result<_>>()?;
-    let est: Vec<f64> = (0..rows.len())
-        .map(|i| rows.amax(i).unwrap_or(f64::NAN))
-        .collect();
-    let reps: Vec<Vec<f64>> = solvers
-        .iter()
-        .map(|s| {
-            (0..rows.len())
-                .map(|i| {
-                    let a = s.peak(rows.level(i)).amplitude;
-                    if a.is_finite() {
-                        a
-                    } else {
-                        f64::NAN
-                    }
-                })
-                .collect()
-        })
-        .collect();
-    let (lo, hi) = vivpeak::identify::bootstrap::corrected_band(
-        &est,
-        &reps,
-        vivpeak::identify::bootstrap::LEVEL,
-    );
-    let bands = (0..rows.len())
-        .map(|k| {
-            if rows.amax(k).is_some() {
-                (finite(lo[k]).map(|v| v.max(0.0)), finite(hi[k]))
-            } else {
-                (None, None)
-            }
-        })
-        .collect();
-    rows.set_bands(bands);
-    Ok(())
-}
-
-/// The JSON rows of the identified curves, the records and the envelope band.
-pub fn report(
-    i: &Identified,
-    models: &crate::run::Models,
-) -> (Vec<IdentifiedJson>, Vec<RecordJson>, Option<Vec<BandJson>>) {
-    let mut rows = Vec::new();
-    for c in &i.curves {
-        let band = c.curve.band();
-        for (k, (&a, &h)) in c.curve.amplitudes.iter().zip(&c.curve.h1).enumerate() {
-            rows.push(IdentifiedJson {
-                ur: c.ur,
-                amplitude: a,
-                h1: h,
-                h1_low: band.as_ref().and_then(|b| finite(b.0[k])),
-                h1_high: band.as_ref().and_then(|b| finite(b.1[k])),
-                source: c.curve.source(),
-                records: c.files.clone(),
-            });
-        }
-    }
-    let records = i
-        .records
-        .iter()
-        .map(|r| RecordJson {
-            file: r.file.clone(),
-            ur: r.ur,
-            kind: r.kind,
-            steady_amplitude: r.steady_amplitude,
-            amplitude_range: r.amplitude_range,
-        })
-        .collect();
-    let band = match (&models.envelope, models.replicates.len()) {
-        (Some((e, Some(fit))), n) if n >= vivpeak::identify::bootstrap::MIN_REPLICATES => {
-            use vivpeak::aero::AeroDamping;
-            let (lo, hi) = fit.amplitude_range;
-            let grid: Vec<f64> = (0..25).map(|k| lo + (hi - lo) * k as f64 / 24.0).collect();
-            let est: Vec<f64> = grid.iter().map(|&a| e.h1(a)).collect();
-            let reps: Vec<Vec<f64>> = models
-                .replicates
-                .iter()
-                .map(|r| grid.iter().map(|&a| r.h1(a)).collect())
-                .collect();
-            let (l, h) = vivpeak::identify::bootstrap::corrected_band(
-                &est,
-                &reps,
-                vivpeak::identify::bootstrap::LEVEL,
-            );
-            Some(
-                grid.iter()
-                    .enumerate()
-                    .map(|(k, &a)| BandJson {
-                        amplitude: a,
-                        h1: est[k],
-                        low: l[k],
-                        high: h[k],
-                    })
-                    .collect(),
-            )
-        }
-        _ => None,
-    };
-    (rows, records, band)
-}
-
 /// The text table of the identified curves (part of `vivpeak run`'s output).
-pub fn render_identified(report: &crate::run::Report, rows: &[IdentifiedJson], out: &mut String) {
+pub fn render_identified(
+    report: &crate::run::Report,
+    rows: &[vivpeak::study::IdentifiedRow],
+    out: &mut String,
+) {
     use crate::table::{num, Table};
     use std::fmt::Write;
     let _ = writeln!(

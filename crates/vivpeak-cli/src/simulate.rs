@@ -982,7 +982,7 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
             case.path.display()
         )));
     }
-    let models = Models::build(case)?;
+    let models = crate::run::models(case)?;
     let (chosen, name) = choose(spec, &models)?;
     let structure = Structure::new(spec.mass, spec.omega, spec.damping)
         .map_err(|e| InputError(format!("{}: [simulate]: {e}", case.path.display())))?;

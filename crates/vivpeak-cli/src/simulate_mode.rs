@@ -148,7 +148,7 @@ pub(super) fn validate_mode(
     spec.mode = Some(SimMode {
         name,
         mode: mode.clone(),
-        hold_envelope: bridge.hold_envelope,
+        hold_envelope: bridge.below_data == crate::bridge::BelowData::Hold,
         shape_factor: mode.shape.phi4_integral() / mode.shape.phi2_integral(),
     });
     Ok(spec)

@@ -23,6 +23,10 @@ pub enum Error {
         /// What is wrong with its points.
         problem: String,
     },
+    /// An input that is not physically meaningful as a whole (a bridge without modes, a
+    /// damping ratio outside (0, 1)), in words.
+    #[error("{0}")]
+    InvalidInput(String),
     /// A fit could not be carried out.
     #[error("fit failed: {0}")]
     Fit(String),

@@ -25,6 +25,8 @@
 //! - [`modes`]: mode shapes, their quadrature and span averages, girder finite elements.
 //! - [`identify`]: H1*(A, K) from wind-tunnel records: decay/grow signals, steady amplitudes,
 //!   still-air damping, bootstrap bands (Sec. 4).
+//! - [`study`]: a whole study on its own: the models from the data, the sectional peaks, the
+//!   measured peaks against the models, a flexible bridge's modes with the designer's numbers.
 //! - [`simulate`]: time-domain integration of the sectional and single-mode equations
 //!   (Eqs. 5, 7, 10b) and van der Pol, to check the steady amplitudes and make records.
 
@@ -39,6 +41,7 @@ pub mod response;
 mod rng;
 pub mod section;
 pub mod simulate;
+pub mod study;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 

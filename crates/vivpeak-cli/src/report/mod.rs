@@ -72,7 +72,7 @@ fn mode_rows(report: &Report) -> Vec<serde_json::Value> {
 /// Writes the report of `case` into `dir` (created if needed). `tick` is called after each
 /// step, for a progress bar.
 pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Written, InputError> {
-    let models = Models::build(case)?;
+    let models = crate::run::models(case)?;
     let report = crate::run::run_with(case, &models)?;
     tick("computed");
     let fig_dir = dir.join("figures");
@@ -370,7 +370,7 @@ pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
                 opt(r.ur_peak),
                 opt(r.amax_vdp),
                 r.extrapolated,
-                r.tail
+                vivpeak::study::tail_name(r.tail)
             );
         }
         out.push(("sectional.csv", s));

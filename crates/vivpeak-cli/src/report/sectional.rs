@@ -120,7 +120,7 @@ pub fn h1_figure(models: &Models) -> Option<Figure> {
 /// Peak amplitude against the Scruton number: data, envelope model, DF model, van der Pol.
 pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figure> {
     let mut sc: Vec<f64> = case.scruton.clone().unwrap_or_default();
-    if let Some(p) = &case.aero.peaks {
+    if let Some(p) = &case.aero.data.peaks {
         sc.extend(p.rows.iter().map(|r| r.0));
     }
     if sc.is_empty() {
@@ -191,7 +191,10 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
 /// Lock-in curves of the DF model: stable steady amplitudes against Ur at each Sc.
 pub fn lock_in_figure(report: &Report) -> Option<Figure> {
     let rows = report.sectional.as_ref()?;
-    if rows.is_empty() || rows.len() > crate::output::MAX_LOCK_IN_COLUMNS || !rows.has_df() {
+    if rows.is_empty()
+        || rows.len() > crate::output::MAX_LOCK_IN_COLUMNS
+        || !rows.iter().any(|r| r.lock_in.is_some())
+    {
         return None;
     }
     let series = rows

@@ -1,0 +1,616 @@
+//! A flexible bridge, one vertical mode at a time: the peak through the mode shape (Eq. 10b)
+//! with the envelope, DF and van der Pol models, the mode-shape correction factor λ, and
+//! the numbers a designer checks (amplitude in metres, acceleration, the wind speeds of the
+//! peak and of lock-in, the allowable amplitude, the damping needed to meet it).
+
+use super::Models;
+use crate::aero::AeroDamping;
+use crate::modes::girder::{Girder, GirderMode};
+use crate::modes::{ModeShape, SpanAverage, SpanDistribution};
+use crate::response::flexible::{
+    correction_factor, describing_function_flexible, df_solvers, required_level, span_solver,
+};
+use crate::response::rigid::family_solvers;
+use crate::response::{Peak, SteadySolver, Tail};
+use crate::section::{scruton, Air, Section};
+use rayon::prelude::*;
+use std::collections::HashMap;
+use std::f64::consts::PI;
+use std::sync::OnceLock;
+
+/// The allowable amplitude of a mode.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Limit {
+    /// JTG/T 3360-01-2018: 0.04/f metres, f in Hz.
+    Code,
+    /// A limit in metres.
+    Metres(f64),
+    /// A limit on the peak acceleration, m/s² (amplitude = limit/ω²).
+    Acceleration(f64),
+}
+
+impl Limit {
+    /// The allowable amplitude in metres of a mode of circular frequency `omega`.
+    pub fn metres(&self, omega: f64) -> f64 {
+        match *self {
+            Limit::Code => 0.04 / (omega / (2.0 * PI)),
+            Limit::Metres(m) => m,
+            Limit::Acceleration(acc) => acc / (omega * omega),
+        }
+    }
+
+    /// The rule's name in reports (`allowable_rule`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Limit::Code => "JTG/T 3360-01-2018 (0.04/f m)",
+            Limit::Metres(_) => "allowable (m)",
+            Limit::Acceleration(_) => "allowable_acceleration (m/s²)",
+        }
+    }
+}
+
+/// Below the envelope's data range, in the span averages of a mode (docs/bridges.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum BelowData {
+    /// Hold H1*max at its value at the data's smallest amplitude (`"hold"`, the default).
+    #[default]
+    Hold,
+    /// Use Eq. 12 as it is (`"extrapolate"`).
+    Extrapolate,
+}
+
+/// One vertical mode of the bridge.
+#[derive(Debug, Clone)]
+pub struct BridgeMode {
+    /// Its name.
+    pub name: String,
+    /// Circular frequency ω (rad/s).
+    pub omega: f64,
+    /// Equivalent mass per unit length m_eq = M / ∫φ² (kg/m).
+    pub mass: f64,
+    /// The shape, max |φ| = 1.
+    pub shape: ModeShape,
+    /// Where the shape came from (a file, or a girder mode).
+    pub source: String,
+}
+
+impl BridgeMode {
+    /// Mode `n` (from 1) of `girder`, with its frequency and equivalent mass, named "mode n".
+    pub fn from_girder(girder: &Girder, n: usize) -> crate::Result<BridgeMode> {
+        let modes = girder.modes(n)?;
+        Ok(Self::from_girder_mode(n, modes[n - 1].clone()))
+    }
+
+    /// A mode already solved from a girder (`n` from 1, for its name).
+    pub fn from_girder_mode(n: usize, m: GirderMode) -> BridgeMode {
+        BridgeMode {
+            name: format!("mode {n}"),
+            omega: m.omega,
+            mass: m.shape.equivalent_mass().unwrap_or(f64::NAN),
+            shape: m.shape,
+            source: format!("girder mode {n}"),
+        }
+    }
+}
+
+/// A flexible bridge: its vertical modes, the damping ratios to assess them at, and the
+/// allowable amplitude.
+#[derive(Debug, Clone)]
+pub struct Bridge {
+    /// Mechanical damping ratios ξ0.
+    pub damping: Vec<f64>,
+    /// The allowable amplitude.
+    pub limit: Limit,
+    /// The modes.
+    pub modes: Vec<BridgeMode>,
+    /// Below the envelope's data range: hold or extrapolate.
+    pub below_data: BelowData,
+}
+
+impl Bridge {
+    /// A bridge of `modes`, assessed at the damping ratios `damping` against `limit`, with
+    /// H1*max held below its data. Refuses no modes, a ratio outside (0, 1), or a mode whose
+    /// frequency or mass is not positive and finite.
+    pub fn new(modes: Vec<BridgeMode>, damping: Vec<f64>, limit: Limit) -> crate::Result<Bridge> {
+        let bad = |m: String| Err(crate::Error::InvalidInput(m));
+        if modes.is_empty() {
+            return bad("a bridge needs at least one mode".into());
+        }
+        if damping.is_empty() {
+            return bad("the list of damping ratios is empty".into());
+        }
+        if let Some(x) = damping
+            .iter()
+            .find(|x| !(x.is_finite() && **x > 0.0 && **x < 1.0))
+        {
+            return bad(format!("damping ratios must lie between 0 and 1, got {x}"));
+        }
+        for m in &modes {
+            if !(m.omega.is_finite() && m.omega > 0.0 && m.mass.is_finite() && m.mass > 0.0) {
+                return bad(format!(
+                    "{}: ω = {} rad/s and m = {} kg/m must be positive",
+                    m.name, m.omega, m.mass
+                ));
+            }
+        }
+        Ok(Bridge {
+            damping,
+            limit,
+            modes,
+            below_data: BelowData::Hold,
+        })
+    }
+
+    /// The same bridge with Eq. 12 below its data `below` (held or extrapolated).
+    pub fn with_below_data(mut self, below: BelowData) -> Bridge {
+        self.below_data = below;
+        self
+    }
+}
+
+/// Every mode of a bridge at every damping ratio.
+#[derive(Debug, Clone, Default)]
+pub struct BridgeStudy {
+    /// One row per mode and damping ratio, mode by mode in the order given.
+    pub rows: Vec<ModeRow>,
+    /// Warnings, each naming its mode.
+    pub warnings: Vec<String>,
+}
+
+/// One mode at one damping ratio (`"modes"` rows of the JSON).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ModeRow {
+    /// Name of the mode.
+    pub name: String,
+    /// Circular frequency ω, rad/s.
+    pub omega: f64,
+    /// f = ω/2π, Hz.
+    pub frequency_hz: f64,
+    /// Mechanical damping ratio ξ0.
+    pub damping: f64,
+    /// Sc = 4π m_eq ξ0/(ρBD) of the mode.
+    pub scruton: f64,
+    /// Envelope model, flexible deck (Eq. 10b): peak A = y/D (null without an envelope or
+    /// when unbounded).
+    pub amax: Option<f64>,
+    /// Envelope model, rigid deck at the same Sc (Eq. 10a).
+    pub amax_rigid: Option<f64>,
+    /// λ = amax / amax_rigid.
+    pub lambda: Option<f64>,
+    /// Envelope model, flexible, with H1*max held at its value at the data's smallest
+    /// amplitude below it (null when the envelope has no data range).
+    pub amax_hold: Option<f64>,
+    /// Envelope model, flexible, with Eq. 12 used below its data as it is.
+    pub amax_extrapolate: Option<f64>,
+    /// Which of the two `amax` is: "hold", "extrapolate" or "none (no data range)".
+    pub below_data_rule: &'static str,
+    /// DF model, flexible deck (null without a family).
+    pub amax_df: Option<f64>,
+    /// λ of the DF model (flexible DF / rigid DF).
+    pub lambda_df: Option<f64>,
+    /// Van der Pol, flexible deck.
+    pub amax_vdp: Option<f64>,
+    /// λ of van der Pol (√(∫φ²/∫φ⁴) whenever there is VIV).
+    pub lambda_vdp: Option<f64>,
+    /// Peak amplitude in metres, amax · D.
+    pub amax_m: Option<f64>,
+    /// Peak acceleration ω² · amax · D, m/s².
+    pub acceleration: Option<f64>,
+    /// Wind speed of the peak, m/s (see `u_peak_source`).
+    pub u_peak: Option<f64>,
+    /// Allowable amplitude, m.
+    pub allowable_m: f64,
+    /// amax_m ≤ allowable_m.
+    pub passes: Option<bool>,
+    /// Damping ratio that brings the envelope model's peak down to the allowable amplitude.
+    pub damping_required: Option<f64>,
+    /// Equivalent mass per unit length of the mode, kg/m.
+    pub mass: f64,
+    /// Damping level Sc·B/(2πD) = 2 m_eq ξ0/(ρD²).
+    pub level: f64,
+    /// Rigid DF peak at the same Sc.
+    pub amax_rigid_df: Option<f64>,
+    /// Rigid van der Pol peak.
+    pub amax_rigid_vdp: Option<f64>,
+    /// Ur of the flexible DF peak.
+    pub ur_peak: Option<f64>,
+    /// "df" (the Ur of the DF peak), "strouhal" (1/St) or null.
+    pub u_peak_source: Option<&'static str>,
+    /// Lock-in wind-speed range [lo, hi], m/s: the family's Ur range, or ±20 % around the
+    /// Strouhal speed.
+    pub u_lock_in: Option<[f64; 2]>,
+    /// The limit used: code default, metres or acceleration.
+    pub allowable_rule: &'static str,
+    /// The envelope answer is outside the amplitude range of the data.
+    pub extrapolated: bool,
+    /// "settles", "above_range" or "unbounded" (envelope model).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::tail"))]
+    pub tail: Tail,
+    /// Share of ∫φ² where the local amplitude amax·|φ| is below the data's smallest amplitude.
+    pub below_data_share: Option<f64>,
+    /// What Eq. 12 below its data adds to H̄ at amax (against holding it at its value there).
+    pub below_data_excess: Option<f64>,
+    /// Where the shape came from.
+    pub shape_source: String,
+    /// Points of the shape, and λ_vdP in closed form √(∫φ²/∫φ⁴).
+    pub shape_points: usize,
+    /// √(∫φ²/∫φ⁴) of the shape.
+    pub lambda_vdp_closed_form: f64,
+}
+
+fn settled(p: &crate::response::Peak) -> Option<f64> {
+    p.settled().filter(|a| a.is_finite())
+}
+
+/// Largest change of |φ| between neighbouring points that are near a node (|φ| < 0.1 at
+/// one of them, or φ changing sign between them) before a shape counts as coarse there
+/// (about 30 points a half wave; the corpus found answers off by up to 2 % with
+/// `below_data = "extrapolate"` at 0.1).
+const COARSE_NODE_STEP: f64 = 0.05;
+
+/// The largest |Δφ| between neighbouring points near a node (see [`COARSE_NODE_STEP`]).
+fn coarsest_step_near_nodes(phi: &[f64]) -> f64 {
+    phi.windows(2)
+        .filter(|w| w[0].abs().min(w[1].abs()) < 0.1 || w[0] * w[1] < 0.0)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The rigid-deck peaks at one damping level (envelope, DF, van der Pol).
+#[derive(Debug, Clone, Copy)]
+struct RigidPeaks {
+    envelope: Option<Peak>,
+    df: Option<Peak>,
+    vdp: Option<Peak>,
+}
+
+impl Bridge {
+    /// The peak of every mode at every damping ratio, with the designer's numbers, through
+    /// each mode's shape (Eq. 10b) with the envelope, DF and van der Pol models of `models`,
+    /// beside the rigid deck at the same Scruton number (Eq. 10a) and the mode-shape
+    /// correction factor λ.
+    ///
+    /// The modes are independent: their span-average tables (the bulk of the work) are built
+    /// on the threads of the rayon pool, the largest first, and the rows come back in the
+    /// order of the modes. An error is an internal one (a table value that is not finite).
+    pub fn assess(
+        &self,
+        models: &Models,
+        air: &Air,
+        section: &Section,
+    ) -> crate::Result<BridgeStudy> {
+        let bridge = self;
+        let env = models.envelope_model();
+        let vdp = models.vdp_model();
+        let n = bridge.modes.len();
+        // The rigid answers depend on the damping level only, which modes of the same mass
+        // and damping ratios share: each distinct level is solved once.
+        let mut levels: Vec<u64> = bridge
+            .modes
+            .iter()
+            .flat_map(|m| {
+                bridge.damping.iter().map(|&xi| {
+                    let sc = scruton(m.mass, xi, air, section);
+                    section.damping_level(sc).to_bits()
+                })
+            })
+            .collect();
+        levels.sort_unstable();
+        levels.dedup();
+        let dists: Vec<OnceLock<SpanDistribution>> = (0..n).map(|_| OnceLock::new()).collect();
+        let dist = |i: usize| dists[i].get_or_init(|| bridge.modes[i].shape.distribution());
+        let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+        let hold_envelope = bridge.below_data == BelowData::Hold;
+        // One task per mode and model (DF tables first, the largest), and the rigid deck's
+        // solvers and peaks as one more.
+        let built: Vec<Built> = (0..3 * n + 1)
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|t| {
+                if t == n {
+                    let rigid = (|| {
+                        Ok(RigidSolvers {
+                            envelope: env.map(SteadySolver::new).transpose()?,
+                            df: models.family.as_ref().map(family_solvers).transpose()?,
+                            vdp: vdp.map(SteadySolver::new).transpose()?,
+                        })
+                    })();
+                    return Built::Rigid(rigid.map(|rigid| {
+                        levels
+                            .iter()
+                            .map(|&l| (l, rigid.peaks(f64::from_bits(l))))
+                            .collect()
+                    }));
+                }
+                let (kind, i) = if t < n {
+                    (0, t)
+                } else {
+                    ((t - 1) / n, (t - 1) % n)
+                };
+                match kind {
+                    0 => Built::Df(
+                        models
+                            .family
+                            .as_ref()
+                            .map(|f| df_solvers(f, dist(i)))
+                            .transpose(),
+                    ),
+                    1 => Built::Env((|| {
+                        let Some(e) = env else {
+                            return Ok(Box::new((None, None)));
+                        };
+                        // Eq. 12 gives the table held below its data and the one as it is;
+                        // the measured boundary (fit = "none") only the held one.
+                        let (held, plain) = SpanAverage::of_envelope_model(e, lo, dist(i));
+                        let held = SteadySolver::new(held)?;
+                        let plain = plain.map(SteadySolver::new).transpose()?;
+                        Ok(Box::new(match plain {
+                            Some(plain) if !hold_envelope => (Some(plain), Some(held)),
+                            plain => (Some(held), plain),
+                        }))
+                    })()),
+                    _ => Built::Vdp(
+                        vdp.map(|v| span_solver(v, dist(i)))
+                            .transpose()
+                            .map(Box::new),
+                    ),
+                }
+            })
+            .collect();
+        let mut tables: Vec<ModeTables> = (0..n)
+            .map(|_| ModeTables {
+                df: None,
+                env: None,
+                other_env: None,
+                vdp: None,
+            })
+            .collect();
+        let mut rigid_peaks = HashMap::new();
+        for (t, b) in built.into_iter().enumerate() {
+            let i = if t < n { t } else { (t + n - 1) % n };
+            let m = &mut tables[i];
+            match b {
+                Built::Rigid(r) => rigid_peaks = r?,
+                Built::Df(x) => m.df = x?,
+                Built::Env(pair) => (m.env, m.other_env) = *pair?,
+                Built::Vdp(x) => m.vdp = *x?,
+            }
+        }
+        let results: Vec<crate::Result<ModeResult>> = (0..n)
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|i| {
+                bridge_mode(
+                    models,
+                    air,
+                    section,
+                    bridge,
+                    &bridge.modes[i],
+                    &tables[i],
+                    &rigid_peaks,
+                )
+            })
+            .collect();
+        let mut study = BridgeStudy::default();
+        for result in results {
+            let (r, w) = result?;
+            study.rows.extend(r);
+            study.warnings.extend(w);
+        }
+        Ok(study)
+    }
+}
+
+/// The rigid-deck solvers of the case's models.
+struct RigidSolvers<'m> {
+    envelope: Option<SteadySolver<&'m crate::aero::EnvelopeModel>>,
+    df: Option<Vec<SteadySolver<crate::aero::Curve>>>,
+    vdp: Option<SteadySolver<crate::aero::VanDerPol>>,
+}
+
+impl RigidSolvers<'_> {
+    fn peaks(&self, level: f64) -> RigidPeaks {
+        RigidPeaks {
+            envelope: self.envelope.as_ref().map(|s| s.peak(level)),
+            // Rigid DF: only the peak of each curve is needed here.
+            df: self.df.as_ref().map(|s| {
+                crate::response::rigid::largest_peak(s, level).map_or(
+                    Peak {
+                        amplitude: 0.0,
+                        tail: Tail::Settles,
+                        extrapolated: false,
+                    },
+                    |b| b.1,
+                )
+            }),
+            vdp: self.vdp.as_ref().map(|s| s.peak(level)),
+        }
+    }
+}
+
+type EnvSolver<'m> = SteadySolver<SpanAverage<&'m crate::aero::EnvelopeModel>>;
+
+/// The span-average tables of one mode, as solvers.
+struct ModeTables<'m> {
+    df: Option<Vec<SteadySolver<SpanAverage<crate::aero::Curve>>>>,
+    env: Option<EnvSolver<'m>>,
+    other_env: Option<EnvSolver<'m>>,
+    vdp: Option<SteadySolver<SpanAverage<crate::aero::VanDerPol>>>,
+}
+
+/// One task's tables (or the rigid peaks by damping level); an error is a table whose
+/// values are not finite (an internal error).
+enum Built<'m> {
+    Rigid(crate::error::Result<HashMap<u64, RigidPeaks>>),
+    Df(crate::error::Result<Option<Vec<SteadySolver<SpanAverage<crate::aero::Curve>>>>>),
+    Env(crate::error::Result<Box<(Option<EnvSolver<'m>>, Option<EnvSolver<'m>>)>>),
+    Vdp(crate::error::Result<Box<Option<SteadySolver<SpanAverage<crate::aero::VanDerPol>>>>>),
+}
+
+/// The rows of one mode and its warnings.
+type ModeResult = (Vec<ModeRow>, Vec<String>);
+
+/// One mode at every damping ratio: its span-average tables (built once), then the peaks.
+fn bridge_mode(
+    models: &Models,
+    air: &Air,
+    section: &Section,
+    bridge: &Bridge,
+    mode: &BridgeMode,
+    tables: &ModeTables,
+    rigid: &HashMap<u64, RigidPeaks>,
+) -> crate::Result<ModeResult> {
+    let d = section.depth;
+    let env = models.envelope_model();
+    let mut rows = Vec::with_capacity(bridge.damping.len());
+    let mut warnings = Vec::new();
+    let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+    let (flex_env, other_env) = (&tables.env, &tables.other_env);
+    // The measured boundary (fit = "none") is not defined below its data: always held.
+    let hold = bridge.below_data == BelowData::Hold || env.is_some_and(|e| e.eq12().is_none());
+    let (flex_df, flex_vdp) = (&tables.df, &tables.vdp);
+    let f = mode.omega / (2.0 * PI);
+    let lambda_vdp_closed_form = mode.shape.vdp_correction();
+    let allowable = bridge.limit.metres(mode.omega);
+    let lock_in = match (&models.family, section.strouhal) {
+        (Some(fam), _) => {
+            let (lo, hi) = fam.ur_range();
+            Some([lo * f * d, hi * f * d])
+        }
+        (None, Some(st)) => Some([0.8 * f * d / st, 1.2 * f * d / st]),
+        _ => None,
+    };
+    let req_level = match flex_env.as_ref() {
+        Some(s) => required_level(s, allowable / d)?,
+        None => None,
+    };
+    // A level at or below 0 needs no damping at all: the section's own aerodynamic damping
+    // already keeps the peak below the limit (the level is finite here, so max is safe).
+    let damping_required =
+        req_level.map(|h| (h * air.density * d * d / (2.0 * mode.mass)).max(0.0));
+    let mut held_share: f64 = 0.0;
+    let mut excess_worst: Option<(f64, f64, f64)> = None;
+    for &xi in &bridge.damping {
+        let sc = scruton(mode.mass, xi, air, section);
+        let level = section.damping_level(sc);
+        let pe = flex_env.as_ref().map(|s| s.peak(level));
+        let rigid = rigid[&level.to_bits()];
+        let pr = rigid.envelope;
+        let df = flex_df
+            .as_ref()
+            .map(|s| describing_function_flexible(s, level));
+        let dfr = rigid.df;
+        let pv = flex_vdp.as_ref().map(|s| s.peak(level));
+        let rv = rigid.vdp;
+        let amax = pe.as_ref().and_then(settled);
+        let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
+        let (amax_hold, amax_extrapolate) = match (lo, hold) {
+            (None, _) => (None, amax),
+            (Some(_), true) => (amax, amax_other),
+            (Some(_), false) => (amax_other, amax),
+        };
+        let (u_peak, source) = match (df.and_then(|x| x.ur_peak), section.strouhal) {
+            (Some(ur), _) => (Some(ur * f * d), Some("df")),
+            (None, Some(st)) => (Some(f * d / st), Some("strouhal")),
+            _ => (None, None),
+        };
+        if let (Some(s), Some(x)) = (&flex_df, df) {
+            if let Some(a) = settled(&x.peak) {
+                let best = s
+                    .iter()
+                    .find(|c| Some(c.model().model().ur()) == x.ur_peak)
+                    .map_or(0.0, |c| c.model().below_data_share(a));
+                held_share = held_share.max(best);
+            }
+        }
+        let (share, excess) = match (&flex_env, amax) {
+            (Some(s), Some(a)) => {
+                let ex = s.model().below_data_excess(a);
+                let hb = s.model().h1(a);
+                if ex.abs() > 0.0 && excess_worst.is_none_or(|w| ex.abs() / hb.abs() > w.0) {
+                    excess_worst = Some((ex.abs() / hb.abs().max(1e-300), xi, ex));
+                }
+                (Some(s.model().below_data_share(a)), Some(ex))
+            }
+            _ => (None, None),
+        };
+        rows.push(ModeRow {
+            name: mode.name.clone(),
+            omega: mode.omega,
+            frequency_hz: f,
+            damping: xi,
+            scruton: sc,
+            amax,
+            amax_rigid: pr.as_ref().and_then(settled),
+            amax_hold,
+            amax_extrapolate,
+            below_data_rule: match (lo, hold) {
+                (None, _) => "none (no data range)",
+                (Some(_), true) => "hold",
+                (Some(_), false) => "extrapolate",
+            },
+            lambda: match (&pe, &pr) {
+                (Some(a), Some(b)) => correction_factor(a, b),
+                _ => None,
+            },
+            amax_df: df.as_ref().and_then(|x| settled(&x.peak)),
+            lambda_df: match (&df, &dfr) {
+                (Some(a), Some(b)) => correction_factor(&a.peak, b),
+                _ => None,
+            },
+            amax_vdp: pv.as_ref().and_then(settled),
+            lambda_vdp: match (&pv, &rv) {
+                (Some(a), Some(b)) => correction_factor(a, b),
+                _ => None,
+            },
+            amax_m: amax.map(|a| a * d),
+            acceleration: amax.map(|a| mode.omega * mode.omega * a * d),
+            u_peak,
+            allowable_m: allowable,
+            passes: amax.map(|a| a * d <= allowable),
+            damping_required,
+            mass: mode.mass,
+            level,
+            amax_rigid_df: dfr.as_ref().and_then(settled),
+            amax_rigid_vdp: rv.as_ref().and_then(settled),
+            ur_peak: df.and_then(|x| x.ur_peak),
+            u_peak_source: source,
+            u_lock_in: lock_in,
+            allowable_rule: bridge.limit.name(),
+            extrapolated: pe.is_some_and(|p| p.extrapolated),
+            tail: pe.map_or(Tail::Settles, |p| p.tail),
+            below_data_share: share,
+            below_data_excess: excess,
+            shape_source: mode.source.clone(),
+            shape_points: mode.shape.x().len(),
+            lambda_vdp_closed_form,
+        });
+    }
+    // The span averages are sums over the shape's own points: near a node, where H(a|φ|)
+    // is steepest (Eq. 12's first term), a coarse export does not resolve it.
+    let step = coarsest_step_near_nodes(mode.shape.phi());
+    if step > COARSE_NODE_STEP {
+        warnings.push(format!(
+            "{}: the mode shape is coarse near its nodes (|φ| changes by up to {step:.3} between neighbouring points where |φ| < 0.1): H̄ is summed over the given points, which do not resolve H1* there; under below_data = \"hold\" the effect is below 1e-3, with \"extrapolate\" up to a few per cent: give more points near the nodes",
+            mode.name
+        ));
+    }
+    if held_share > 0.0 {
+        warnings.push(format!(
+            "{}: at the DF peaks up to {:.2} % of ∫φ² lies below the family's smallest amplitude; there H1* is held at its value at that amplitude",
+            mode.name,
+            100.0 * held_share
+        ));
+    }
+    if let Some((rel, xi, ex)) = excess_worst {
+        if rel > 1e-3 {
+            warnings.push(format!(
+                "{}: near the mode's nodes the local amplitude is below the envelope's data; Eq. 12 extrapolated there adds ΔH̄ = {ex:.4} ({:.1} % of H̄) at ξ0 = {xi}",
+                mode.name,
+                100.0 * rel
+            ));
+        }
+    }
+    Ok((rows, warnings))
+}

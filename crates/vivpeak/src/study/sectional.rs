@@ -1,0 +1,256 @@
+//! The sectional questions: peak amplitudes of the section model at many Scruton numbers
+//! (Eq. 10a with Eq. 11's damping level), and measured peaks against the models.
+
+use super::Models;
+use crate::aero::{AeroDamping, Curve, EnvelopeModel, VanDerPol};
+use crate::response::rigid::{describing_function, family_solvers, States};
+use crate::response::{Peak, SteadySolver, Tail};
+use crate::section::Section;
+use rayon::prelude::*;
+
+/// The steady states of one Ur curve at one Sc: a point of the lock-in curve (DF model).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct LockIn {
+    /// Reduced speed.
+    pub ur: f64,
+    /// Its steady states.
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::states"))]
+    pub states: States,
+    /// Its peak (null when unbounded).
+    pub peak: Option<f64>,
+    /// "settles", "above_range" or "unbounded".
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::tail"))]
+    pub tail: Tail,
+}
+
+/// The models' peaks at one Scruton number (`"sectional"` rows of the JSON).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SectionalRow {
+    /// Sc.
+    pub scruton: f64,
+    /// The damping level Sc·B/(2πD) (Eq. 11).
+    pub level: f64,
+    /// Envelope model peak A (Eq. 12); null without an envelope or when unbounded.
+    pub amax: Option<f64>,
+    /// Lower end of the 90 % bootstrap band on `amax` (null without bands).
+    pub amax_low: Option<f64>,
+    /// Upper end of the 90 % bootstrap band on `amax` (null without bands).
+    pub amax_high: Option<f64>,
+    /// DF model peak over Ur; null without a family.
+    pub amax_df: Option<f64>,
+    /// Ur of the DF peak.
+    pub ur_peak: Option<f64>,
+    /// Van der Pol peak; null without a model, 0 without VIV.
+    pub amax_vdp: Option<f64>,
+    /// The envelope answer lies outside the amplitude range of its data.
+    pub extrapolated: bool,
+    /// Every steady state of the envelope model.
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::states"))]
+    pub steady: States,
+    /// What the envelope does above its largest root: "settles", "above_range", "unbounded".
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::tail"))]
+    pub tail: Tail,
+    /// The DF model's steady states at every Ur (null without a family).
+    pub lock_in: Option<Vec<LockIn>>,
+}
+
+/// A sweep over Scruton numbers and what a reader should know about it.
+#[derive(Debug, Clone, Default)]
+pub struct Sweep {
+    /// One row per Scruton number, in the order asked.
+    pub rows: Vec<SectionalRow>,
+    /// Rows whose envelope answer lies outside the data's amplitude range.
+    pub extrapolated: usize,
+    /// Rows below the envelope's limit P0·2πD/B: unbounded growth.
+    pub unbounded: usize,
+    /// Warnings for the user (extrapolations, unbounded growth).
+    pub warnings: Vec<String>,
+}
+
+/// A measured peak against the models (`"comparison"` rows of the JSON).
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Comparison {
+    /// Sc of the test.
+    pub scruton: f64,
+    /// Measured peak A.
+    pub measured: f64,
+    /// Ur at which it was measured, if the data say.
+    pub ur: Option<f64>,
+    /// Envelope model.
+    pub amax: Option<f64>,
+    /// (model − measured)/measured.
+    pub error: Option<f64>,
+    /// Van der Pol.
+    pub amax_vdp: Option<f64>,
+    /// (vdP − measured)/measured.
+    pub error_vdp: Option<f64>,
+}
+
+fn finite_peak(p: &Peak) -> Option<f64> {
+    p.amplitude.is_finite().then_some(p.amplitude)
+}
+
+/// Scruton numbers per thread below which a sweep stays on one thread (handing a chunk to
+/// another thread and collecting its rows cost tens of µs; 20 000 envelope solves ≈ 2 ms).
+const PER_THREAD: usize = 20_000;
+
+/// The sweep: the solvers and the section, shared read-only by its threads.
+struct Job<'a> {
+    section: &'a Section,
+    env: Option<&'a SteadySolver<&'a EnvelopeModel>>,
+    df: Option<&'a [SteadySolver<Curve>]>,
+    vdp: Option<VanDerPol>,
+}
+
+impl Job<'_> {
+    /// The rows of `list` on this thread, with one cursor of the envelope's solver (each
+    /// chunk starts its own, so the answers do not depend on the split).
+    fn rows(&self, list: &[f64]) -> Vec<SectionalRow> {
+        let mut cursor = self.env.map(|s| s.cursor());
+        let mut rows = Vec::with_capacity(list.len());
+        for &sc in list {
+            let level = self.section.damping_level(sc);
+            let (states, peak) = match (self.env, cursor.as_mut()) {
+                (Some(s), Some(c)) => {
+                    let (st, p) = s.solve_near(level, c);
+                    (st.states, Some(p))
+                }
+                _ => (States::new(), None),
+            };
+            let df = self.df.map(|s| describing_function(s, level));
+            rows.push(SectionalRow {
+                scruton: sc,
+                level,
+                amax: peak.as_ref().and_then(finite_peak),
+                amax_low: None,
+                amax_high: None,
+                amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
+                ur_peak: df.as_ref().and_then(|d| d.ur_peak),
+                amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
+                extrapolated: peak.is_some_and(|p| p.extrapolated),
+                steady: states,
+                tail: peak.map_or(Tail::Settles, |p| p.tail),
+                lock_in: df.map(|d| {
+                    d.lock_in
+                        .into_iter()
+                        .map(|l| LockIn {
+                            ur: l.ur,
+                            states: l.states.states,
+                            peak: finite_peak(&l.peak),
+                            tail: l.peak.tail,
+                        })
+                        .collect()
+                }),
+            });
+        }
+        rows
+    }
+}
+
+/// The peaks of every model at each Scruton number of `scruton` (Eq. 10a at the damping
+/// level of Eq. 11): the envelope with all its steady states, the DF model over the family's
+/// curves with the lock-in states, van der Pol, and the 90 % bootstrap band on the
+/// envelope's peak when the models carry replicates. Long sweeps are split over the threads
+/// of the rayon pool.
+///
+/// An error is an internal one (a model value that is not finite).
+///
+/// ```
+/// use vivpeak::section::Section;
+/// use vivpeak::study::{sectional, AeroData, Models};
+/// let section = Section::new(0.3, 0.075)?;
+/// let peaks = vec![(5.0, 0.066), (10.0, 0.047), (20.0, 0.030), (30.0, 0.021), (40.0, 0.013)];
+/// let models = Models::build(&AeroData::from_peaks(peaks), &section)?;
+/// let sweep = sectional::sweep(&models, &section, &[10.0, 20.0])?;
+/// // The fit reproduces its own data within a few per cent.
+/// let a = sweep.rows[1].amax.unwrap();
+/// assert!((a - 0.030).abs() < 0.003, "{a}");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn sweep(models: &Models, section: &Section, scruton: &[f64]) -> crate::Result<Sweep> {
+    let env = models.envelope_model().map(SteadySolver::new).transpose()?;
+    let df = models.family.as_ref().map(family_solvers).transpose()?;
+    let job = Job {
+        section,
+        env: env.as_ref(),
+        df: df.as_deref(),
+        vdp: models.vdp_model(),
+    };
+    let threads = rayon::current_num_threads()
+        .min(scruton.len() / PER_THREAD)
+        .max(1);
+    let mut rows = if threads == 1 {
+        job.rows(scruton)
+    } else {
+        let chunks: Vec<Vec<SectionalRow>> = scruton
+            .par_chunks(scruton.len().div_ceil(threads))
+            .map(|c| job.rows(c))
+            .collect();
+        let mut all = Vec::with_capacity(scruton.len());
+        for c in chunks {
+            all.extend(c);
+        }
+        all
+    };
+    super::bands::peak_bands(&models.replicates, &mut rows)?;
+    let extrapolated = rows.iter().filter(|r| r.extrapolated).count();
+    let unbounded = rows.iter().filter(|r| r.tail == Tail::Unbounded).count();
+    let mut warnings = Vec::new();
+    if extrapolated > 0 {
+        let range = models
+            .envelope_model()
+            .and_then(|e| e.data_range())
+            .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
+            .unwrap_or_default();
+        warnings.push(format!(
+            "{extrapolated} of {} Scruton numbers give a peak outside the amplitude range of the data{range}: those are extrapolations of Eq. 12",
+            rows.len()
+        ));
+    }
+    if unbounded > 0 {
+        warnings.push(format!(
+            "{unbounded} Scruton numbers lie below the envelope's limit P0·2πD/B: the envelope predicts unbounded growth there"
+        ));
+    }
+    Ok(Sweep {
+        rows,
+        extrapolated,
+        unbounded,
+        warnings,
+    })
+}
+
+/// Each measured peak (Sc, A) of `peaks` against the envelope and van der Pol models; `ur`
+/// gives the reduced speed of each peak when the data say.
+///
+/// An error is an internal one (a model value that is not finite).
+pub fn compare(
+    models: &Models,
+    section: &Section,
+    peaks: &[(f64, f64)],
+    ur: Option<&[f64]>,
+) -> crate::Result<Vec<Comparison>> {
+    let env = models.envelope_model().map(SteadySolver::new).transpose()?;
+    let vdp = models.vdp_model();
+    Ok(peaks
+        .iter()
+        .enumerate()
+        .map(|(i, &(sc, measured))| {
+            let level = section.damping_level(sc);
+            let amax = env.as_ref().and_then(|s| finite_peak(&s.peak(level)));
+            let amax_vdp = vdp.and_then(|v| v.rigid_amplitude(level));
+            Comparison {
+                scruton: sc,
+                measured,
+                ur: ur.and_then(|u| u.get(i).copied()),
+                amax,
+                error: amax.map(|a| (a - measured) / measured),
+                amax_vdp,
+                error_vdp: amax_vdp.map(|a| (a - measured) / measured),
+            }
+        })
+        .collect())
+}
