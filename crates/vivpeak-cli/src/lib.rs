@@ -8,7 +8,6 @@ pub mod data;
 pub mod diag;
 pub mod examples;
 pub mod output;
-pub mod pool;
 pub mod report;
 pub mod run;
 pub mod signal;

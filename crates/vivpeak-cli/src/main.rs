@@ -84,9 +84,26 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// `VIVPEAK_THREADS=N`, the tool's older name for rayon's `RAYON_NUM_THREADS` (which wins
+/// when both are set): the threads a run may use, e.g. 1 when many cases run side by side.
+fn threads_from_env() {
+    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
+        return;
+    }
+    let n = std::env::var("VIVPEAK_THREADS")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0);
+    if let Some(n) = n {
+        // Fails only if the pool already exists, which it cannot yet.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
+    }
+}
+
 fn main() -> ExitCode {
-    // The workers first, so that they are placed on their cores while the case is read.
-    vivpeak_cli::pool::start();
+    threads_from_env();
     let cli = Cli::parse();
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -128,9 +145,6 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                     eprintln!("warning: {w}");
                 }
             }
-            // The process ends here: freeing a 10^5-row report piece by piece would cost more
-            // than the rest of the output.
-            std::mem::forget(report);
             Ok(())
         }
         Command::Report { case, out, quiet } => {

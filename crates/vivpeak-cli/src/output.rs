@@ -253,9 +253,8 @@ pub fn render_modes(report: &Report) -> String {
     }
     // Each mode's table is formatted on its own thread (hundreds of rows of numbers each),
     // then joined in case order.
-    let tables = crate::pool::parallel(names.len(), crate::pool::threads(), |k| {
-        render_mode(names[k], rows)
-    });
+    use rayon::prelude::*;
+    let tables: Vec<String> = names.par_iter().map(|n| render_mode(n, rows)).collect();
     for t in tables {
         out.push_str(&t);
     }

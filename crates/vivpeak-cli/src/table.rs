@@ -133,58 +133,10 @@ pub fn push_num(out: &mut String, v: Option<f64>, digits: usize) {
                 let _ = write!(out, "{:.*e}", digits.saturating_sub(1), x);
             } else {
                 let decimals = (digits as i32 - 1 - mag).max(0) as usize;
-                if !push_fixed(out, x, decimals) {
-                    let _ = write!(out, "{x:.decimals$}");
-                }
+                let _ = write!(out, "{x:.decimals$}");
             }
         }
     }
-}
-
-/// Appends `format!("{x:.decimals$}")` for a number whose digits fit an f64's exact
-/// integers, done by scaling and rounding (several times faster than the exact formatter,
-/// which dominated the text tables of a bridge run); false, with nothing written, near a
-/// rounding tie, where the scaled product's own rounding could decide the last digit (the
-/// caller then uses the exact formatter).
-fn push_fixed(out: &mut String, x: f64, decimals: usize) -> bool {
-    // 10^d is exact in an f64 for d ≤ 22; the product is within half an ulp of |x|·10^d.
-    const POW10: [f64; 16] = [
-        1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15,
-    ];
-    let Some(&scale) = POW10.get(decimals) else {
-        return false;
-    };
-    let m = x.abs() * scale;
-    if m.is_nan() || m >= 1e15 {
-        return false;
-    }
-    // The product's error is at most an ulp of m (≤ 1/8 below 1e15): far inside this margin,
-    // which is relative to the ulp to stay sound for large m.
-    let frac = m - m.floor();
-    let margin = (m * 4.0 * f64::EPSILON).max(1e-9);
-    if (frac - 0.5).abs() <= margin {
-        return false;
-    }
-    let r = m.round() as u64;
-    // The digits of r, least significant first, then written out with the point placed.
-    let mut buf = [0u8; 24];
-    let mut len = 0;
-    let mut v = r;
-    while v > 0 || len <= decimals {
-        buf[len] = b'0' + (v % 10) as u8;
-        v /= 10;
-        len += 1;
-    }
-    if x.is_sign_negative() {
-        out.push('-');
-    }
-    for k in (0..len).rev() {
-        out.push(buf[k] as char);
-        if k == decimals && decimals > 0 {
-            out.push('.');
-        }
-    }
-    true
 }
 
 /// A relative error as a signed percentage.
@@ -195,11 +147,6 @@ pub fn pct(v: Option<f64>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn fixed(x: f64, decimals: usize) -> Option<String> {
-        let mut s = String::new();
-        push_fixed(&mut s, x, decimals).then_some(s)
-    }
 
     #[test]
     fn cells_render_as_the_strings_they_were_given() {
@@ -216,62 +163,13 @@ mod tests {
         assert_eq!(out, want);
     }
 
-    /// The fast path must print exactly what the exact formatter prints.
     #[test]
-    fn fixed_matches_the_exact_formatter() {
-        let mut state = 0x9E37_79B9_7F4A_7C15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
-        let mut fast = 0;
-        for _ in 0..60_000 {
-            let r = next();
-            // Mantissas at every scale from 1e-5 to 1e7, both signs.
-            let mag = (r % 13) as i32 - 5;
-            let x = (1.0 + (next() >> 11) as f64 / (1u64 << 53) as f64 * 9.0)
-                * 10f64.powi(mag)
-                * if r & 1 == 0 { 1.0 } else { -1.0 };
-            for decimals in 0..10 {
-                if let Some(s) = fixed(x, decimals) {
-                    fast += 1;
-                    assert_eq!(
-                        s,
-                        format!("{x:.decimals$}"),
-                        "x = {x:e}, {decimals} decimals"
-                    );
-                }
-            }
-        }
-        assert!(
-            fast > 570_000,
-            "the fast path served only {fast} of 600 000"
-        );
-    }
-
-    #[test]
-    fn ties_and_edges_fall_back_or_match() {
-        for (x, d) in [
-            (0.125, 2),
-            (2.5, 0),
-            (-0.0625, 3),
-            (9.99995, 4),
-            (99999.5, 0),
-            (1e14, 3),
-            (0.1, 20),
-        ] {
-            let want = format!("{x:.d$}");
-            assert_eq!(
-                fixed(x, d).unwrap_or_else(|| want.clone()),
-                want,
-                "{x} to {d}"
-            );
-        }
-        // Exact ties go to the exact formatter.
-        assert_eq!(fixed(0.125, 2), None);
-        assert_eq!(fixed(2.5, 0), None);
+    fn numbers_have_their_significant_digits() {
+        // Ties round half to even on the exact binary value, as std formats them.
+        assert_eq!(num(Some(0.125), 2), "0.12");
+        assert_eq!(num(Some(2.5), 1), "2");
+        assert_eq!(num(Some(1.5e7), 3), "1.50e7");
+        assert_eq!(num(Some(-3.2e-5), 2), "-3.2e-5");
         assert_eq!(num(Some(-0.00012345), 4), format!("{:.7}", -0.00012345));
         assert_eq!(num(Some(1234.5678), 4), "1235");
         assert_eq!(num(Some(0.0), 4), "0");
