@@ -1,0 +1,77 @@
+//! Steady amplitudes of a rigid section: the roots of H1*(A) = Sc·B/(2πD) (Eq. 11), their
+//! stability, and the peak. With a family of curves, the describing-function (DF) model:
+//! the same at every Ur, and the maximum over Ur.
+
+mod family;
+mod search;
+mod solver;
+
+#[cfg(test)]
+mod tests;
+
+pub use family::{
+    describing_function, family_solvers, largest_peak, DescribingFunctionResult, LockIn,
+};
+pub use solver::{Cursor, SteadySolver};
+
+use smallvec::SmallVec;
+
+/// One steady amplitude (limit cycle) A = y/D.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SteadyState {
+    /// The amplitude A = y/D.
+    pub amplitude: f64,
+    /// Stable (H1* falls through the damping level as A grows) or an unstable threshold.
+    pub stable: bool,
+}
+
+/// The steady states of one level (inline up to two).
+pub type States = SmallVec<[SteadyState; 2]>;
+
+/// What happens above the largest root.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Tail {
+    /// The net damping is positive above the largest root: the response settles.
+    Settles,
+    /// H1* is still above the level at the top of the model's data: the steady amplitude, if
+    /// any, lies above `hi` and is not known from the data.
+    AboveRange {
+        /// Upper end of the model's amplitude range.
+        hi: f64,
+    },
+    /// H1* stays above the level at every amplitude: unbounded growth.
+    Unbounded,
+}
+
+/// All steady states at one damping level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SteadyStates {
+    /// The damping level Sc·B/(2πD) = 2mξ0/(ρD²).
+    pub level: f64,
+    /// Whether rest (A → 0, or the lower end of the data) is stable: H1* below the level there.
+    pub rest_stable: bool,
+    /// The non-zero steady amplitudes, increasing. Inline storage for two: most levels have one
+    /// or two roots, and a sweep of 10^5 levels should not visit the allocator for each.
+    pub states: States,
+    /// What happens above the largest one.
+    pub tail: Tail,
+}
+
+/// The peak amplitude: the largest stable steady amplitude (zero when there is no VIV).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Peak {
+    /// A = y/D; 0 when rest is the only stable state. For [`Tail::AboveRange`] the top of the
+    /// data (a lower bound), for [`Tail::Unbounded`] infinite.
+    pub amplitude: f64,
+    /// What happens above it.
+    pub tail: Tail,
+    /// The answer lies outside the amplitude range of the model's data.
+    pub extrapolated: bool,
+}
+
+impl Peak {
+    /// The amplitude if it is a genuine steady state known from the model.
+    pub fn settled(&self) -> Option<f64> {
+        matches!(self.tail, Tail::Settles).then_some(self.amplitude)
+    }
+}
