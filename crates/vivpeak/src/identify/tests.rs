@@ -1,7 +1,9 @@
 //! Identification against records integrated from a known H1* (Eq. 8, [`super::synthetic`]).
 
+use super::signal::SignalProcessor;
 use super::synthetic::{add_white_noise, Eq8};
 use super::*;
+use crate::aero::AeroDamping;
 use crate::aero::{Envelope, Term};
 use crate::response::SteadySolver;
 use std::f64::consts::PI;

@@ -1,0 +1,155 @@
+//! The inputs of the transient method: a validated record, its physical set-up and the
+//! options of its analysis.
+
+use super::error::{IdentifyError, Result};
+
+/// Decay-to-resonance (amplitude falls to its steady value) or grow-to-resonance (rises).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    /// Decay-to-resonance, from a large initial amplitude.
+    Decay,
+    /// Grow-to-resonance, from a small one.
+    Grow,
+}
+
+impl Kind {
+    /// "decay" or "grow".
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Decay => "decay",
+            Kind::Grow => "grow",
+        }
+    }
+}
+
+/// Most samples accepted in one record.
+pub const MAX_SAMPLES: usize = 20_000_000;
+
+/// A uniformly sampled record y(t), validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Record {
+    /// First time, s.
+    pub t0: f64,
+    /// Sampling rate, Hz.
+    pub fs: f64,
+    /// Displacements, m.
+    pub y: Vec<f64>,
+}
+
+impl Record {
+    /// Validates a record: finite values, strictly increasing and uniform time (steps within
+    /// 5 % of the mean step), at least 64 samples.
+    pub fn new(t: &[f64], y: &[f64]) -> Result<Self> {
+        if t.len() != y.len() {
+            return Err(IdentifyError::TooShort {
+                what: format!("{} times but {} displacements", t.len(), y.len()),
+            });
+        }
+        if t.len() < 64 {
+            return Err(IdentifyError::TooShort {
+                what: format!("{} samples, at least 64 are needed", t.len()),
+            });
+        }
+        if t.len() > MAX_SAMPLES {
+            return Err(IdentifyError::TooShort {
+                what: format!(
+                    "{} samples is more than the {MAX_SAMPLES} accepted; decimate it",
+                    t.len()
+                ),
+            });
+        }
+        // One pass: finite, increasing, and steps within 5 % of the mean step (a gap or a
+        // jitter shows up as one step far from it).
+        let n = t.len();
+        let mean = (t[n - 1] - t[0]) / (n - 1) as f64;
+        for i in 0..n {
+            if !t[i].is_finite() {
+                return Err(IdentifyError::NotFinite {
+                    sample: i,
+                    what: "t",
+                });
+            }
+            if !y[i].is_finite() {
+                return Err(IdentifyError::NotFinite {
+                    sample: i,
+                    what: "y",
+                });
+            }
+            if i > 0 {
+                let dt = t[i] - t[i - 1];
+                if dt <= 0.0 {
+                    return Err(IdentifyError::TimeNotIncreasing {
+                        sample: i,
+                        t: t[i],
+                        previous: t[i - 1],
+                    });
+                }
+                if (dt - mean).abs() > 0.05 * mean {
+                    return Err(IdentifyError::UnevenSampling {
+                        sample: i,
+                        dt,
+                        expected: mean,
+                    });
+                }
+            }
+        }
+        let fs = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+        Ok(Self {
+            t0: t[0],
+            fs,
+            y: y.to_vec(),
+        })
+    }
+
+    /// Duration, s.
+    pub fn duration(&self) -> f64 {
+        (self.y.len() - 1) as f64 / self.fs
+    }
+}
+
+/// The physical set-up of a record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Setup {
+    /// Mass per unit span m, kg/m.
+    pub mass: f64,
+    /// Still-air natural circular frequency ω0, rad/s.
+    pub omega: f64,
+    /// Air density ρ, kg/m³.
+    pub density: f64,
+    /// Depth D, m (A = y/D).
+    pub depth: f64,
+}
+
+impl Setup {
+    /// 2m/(ρD²): H1* per unit damping ratio (Eq. 11's factor).
+    pub fn h1_per_damping(&self) -> f64 {
+        2.0 * self.mass / (self.density * self.depth * self.depth)
+    }
+}
+
+/// Options of the analysis of one record.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Relative width σf/f0 of the Gaussian band-pass (default 0.1).
+    pub band: f64,
+    /// Number of amplitudes at which H1* is reported (default 25).
+    pub points: usize,
+    /// Bootstrap replicates (0: no bands; default 200).
+    pub bootstrap: usize,
+    /// Seed of the bootstrap.
+    pub seed: u64,
+    /// The kind if known; detected otherwise.
+    pub kind: Option<Kind>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            band: 0.1,
+            points: 25,
+            bootstrap: 200,
+            seed: 1,
+            kind: None,
+        }
+    }
+}

@@ -1,0 +1,360 @@
+//! The transient method's core: the total damping ξ_tot(A) = −(dA/dt)/(ω0 A) of one record
+//! (Sec. 4), from its analytic-signal amplitude and a smooth fit of ln A(t).
+
+use super::bootstrap;
+use super::error::{IdentifyError, Result};
+use super::record::{Kind, Options, Record, Setup};
+use super::signal::SignalProcessor;
+use super::smooth::PSplineFit;
+use crate::rng::SplitMix64;
+use std::f64::consts::PI;
+
+/// Fewest cycles in the usable part of a record.
+pub const MIN_CYCLES: f64 = 8.0;
+/// Largest RMS deviation of the instantaneous frequency, fraction of f0, before the record is
+/// refused as beating.
+pub const BEAT_LIMIT: f64 = 0.005;
+/// Signal-to-noise ratio (A over the band-passed noise) below which samples are not used.
+pub const SNR: f64 = 5.0;
+/// Correlation length, in σt of the band-pass, of the band-passed noise in the envelope:
+/// ∫ρ(τ)dτ = 2√π σt for the Gaussian filter's output, whose autocorrelation is
+/// exp(−τ²/(4σt²)). GCV counts that many envelope samples as one observation.
+pub const CORR_SIGMAS: f64 = 3.5449077018110318;
+
+/// The total damping ratio ξ_tot(A) = −(dA/dt)/(ω0 A) of one record on a grid of amplitudes,
+/// with bootstrap replicates.
+#[derive(Debug, Clone)]
+pub struct DampingCurve {
+    /// Decay or grow.
+    pub kind: Kind,
+    /// Amplitudes A = y/D, increasing.
+    pub amplitudes: Vec<f64>,
+    /// ξ_tot at each amplitude.
+    pub xi: Vec<f64>,
+    /// Bootstrap replicates of `xi` (NaN where a replicate does not reach an amplitude).
+    pub replicates: Vec<Vec<f64>>,
+    /// The amplitude the record settles at, when it reaches a steady state.
+    pub steady_amplitude: Option<f64>,
+    /// Why not, when it does not (a warning for a wind-on record; a wind-off decay is
+    /// expected to end so).
+    pub unsettled: Option<String>,
+    /// Median instantaneous frequency, Hz.
+    pub frequency: f64,
+    /// RMS relative difference between the per-cycle peaks and the analytic amplitude.
+    pub peak_mismatch: f64,
+    /// Band-passed noise over the largest amplitude of the record.
+    pub noise_ratio: f64,
+    /// Things the user should know.
+    pub warnings: Vec<String>,
+}
+
+impl DampingCurve {
+    /// ξ at amplitude `a` (linear interpolation) from `values` on this curve's grid; NaN
+    /// outside the grid.
+    pub(super) fn interp(&self, values: &[f64], a: f64) -> f64 {
+        interp(&self.amplitudes, values, a)
+    }
+
+    /// ξ_tot at `a`, NaN outside the record's amplitudes.
+    pub fn at(&self, a: f64) -> f64 {
+        self.interp(&self.xi, a)
+    }
+}
+
+/// Linear interpolation of (x, v) at `a`, NaN outside [x0, xn].
+pub fn interp(x: &[f64], v: &[f64], a: f64) -> f64 {
+    let n = x.len();
+    if n == 0 || a < x[0] || a > x[n - 1] || !a.is_finite() {
+        return f64::NAN;
+    }
+    if n == 1 {
+        return v[0];
+    }
+    let k = x.partition_point(|&p| p <= a).clamp(1, n - 1);
+    let (x0, x1) = (x[k - 1], x[k]);
+    let s = if x1 > x0 { (a - x0) / (x1 - x0) } else { 0.0 };
+    v[k - 1] + s * (v[k] - v[k - 1])
+}
+
+/// Mean of the values `rate` where the curve `amp(t)` crosses level `a`, interpolated between
+/// samples; NaN when it never does.
+fn at_crossings(amp: &[f64], rate: &[f64], a: f64) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for j in 1..amp.len() {
+        let (p, q) = (amp[j - 1], amp[j]);
+        if (p - a) * (q - a) <= 0.0 && p != q {
+            let s = (a - p) / (q - p);
+            sum += rate[j - 1] + s * (rate[j] - rate[j - 1]);
+            count += 1;
+        } else if p == a && q == a {
+            sum += rate[j];
+            count += 1;
+        }
+    }
+    if count == 0 {
+        f64::NAN
+    } else {
+        sum / count as f64
+    }
+}
+
+/// The total damping ξ_tot(A) of one record (the transient method's core, used for wind-on
+/// and still-air records alike).
+pub fn damping_curve(
+    processor: &mut SignalProcessor,
+    record: &Record,
+    setup: &Setup,
+    options: &Options,
+) -> Result<DampingCurve> {
+    let f0 = setup.omega / (2.0 * PI);
+    let band = options.band;
+    if !(band.is_finite() && (0.005..=0.3).contains(&band)) {
+        return Err(IdentifyError::Parameter {
+            name: "bandwidth",
+            value: band,
+            requirement: "must be between 0.005 and 0.3 (σf/f0 of the Gaussian band-pass)",
+        });
+    }
+    if !(2..=10_000).contains(&options.points) {
+        return Err(IdentifyError::Parameter {
+            name: "points",
+            value: options.points as f64,
+            requirement: "must be from 2 to 10000",
+        });
+    }
+    let needed = 2.0 * f0 * (1.0 + 8.0 * band);
+    if record.fs <= needed {
+        return Err(IdentifyError::Undersampled {
+            fs: record.fs,
+            f0,
+            band,
+            needed,
+        });
+    }
+    let env = processor.analyse(&record.y, record.fs, f0, band);
+    if (env.centre - f0).abs() > 2.0 * env.sigma_f {
+        return Err(IdentifyError::WrongFrequency {
+            found: env.centre,
+            f0,
+        });
+    }
+    let duration = record.duration();
+    let cycles = |span: f64| span * f0;
+    let (w0, w1) = (env.trim, duration - env.trim);
+    if cycles(w1 - w0) < MIN_CYCLES {
+        return Err(IdentifyError::TooShort {
+            what: format!(
+                "{:.1} cycles of f0 = {f0:.4} Hz, of which {:.1} at each end are lost to the band-pass filter (bandwidth {band}); at least {MIN_CYCLES} must remain",
+                cycles(duration),
+                cycles(env.trim)
+            ),
+        });
+    }
+    let window: Vec<usize> = (0..env.t.len())
+        .filter(|&j| env.t[j] >= w0 && env.t[j] <= w1)
+        .collect();
+    let amax = window.iter().map(|&j| env.amplitude[j]).fold(0.0, f64::max);
+    // Usable samples: the longest run above the noise.
+    let floor = SNR * env.noise;
+    let (mut best, mut cur) = ((0usize, 0usize), None::<usize>);
+    for (k, &j) in window.iter().enumerate() {
+        if env.amplitude[j] > floor && env.amplitude[j] > 0.0 {
+            let s = *cur.get_or_insert(k);
+            if k + 1 - s > best.1 - best.0 {
+                best = (s, k + 1);
+            }
+        } else {
+            cur = None;
+        }
+    }
+    let run: Vec<usize> = window[best.0..best.1].to_vec();
+    let step = env.t[1] - env.t[0];
+    let run_cycles = cycles(run.len() as f64 * step);
+    if run_cycles < MIN_CYCLES {
+        return Err(IdentifyError::LowSignal {
+            cycles: run_cycles,
+            needed: MIN_CYCLES,
+            snr: SNR,
+        });
+    }
+    let mut warnings = Vec::new();
+    // Beating: RMS deviation of the instantaneous frequency, weighted by A² (noise makes the
+    // phase of small amplitudes wander; a second mode makes it swing at every amplitude).
+    let mut fr: Vec<f64> = run.iter().map(|&j| env.frequency[j]).collect();
+    let fmed = bootstrap::quantile(&mut fr, 0.5);
+    let (mut sw, mut sd) = (0.0, 0.0);
+    for &j in &run {
+        let w = env.amplitude[j].powi(2);
+        sw += w;
+        sd += w * (env.frequency[j] - fmed).powi(2);
+    }
+    let spread = (sd / sw).sqrt() / f0;
+    if spread > BEAT_LIMIT {
+        return Err(IdentifyError::Beating {
+            spread_percent: 100.0 * spread,
+            limit_percent: 100.0 * BEAT_LIMIT,
+            lo: env.centre - 2.0 * env.sigma_f,
+            hi: env.centre + 2.0 * env.sigma_f,
+        });
+    }
+    if (fmed - f0).abs() > 0.03 * f0 {
+        warnings.push(format!(
+            "the record oscillates at {fmed:.4} Hz, {:.1} % from f0 = {f0:.4} Hz",
+            100.0 * (fmed - f0) / f0
+        ));
+    }
+    // Smooth fit of ln A(t), weights A² (the variance of ln A is σ²/A²).
+    let tt: Vec<f64> = run.iter().map(|&j| env.t[j]).collect();
+    let ly: Vec<f64> = run.iter().map(|&j| env.amplitude[j].ln()).collect();
+    let wv: Vec<f64> = run
+        .iter()
+        .map(|&j| (env.amplitude[j] / amax).powi(2))
+        .collect();
+    let sigma_t = 1.0 / (2.0 * PI * env.sigma_f);
+    let corr = CORR_SIGMAS * sigma_t / step;
+    let intervals = ((run_cycles / 1.5).round() as usize).clamp(6, 80);
+    let fit =
+        PSplineFit::fit(&tt, &ly, &wv, intervals, corr).ok_or_else(|| IdentifyError::TooShort {
+            what: format!("{} envelope samples cannot be smoothed", tt.len()),
+        })?;
+    let lnamp: Vec<f64> = tt.iter().map(|&x| fit.spline.value(x)).collect();
+    let amp: Vec<f64> = lnamp.iter().map(|v| v.exp() / setup.depth).collect();
+    let rate: Vec<f64> = tt
+        .iter()
+        .map(|&x| -fit.spline.slope(x) / setup.omega)
+        .collect();
+    let (a_start, a_end) = (amp[0], amp[amp.len() - 1]);
+    let change = a_end / a_start - 1.0;
+    let detected = if change.abs() < 0.05 {
+        return Err(IdentifyError::Steady {
+            change_percent: 100.0 * change.abs(),
+            a_start,
+            a_end,
+        });
+    } else if change < 0.0 {
+        Kind::Decay
+    } else {
+        Kind::Grow
+    };
+    if let Some(k) = options.kind {
+        if k != detected {
+            return Err(IdentifyError::KindMismatch {
+                given: k.name(),
+                how: if change < 0.0 { "falls" } else { "rises" },
+                a_start,
+                a_end,
+            });
+        }
+    }
+    let lo = amp.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = amp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    let m = options.points;
+    let grid: Vec<f64> = (0..m)
+        .map(|k| lo + (hi - lo) * (k as f64 / (m - 1) as f64).clamp(1e-9, 1.0 - 1e-9))
+        .collect();
+    let xi: Vec<f64> = grid.iter().map(|&a| at_crossings(&amp, &rate, a)).collect();
+    // Steady state reached: the rate near the end small against its largest value.
+    let tail = (rate.len() / 20).max(1);
+    let end_rate = rate[rate.len() - tail..]
+        .iter()
+        .map(|r| r.abs())
+        .sum::<f64>()
+        / tail as f64;
+    let max_rate = rate.iter().map(|r| r.abs()).fold(0.0, f64::max);
+    let steady_amplitude = (end_rate < 0.1 * max_rate).then_some(a_end);
+    let unsettled = steady_amplitude.is_none().then(|| {
+        format!(
+            "the record ends before reaching a steady state (ξ_tot still {:.2e} at its end, {:.0} % of its largest value): H1* is known up to A = {:.5} only and the steady amplitude of this Sc is not seen",
+            rate[rate.len() - 1],
+            100.0 * end_rate / max_rate,
+            a_end
+        )
+    });
+    // Cross-check against the per-cycle peaks of the band-passed signal.
+    let (mut s2, mut np) = (0.0, 0usize);
+    for &(tp, pk) in &env.peaks {
+        if tp < tt[0] || tp > tt[tt.len() - 1] {
+            continue;
+        }
+        let z = interp(&env.t, &env.amplitude, tp);
+        if z > 0.0 {
+            s2 += (pk / z - 1.0).powi(2);
+            np += 1;
+        }
+    }
+    let peak_mismatch = if np > 0 {
+        (s2 / np as f64).sqrt()
+    } else {
+        f64::NAN
+    };
+    if peak_mismatch > 0.02 {
+        warnings.push(format!(
+            "the per-cycle peaks differ from the analytic-signal amplitude by {:.1} % RMS: the record is noisy or not narrow-band",
+            100.0 * peak_mismatch
+        ));
+    }
+    // Bootstrap: replicates of the envelope noise added to the fit, refitted with λ chosen
+    // afresh. The noise is simulated rather than resampled from the residuals by blocks: the
+    // smoother absorbs the residuals' low-frequency part, which is what makes the slope
+    // wander, so block-resampled residuals gave bands that covered the truth at only ~65 %
+    // of the amplitudes. The simulated noise has the band-pass output's known correlation
+    // (white noise through the Gaussian, autocorrelation exp(−τ²/4σt²)) and the level at
+    // which its residuals about the smoother match the record's residuals.
+    let mut replicates = Vec::with_capacity(options.bootstrap);
+    if options.bootstrap > 0 {
+        let sw: Vec<f64> = wv.iter().map(|w| w.sqrt()).collect();
+        let e2: f64 = fit
+            .residuals
+            .iter()
+            .zip(&sw)
+            .map(|(r, s)| (r * s).powi(2))
+            .sum();
+        let mut rng = SplitMix64(options.seed ^ 0x005E_ED0F_B007);
+        let mut noise = bootstrap::CorrelatedNoise::new(sigma_t / step);
+        let n = tt.len();
+        let mut draw = vec![0.0; n];
+        let mut yb = vec![0.0; n];
+        // Level: residual power of unit noise through the smoother, over a few pilot draws.
+        let mut pilot = 0.0;
+        let pilots = 6;
+        for _ in 0..pilots {
+            noise.fill(&mut rng, &mut draw);
+            for i in 0..n {
+                yb[i] = draw[i] / sw[i];
+            }
+            let s = fit.refit_fixed(&yb);
+            pilot += tt
+                .iter()
+                .enumerate()
+                .map(|(i, &x)| ((yb[i] - s.value(x)) * sw[i]).powi(2))
+                .sum::<f64>();
+        }
+        let level = (e2 / (pilot / pilots as f64)).sqrt();
+        let mut ab = vec![0.0; n];
+        let mut rb = vec![0.0; n];
+        for _ in 0..options.bootstrap {
+            noise.fill(&mut rng, &mut draw);
+            for i in 0..n {
+                yb[i] = lnamp[i] + level * draw[i] / sw[i];
+            }
+            let s = fit.refit(&yb);
+            for (i, &x) in tt.iter().enumerate() {
+                ab[i] = s.value(x).exp() / setup.depth;
+                rb[i] = -s.slope(x) / setup.omega;
+            }
+            replicates.push(grid.iter().map(|&a| at_crossings(&ab, &rb, a)).collect());
+        }
+    }
+    Ok(DampingCurve {
+        kind: detected,
+        amplitudes: grid,
+        xi,
+        replicates,
+        steady_amplitude,
+        unsettled,
+        frequency: fmed,
+        peak_mismatch,
+        noise_ratio: env.noise / (amax.max(f64::MIN_POSITIVE)),
+        warnings,
+    })
+}
