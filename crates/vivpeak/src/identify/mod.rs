@@ -31,12 +31,9 @@ mod transient;
 
 pub use error::{IdentifyError, Result};
 pub use h1_curve::{identify, merge, H1Curve, StillAir};
-pub use record::MAX_SAMPLES;
 pub use record::{Kind, Options, Record, Setup};
 pub use steady::{combine_with_steady, steady_curve};
-pub use transient::{
-    damping_curve, interp, DampingCurve, BEAT_LIMIT, CORR_SIGMAS, MIN_CYCLES, SNR,
-};
+pub use transient::{damping_curve, DampingCurve};
 
 #[cfg(test)]
 mod tests;

@@ -23,7 +23,7 @@ impl Kind {
 }
 
 /// Most samples accepted in one record.
-pub const MAX_SAMPLES: usize = 20_000_000;
+const MAX_SAMPLES: usize = 20_000_000;
 
 /// A uniformly sampled record y(t), validated.
 #[derive(Debug, Clone, PartialEq)]

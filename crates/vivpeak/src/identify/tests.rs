@@ -2,6 +2,7 @@
 
 use super::signal::SignalProcessor;
 use super::synthetic::{add_white_noise, Eq8};
+use super::transient::interp;
 use super::*;
 use crate::aero::AeroDamping;
 use crate::aero::{Envelope, Term};

@@ -10,16 +10,16 @@ use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// Fewest cycles in the usable part of a record.
-pub const MIN_CYCLES: f64 = 8.0;
+const MIN_CYCLES: f64 = 8.0;
 /// Largest RMS deviation of the instantaneous frequency, fraction of f0, before the record is
 /// refused as beating.
-pub const BEAT_LIMIT: f64 = 0.005;
+const BEAT_LIMIT: f64 = 0.005;
 /// Signal-to-noise ratio (A over the band-passed noise) below which samples are not used.
-pub const SNR: f64 = 5.0;
+const SNR: f64 = 5.0;
 /// Correlation length, in σt of the band-pass, of the band-passed noise in the envelope:
 /// ∫ρ(τ)dτ = 2√π σt for the Gaussian filter's output, whose autocorrelation is
 /// exp(−τ²/(4σt²)). GCV counts that many envelope samples as one observation.
-pub const CORR_SIGMAS: f64 = 3.5449077018110318;
+const CORR_SIGMAS: f64 = 3.5449077018110318;
 
 /// The total damping ratio ξ_tot(A) = −(dA/dt)/(ω0 A) of one record on a grid of amplitudes,
 /// with bootstrap replicates.
@@ -62,7 +62,7 @@ impl DampingCurve {
 }
 
 /// Linear interpolation of (x, v) at `a`, NaN outside [x0, xn].
-pub fn interp(x: &[f64], v: &[f64], a: f64) -> f64 {
+pub(crate) fn interp(x: &[f64], v: &[f64], a: f64) -> f64 {
     let n = x.len();
     if n == 0 || a < x[0] || a > x[n - 1] || !a.is_finite() {
         return f64::NAN;
