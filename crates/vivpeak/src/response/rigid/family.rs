@@ -19,7 +19,7 @@ pub struct LockIn {
 
 /// The largest positive peak of several solvers at damping `level` (the DF model's maximum
 /// over Ur) and the index of its solver: the first, in order, if several tie; `None` when
-/// no peak is positive. The solvers are visited by decreasing [`SteadySolver::peak_bound`],
+/// no peak is positive. The solvers are visited by decreasing `SteadySolver::peak_bound`,
 /// and once the bound falls below the best peak so far the rest are skipped unsolved (most
 /// curves' roots were solved only to lose the maximum).
 pub fn largest_peak<M: AeroDamping>(

@@ -366,7 +366,7 @@ impl<M: AeroDamping> SteadySolver<M> {
     /// of the highest piece that could hold a root (0 when none can), or +∞ when the tail
     /// above the last break decides the peak (only [`Self::peak`] knows it then). A maximum
     /// over many solvers (the DF model's curves) can skip those that cannot beat the best.
-    pub fn peak_bound(&self, level: f64) -> f64 {
+    pub(crate) fn peak_bound(&self, level: f64) -> f64 {
         let n = self.breaks.len();
         let g_last = self.values[n - 1] - level;
         // The cases where `tail` settles without a root of its own (NaN falls through to +∞).
