@@ -12,7 +12,8 @@ fn flex(c: &mut Criterion) {
         |b| {
             b.iter(|| {
                 let case = vivpeak_cli::case::Case::load(&case).unwrap();
-                let report = vivpeak_cli::run::run(&case).unwrap();
+                let models = vivpeak_cli::run::models(&case).unwrap();
+                let report = vivpeak_cli::run::run_with(&case, &models).unwrap();
                 std::hint::black_box(report.modes.map(|m| m.len()))
             })
         },

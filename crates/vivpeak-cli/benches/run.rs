@@ -44,7 +44,8 @@ fn family_dir() -> tempfile::TempDir {
 
 fn whole_run(path: &Path, json: bool) -> usize {
     let case = Case::load(path).unwrap();
-    let report = vivpeak_cli::run::run(&case).unwrap();
+    let models = vivpeak_cli::run::models(&case).unwrap();
+    let report = vivpeak_cli::run::run_with(&case, &models).unwrap();
     if json {
         serde_json::to_vec(&report).unwrap().len()
     } else {

@@ -102,6 +102,22 @@ fn threads_from_env() {
     }
 }
 
+/// Standard output without its line buffer: a long `--json` is written in 64 KB blocks,
+/// which the line buffer would search for their last newline, one by one.
+#[cfg(unix)]
+fn stdout_file() -> Box<dyn Write> {
+    use std::os::fd::AsFd;
+    match std::io::stdout().as_fd().try_clone_to_owned() {
+        Ok(fd) => Box::new(std::fs::File::from(fd)),
+        Err(_) => Box::new(std::io::stdout()),
+    }
+}
+
+#[cfg(not(unix))]
+fn stdout_file() -> Box<dyn Write> {
+    Box::new(std::io::stdout())
+}
+
 fn main() -> ExitCode {
     threads_from_env();
     let cli = Cli::parse();
@@ -130,9 +146,9 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run { case, json, quiet } => {
             let case = Case::load(&case)?;
-            let report = vivpeak_cli::run::run(&case)?;
-            let stdout = std::io::stdout();
-            let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout.lock());
+            let models = vivpeak_cli::run::models(&case)?;
+            let report = vivpeak_cli::run::run_with(&case, &models)?;
+            let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout_file());
             if json {
                 serde_json::to_writer(&mut out, &report)?;
                 out.write_all(b"\n")?;
@@ -141,7 +157,8 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             }
             out.flush()?;
             if !quiet {
-                for w in &report.warnings {
+                // After the rows: the sweep's warnings are known once they are computed.
+                for w in report.warnings.all() {
                     eprintln!("warning: {w}");
                 }
             }
@@ -156,7 +173,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             })?;
             bar.finish_and_clear();
             if !quiet {
-                for w in &written.report.warnings {
+                for w in &written.warnings {
                     eprintln!("warning: {w}");
                 }
                 println!(

@@ -178,10 +178,23 @@ pub fn render(report: &Report) -> String {
         }
         out.push('\n');
     }
-    if let Some(rows) = &report.sectional {
-        let has_df = rows
-            .iter()
-            .any(|r| r.amax_df.is_some() || r.lock_in.is_some());
+    if let Some(sweep) = &report.sectional {
+        // The rows are streamed: the table keeps the ones it shows, and learns which
+        // columns it needs from all of them.
+        let n = sweep.len();
+        let step = n.div_ceil(MAX_TABLE_ROWS).max(1);
+        let (mut shown, mut has_df, mut has_band, mut at) = (Vec::new(), false, false, 0);
+        let _ = sweep.for_each_chunk(|rows| {
+            for r in rows {
+                has_df |= r.amax_df.is_some() || r.lock_in.is_some();
+                has_band |= r.amax_low.is_some() || r.amax_high.is_some();
+                if at % step == 0 || at + 1 == n {
+                    shown.push(r.clone());
+                }
+                at += 1;
+            }
+            Ok::<(), std::convert::Infallible>(())
+        });
         let _ = writeln!(
             out,
             "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))"
@@ -190,17 +203,12 @@ pub fn render(report: &Report) -> String {
         if has_df {
             head.extend(["A DF", "Ur at peak"]);
         }
-        let has_band = rows
-            .iter()
-            .any(|r| r.amax_low.is_some() || r.amax_high.is_some());
         if has_band {
             head.extend(["90 % low", "90 % high"]);
         }
         head.extend(["A van der Pol", "note"]);
         let mut t = Table::new(head);
-        let step = rows.len().div_ceil(MAX_TABLE_ROWS).max(1);
-        let shown = (0..rows.len()).filter(|&i| i % step == 0 || i + 1 == rows.len());
-        for r in shown.map(|i| &rows[i]) {
+        for r in &shown {
             let mut cells = vec![
                 num(Some(r.scruton), 4),
                 num(Some(r.level), 4),
@@ -227,12 +235,12 @@ pub fn render(report: &Report) -> String {
             let _ = writeln!(
                 out,
                 "  (every {step}th of {} rows shown; --json gives them all)",
-                rows.len()
+                n
             );
         }
         out.push('\n');
-        if has_df && rows.len() <= MAX_LOCK_IN_COLUMNS {
-            render_lock_in(rows, &mut out);
+        if has_df && n <= MAX_LOCK_IN_COLUMNS {
+            render_lock_in(&shown, &mut out);
         }
     }
     out.push_str(&render_modes(report));

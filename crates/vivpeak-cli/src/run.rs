@@ -8,16 +8,147 @@
 
 use crate::case::Case;
 use crate::diag::InputError;
+use serde::ser::{SerializeSeq, Serializer};
 use serde::Serialize;
+use std::cell::OnceCell;
+use std::rc::Rc;
 pub use vivpeak::study::Models;
 use vivpeak::study::{
-    sectional, BandRow, Comparison, EnvelopeSummary, IdentifiedRow, ModeRow, ModelsError, PointRow,
-    RecordRow, SectionalRow, VdpSummary,
+    sectional, BandRow, Comparison, Counts, EnvelopeSummary, IdentifiedRow, ModeRow, ModelsError,
+    PointRow, RecordRow, SectionalRow, Sweeper, VdpSummary,
 };
+
+/// Rows of a sweep computed at a time when it is streamed (about 3 MB of rows: a
+/// 10^7-value sweep is written in bounded memory, and a 10^5-value one does not spend its
+/// time faulting in 20 MB of fresh pages).
+pub const SWEEP_CHUNK: usize = 16_384;
+
+/// The `[sectional]` rows of a report, computed when they are read: streamed chunk by chunk
+/// to a writer ([`SectionalRows::for_each_chunk`], and its `Serialize`), or kept whole for
+/// the figures ([`SectionalRows::rows`]).
+#[derive(Clone)]
+pub struct SectionalRows<'a>(Rc<SweepState<'a>>);
+
+struct SweepState<'a> {
+    sweeper: Sweeper<'a>,
+    scruton: &'a [f64],
+    counts: OnceCell<Counts>,
+    rows: OnceCell<Vec<SectionalRow>>,
+}
+
+impl std::fmt::Debug for SectionalRows<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SectionalRows({} Scruton numbers)", self.len())
+    }
+}
+
+impl<'a> SectionalRows<'a> {
+    fn new(sweeper: Sweeper<'a>, scruton: &'a [f64]) -> Self {
+        SectionalRows(Rc::new(SweepState {
+            sweeper,
+            scruton,
+            counts: OnceCell::new(),
+            rows: OnceCell::new(),
+        }))
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.0.scruton.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.scruton.is_empty()
+    }
+
+    /// Calls `f` with consecutive chunks of the rows, in order, and returns their counts.
+    pub fn for_each_chunk<E>(
+        &self,
+        mut f: impl FnMut(&[SectionalRow]) -> Result<(), E>,
+    ) -> Result<Counts, E> {
+        let st = &self.0;
+        let mut counts = Counts::default();
+        if let Some(rows) = st.rows.get() {
+            counts.add(rows);
+            f(rows)?;
+        } else {
+            let mut buf = Vec::new();
+            for chunk in st.scruton.chunks(SWEEP_CHUNK) {
+                st.sweeper.rows_into(chunk, &mut buf);
+                counts.add(&buf);
+                f(&buf)?;
+            }
+        }
+        let _ = st.counts.set(counts);
+        Ok(counts)
+    }
+
+    /// Every row, computed once and kept.
+    pub fn rows(&self) -> &[SectionalRow] {
+        let st = &self.0;
+        st.rows.get_or_init(|| {
+            let rows = st.sweeper.rows(st.scruton);
+            let mut counts = Counts::default();
+            counts.add(&rows);
+            let _ = st.counts.set(counts);
+            rows
+        })
+    }
+
+    /// How many rows are extrapolated or unbounded (computing them if nothing has yet).
+    pub fn counts(&self) -> Counts {
+        match self.0.counts.get() {
+            Some(c) => *c,
+            None => match self.for_each_chunk(|_| Ok::<(), std::convert::Infallible>(())) {
+                Ok(c) => c,
+                Err(e) => match e {},
+            },
+        }
+    }
+
+    /// The warnings of the sweep (extrapolations, unbounded growth).
+    pub fn warnings(&self) -> Vec<String> {
+        self.0.sweeper.warnings(&self.counts())
+    }
+}
+
+impl Serialize for SectionalRows<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let mut seq = s.serialize_seq(Some(self.len()))?;
+        self.for_each_chunk(|rows| rows.iter().try_for_each(|r| seq.serialize_element(r)))?;
+        seq.end()
+    }
+}
+
+/// The warnings of a report: those known when it was computed, and the sweep's, which are
+/// known once its rows are (they take their place in the list, after the models').
+#[derive(Debug, Clone)]
+pub struct Warnings<'a> {
+    list: Vec<String>,
+    sweep: Option<(usize, SectionalRows<'a>)>,
+}
+
+impl Warnings<'_> {
+    /// Every warning, in order (the sweep's computed if its rows have not been read yet).
+    pub fn all(&self) -> Vec<String> {
+        let mut all = self.list.clone();
+        if let Some((at, rows)) = &self.sweep {
+            all.splice(*at..*at, rows.warnings());
+        }
+        all
+    }
+}
+
+impl Serialize for Warnings<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.all())
+    }
+}
 
 /// Everything `vivpeak run` computes.
 #[derive(Debug, Clone, Serialize)]
-pub struct Report {
+pub struct Report<'a> {
     /// The case file.
     pub case: String,
     /// Section width and depth, m.
@@ -29,7 +160,7 @@ pub struct Report {
     /// The envelope points from the data.
     pub points: Vec<PointRow>,
     /// Peak amplitudes at the requested Scruton numbers (null without `[sectional]`).
-    pub sectional: Option<Vec<SectionalRow>>,
+    pub sectional: Option<SectionalRows<'a>>,
     /// Measured peaks against the models (null without peak data).
     pub comparison: Option<Vec<Comparison>>,
     /// Each mode of a flexible deck at each damping ratio (null without `[bridge]`).
@@ -41,7 +172,7 @@ pub struct Report {
     /// The 90 % bootstrap band on the fitted envelope (null without bands).
     pub envelope_band: Option<Vec<BandRow>>,
     /// Warnings for the user.
-    pub warnings: Vec<String>,
+    pub warnings: Warnings<'a>,
 }
 
 /// The data files the envelope points come from, for messages ("family.csv and peaks.csv").
@@ -88,27 +219,22 @@ pub fn models(case: &Case) -> Result<Models, InputError> {
     })
 }
 
-/// Runs the study of `case`.
-pub fn run(case: &Case) -> Result<Report, InputError> {
-    let models = models(case)?;
-    run_with(case, &models)
-}
-
-/// Runs the study of `case` with its models already built (the report reuses them).
-pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
+/// Runs the study of `case` with its models (see [`models`]). The sectional rows are
+/// computed as they are read.
+pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, InputError> {
     let internal = |e| crate::diag::internal(&case.path, e);
     let mut warnings = case.warnings.clone();
     let section = &case.section;
     let envelope = models.envelope_summary(&mut warnings);
     let vdp = models.vdp_summary(&mut warnings);
     let sectional = match &case.scruton {
-        Some(list) => {
-            let sweep = sectional::sweep(models, section, list).map_err(internal)?;
-            warnings.extend(sweep.warnings);
-            Some(sweep.rows)
-        }
+        Some(list) => Some(SectionalRows::new(
+            Sweeper::new(models, section, list.len()).map_err(internal)?,
+            list,
+        )),
         None => None,
     };
+    let sweep_warnings = sectional.clone().map(|s| (warnings.len(), s));
     let comparison = case
         .aero
         .data
@@ -145,6 +271,9 @@ pub fn run_with(case: &Case, models: &Models) -> Result<Report, InputError> {
         identified,
         records,
         envelope_band,
-        warnings,
+        warnings: Warnings {
+            list: warnings,
+            sweep: sweep_warnings,
+        },
     })
 }

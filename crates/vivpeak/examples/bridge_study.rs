@@ -56,6 +56,9 @@ fn read_family(path: &Path) -> Result<Family, Box<dyn Error>> {
     Ok(Family::new(curves)?)
 }
 
+/// What [`study`] gives: the deck, the air, the models, the bridge and its assessment.
+type Study = (Section, Air, Models, Bridge, BridgeStudy);
+
 /// ω (rad/s) and m_eq (kg/m) of the first five vertical modes, the paper's Table 2.
 const TABLE_2: [(f64, f64); 5] = [
     (1.245, 30.70e3),
@@ -67,7 +70,7 @@ const TABLE_2: [(f64, f64); 5] = [
 
 /// The study: the deck, the models fitted to `family`, five modes (Table 2 on girder
 /// shapes), three damping ratios, the code's limit (JTG/T 3360-01-2018, 0.04/f m).
-fn study(family: Family) -> Result<(Section, Air, Models, Bridge, BridgeStudy), Box<dyn Error>> {
+fn study(family: Family) -> Result<Study, Box<dyn Error>> {
     let section = Section::new(24.0, 6.0)?;
     let air = Air::new(1.225)?;
     let models = Models::build(&AeroData::from_family(family), &section)?;

@@ -23,8 +23,8 @@ pub struct Written {
     pub html: PathBuf,
     /// Every file written.
     pub files: Vec<PathBuf>,
-    /// The results.
-    pub report: Report,
+    /// The warnings of the results, in order.
+    pub warnings: Vec<String>,
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
@@ -138,7 +138,7 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
     Ok(Written {
         html: html_path,
         files,
-        report,
+        warnings: report.warnings.all(),
     })
 }
 
@@ -223,7 +223,7 @@ fn intro(case: &Case, report: &Report) -> String {
         num(Some(case.section.width / case.section.depth), 4),
         num(Some(case.air.density), 4)
     );
-    for w in &report.warnings {
+    for w in &report.warnings.all() {
         let _ = write!(s, "<div class=\"warn\">{}</div>", esc(w));
     }
     s
@@ -301,7 +301,7 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
             body: bridge::summary_html(&modes),
         });
     }
-    if let Some(rows) = &report.sectional {
+    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
         let step = rows.len().div_ceil(crate::output::MAX_TABLE_ROWS).max(1);
         let cells: Vec<Vec<String>> = rows
             .iter()
@@ -357,7 +357,7 @@ fn opt(v: Option<f64>) -> String {
 /// The results as CSV tables: (file name, text).
 pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
     let mut out = Vec::new();
-    if let Some(rows) = &report.sectional {
+    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
         let mut s = String::from("scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n");
         for r in rows.iter() {
             let _ = writeln!(

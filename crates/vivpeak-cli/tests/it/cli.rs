@@ -579,7 +579,10 @@ mod never_panics {
             d.write("case.toml", &c).write("peaks.csv", &p).write("family.csv", &f);
             let path = d.path("case.toml");
             if let Ok(case) = vivpeak_cli::case::Case::load(Path::new(&path)) {
-                let _ = vivpeak_cli::run::run(&case).map(|r| vivpeak_cli::output::render(&r));
+                if let Ok(models) = vivpeak_cli::run::models(&case) {
+                    let _ = vivpeak_cli::run::run_with(&case, &models)
+                        .map(|r| vivpeak_cli::output::render(&r));
+                }
             }
         }
     }

@@ -4,8 +4,9 @@
 
 use super::models::{AeroData, Identified, Models, RecordInfo};
 use super::SectionalRow;
-use crate::aero::{AeroDamping, Curve};
+use crate::aero::{AeroDamping, Curve, Envelope};
 use crate::identify::{self, H1Curve};
+use crate::response::SteadySolver;
 use crate::section::Section;
 
 /// One record in a report (`"records"` rows of the JSON).
@@ -104,29 +105,36 @@ pub(super) fn replicate_envelopes(
         .collect()
 }
 
-/// Fills `amax_low`/`amax_high` of the sectional rows from the replicate envelopes (the
-/// bias-corrected, widened band of [`crate::identify::bootstrap::corrected_band`]).
-pub(super) fn peak_bands(
-    replicates: &[crate::aero::Envelope],
-    rows: &mut [SectionalRow],
-) -> crate::error::Result<()> {
+/// The solvers of the replicate envelopes for a sweep of `rows` Scruton numbers (none
+/// without enough replicates): the bias-corrected, widened band of
+/// [`crate::identify::bootstrap::corrected_band`] on each peak comes from them.
+pub(super) fn band_solvers(
+    replicates: &[Envelope],
+    rows: usize,
+) -> crate::error::Result<Vec<SteadySolver<&Envelope>>> {
     if replicates.len() < crate::identify::bootstrap::MIN_REPLICATES {
-        return Ok(());
+        return Ok(Vec::new());
     }
     // Each replicate is solved at every row: its own refined sub-grid pays for itself only
     // on long sweeps.
-    let grid = if rows.len() >= 10_000 {
-        None
-    } else {
-        Some(crate::aero::SubGrid::UNIFORM)
-    };
-    let solvers: Vec<_> = replicates
+    replicates
         .iter()
-        .map(|e| match grid {
-            Some(g) => crate::response::SteadySolver::with_sub_grid(e, g),
-            None => crate::response::SteadySolver::new(e),
+        .map(|e| {
+            if rows >= 10_000 {
+                SteadySolver::new(e)
+            } else {
+                SteadySolver::with_sub_grid(e, crate::aero::SubGrid::UNIFORM)
+            }
         })
-        .collect::<crate::error::Result<_>>()?;
+        .collect()
+}
+
+/// Fills `amax_low`/`amax_high` of `rows` from the replicate envelopes' solvers (none:
+/// no bands).
+pub(super) fn apply_bands(solvers: &[SteadySolver<&Envelope>], rows: &mut [SectionalRow]) {
+    if solvers.is_empty() {
+        return;
+    }
     let est: Vec<f64> = rows.iter().map(|r| r.amax.unwrap_or(f64::NAN)).collect();
     let reps: Vec<Vec<f64>> = solvers
         .iter()
@@ -151,7 +159,6 @@ pub(super) fn peak_bands(
             r.amax_high = finite(hi[k]);
         }
     }
-    Ok(())
 }
 
 /// The rows of the identified curves (with their 90 % bands), the records, and the 90 %

@@ -57,7 +57,7 @@ pub use models::{
     AeroData, FitChoice, Identified, IdentifiedCurve, Models, ModelsError, PeakData, PointRow,
     RecordInfo, SteadyData,
 };
-pub use sectional::{Comparison, LockIn, SectionalRow, Sweep};
+pub use sectional::{Comparison, Counts, LockIn, SectionalRow, Sweep, Sweeper};
 
 use crate::response::Tail;
 

@@ -3,6 +3,7 @@
 
 use super::Models;
 use crate::aero::{AeroDamping, Curve, EnvelopeModel, VanDerPol};
+use crate::response::rigid::Cursor;
 use crate::response::rigid::{describing_function, family_solvers, States};
 use crate::response::{Peak, SteadySolver, Tail};
 use crate::section::Section;
@@ -94,59 +95,136 @@ fn finite_peak(p: &Peak) -> Option<f64> {
 }
 
 /// Scruton numbers per thread below which a sweep stays on one thread (handing a chunk to
-/// another thread and collecting its rows cost tens of µs; 20 000 envelope solves ≈ 2 ms).
-const PER_THREAD: usize = 20_000;
+/// another thread and collecting its rows cost tens of µs; 4 096 envelope solves ≈ 0.4 ms).
+const PER_THREAD: usize = 4_096;
 
-/// The sweep: the solvers and the section, shared read-only by its threads.
-struct Job<'a> {
-    section: &'a Section,
-    env: Option<&'a SteadySolver<&'a EnvelopeModel>>,
-    df: Option<&'a [SteadySolver<Curve>]>,
+/// A sweep's solvers, built once: the rows of any run of Scruton numbers come from it, so
+/// that a long sweep can be computed and written piece by piece in bounded memory.
+pub struct Sweeper<'m> {
+    section: Section,
+    env: Option<SteadySolver<&'m EnvelopeModel>>,
+    df: Option<Vec<SteadySolver<Curve>>>,
     vdp: Option<VanDerPol>,
+    bands: Vec<SteadySolver<&'m crate::aero::Envelope>>,
+    data_range: Option<(f64, f64)>,
 }
 
-impl Job<'_> {
-    /// The rows of `list` on this thread, with one cursor of the envelope's solver (each
-    /// chunk starts its own, so the answers do not depend on the split).
-    fn rows(&self, list: &[f64]) -> Vec<SectionalRow> {
-        let mut cursor = self.env.map(|s| s.cursor());
-        let mut rows = Vec::with_capacity(list.len());
-        for &sc in list {
-            let level = self.section.damping_level(sc);
-            let (states, peak) = match (self.env, cursor.as_mut()) {
-                (Some(s), Some(c)) => {
-                    let (st, p) = s.solve_near(level, c);
-                    (st.states, Some(p))
-                }
-                _ => (States::new(), None),
-            };
-            let df = self.df.map(|s| describing_function(s, level));
-            rows.push(SectionalRow {
-                scruton: sc,
-                level,
-                amax: peak.as_ref().and_then(finite_peak),
-                amax_low: None,
-                amax_high: None,
-                amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
-                ur_peak: df.as_ref().and_then(|d| d.ur_peak),
-                amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
-                extrapolated: peak.is_some_and(|p| p.extrapolated),
-                steady: states,
-                tail: peak.map_or(Tail::Settles, |p| p.tail),
-                lock_in: df.map(|d| {
-                    d.lock_in
-                        .into_iter()
-                        .map(|l| LockIn {
-                            ur: l.ur,
-                            states: l.states.states,
-                            peak: finite_peak(&l.peak),
-                            tail: l.peak.tail,
-                        })
-                        .collect()
-                }),
-            });
+/// How many rows of a sweep were extrapolated or unbounded.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Counts {
+    /// Rows.
+    pub rows: usize,
+    /// Rows whose envelope answer lies outside the data's amplitude range.
+    pub extrapolated: usize,
+    /// Rows below the envelope's limit P0·2πD/B: unbounded growth.
+    pub unbounded: usize,
+}
+
+impl Counts {
+    /// Counts `rows` in.
+    pub fn add(&mut self, rows: &[SectionalRow]) {
+        self.rows += rows.len();
+        self.extrapolated += rows.iter().filter(|r| r.extrapolated).count();
+        self.unbounded += rows.iter().filter(|r| r.tail == Tail::Unbounded).count();
+    }
+}
+
+impl<'m> Sweeper<'m> {
+    /// The solvers of `models` for a sweep of `len` Scruton numbers in all (the bootstrap
+    /// bands' solvers depend on it). An error is an internal one.
+    pub fn new(models: &'m Models, section: &Section, len: usize) -> crate::Result<Self> {
+        Ok(Sweeper {
+            section: *section,
+            env: models.envelope_model().map(SteadySolver::new).transpose()?,
+            df: models.family.as_ref().map(family_solvers).transpose()?,
+            vdp: models.vdp_model(),
+            bands: super::bands::band_solvers(&models.replicates, len)?,
+            data_range: models.envelope_model().and_then(|e| e.data_range()),
+        })
+    }
+
+    /// The row of `sc`, the envelope's solver starting from `cursor` (a hint only: the
+    /// answer does not depend on it, so neither does it on how a sweep is split).
+    fn row(&self, sc: f64, cursor: Option<&mut Cursor>) -> SectionalRow {
+        let level = self.section.damping_level(sc);
+        let (states, peak) = match (&self.env, cursor) {
+            (Some(s), Some(c)) => {
+                let (st, p) = s.solve_near(level, c);
+                (st.states, Some(p))
+            }
+            _ => (States::new(), None),
+        };
+        let df = self.df.as_ref().map(|s| describing_function(s, level));
+        SectionalRow {
+            scruton: sc,
+            level,
+            amax: peak.as_ref().and_then(finite_peak),
+            amax_low: None,
+            amax_high: None,
+            amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
+            ur_peak: df.as_ref().and_then(|d| d.ur_peak),
+            amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
+            extrapolated: peak.is_some_and(|p| p.extrapolated),
+            steady: states,
+            tail: peak.map_or(Tail::Settles, |p| p.tail),
+            lock_in: df.map(|d| {
+                d.lock_in
+                    .into_iter()
+                    .map(|l| LockIn {
+                        ur: l.ur,
+                        states: l.states.states,
+                        peak: finite_peak(&l.peak),
+                        tail: l.peak.tail,
+                    })
+                    .collect()
+            }),
         }
-        rows
+    }
+
+    /// The rows of `scruton` into `out` (cleared first, its memory reused), split over the
+    /// threads of the rayon pool when there are many.
+    pub fn rows_into(&self, scruton: &[f64], out: &mut Vec<SectionalRow>) {
+        out.clear();
+        // Rows straight into their place (an indexed collect), each piece of the split with
+        // a cursor of its own.
+        scruton
+            .par_iter()
+            .with_min_len(PER_THREAD)
+            .map_init(
+                || self.env.as_ref().map(|s| s.cursor()),
+                |cursor, &sc| self.row(sc, cursor.as_mut()),
+            )
+            .collect_into_vec(out);
+        super::bands::apply_bands(&self.bands, out);
+    }
+
+    /// The rows of `scruton`.
+    pub fn rows(&self, scruton: &[f64]) -> Vec<SectionalRow> {
+        let mut out = Vec::new();
+        self.rows_into(scruton, &mut out);
+        out
+    }
+
+    /// The warnings a sweep with `counts` calls for (extrapolations, unbounded growth).
+    pub fn warnings(&self, counts: &Counts) -> Vec<String> {
+        let mut warnings = Vec::new();
+        if counts.extrapolated > 0 {
+            let range = self
+                .data_range
+                .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
+                .unwrap_or_default();
+            warnings.push(format!(
+                "{} of {} Scruton numbers give a peak outside the amplitude range of the data{range}: those are extrapolations of Eq. 12",
+                counts.extrapolated, counts.rows
+            ));
+        }
+        if counts.unbounded > 0 {
+            warnings.push(format!(
+                "{} Scruton numbers lie below the envelope's limit P0·2πD/B: the envelope predicts unbounded growth there",
+                counts.unbounded
+            ));
+        }
+        warnings
     }
 }
 
@@ -154,7 +232,7 @@ impl Job<'_> {
 /// level of Eq. 11): the envelope with all its steady states, the DF model over the family's
 /// curves with the lock-in states, van der Pol, and the 90 % bootstrap band on the
 /// envelope's peak when the models carry replicates. Long sweeps are split over the threads
-/// of the rayon pool.
+/// of the rayon pool; [`Sweeper`] computes them piece by piece.
 ///
 /// An error is an internal one (a model value that is not finite).
 ///
@@ -171,55 +249,15 @@ impl Job<'_> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn sweep(models: &Models, section: &Section, scruton: &[f64]) -> crate::Result<Sweep> {
-    let env = models.envelope_model().map(SteadySolver::new).transpose()?;
-    let df = models.family.as_ref().map(family_solvers).transpose()?;
-    let job = Job {
-        section,
-        env: env.as_ref(),
-        df: df.as_deref(),
-        vdp: models.vdp_model(),
-    };
-    let threads = rayon::current_num_threads()
-        .min(scruton.len() / PER_THREAD)
-        .max(1);
-    let mut rows = if threads == 1 {
-        job.rows(scruton)
-    } else {
-        let chunks: Vec<Vec<SectionalRow>> = scruton
-            .par_chunks(scruton.len().div_ceil(threads))
-            .map(|c| job.rows(c))
-            .collect();
-        let mut all = Vec::with_capacity(scruton.len());
-        for c in chunks {
-            all.extend(c);
-        }
-        all
-    };
-    super::bands::peak_bands(&models.replicates, &mut rows)?;
-    let extrapolated = rows.iter().filter(|r| r.extrapolated).count();
-    let unbounded = rows.iter().filter(|r| r.tail == Tail::Unbounded).count();
-    let mut warnings = Vec::new();
-    if extrapolated > 0 {
-        let range = models
-            .envelope_model()
-            .and_then(|e| e.data_range())
-            .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
-            .unwrap_or_default();
-        warnings.push(format!(
-            "{extrapolated} of {} Scruton numbers give a peak outside the amplitude range of the data{range}: those are extrapolations of Eq. 12",
-            rows.len()
-        ));
-    }
-    if unbounded > 0 {
-        warnings.push(format!(
-            "{unbounded} Scruton numbers lie below the envelope's limit P0·2πD/B: the envelope predicts unbounded growth there"
-        ));
-    }
+    let sweeper = Sweeper::new(models, section, scruton.len())?;
+    let rows = sweeper.rows(scruton);
+    let mut counts = Counts::default();
+    counts.add(&rows);
     Ok(Sweep {
+        warnings: sweeper.warnings(&counts),
         rows,
-        extrapolated,
-        unbounded,
-        warnings,
+        extrapolated: counts.extrapolated,
+        unbounded: counts.unbounded,
     })
 }
 
