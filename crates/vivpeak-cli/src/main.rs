@@ -150,7 +150,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             let report = vivpeak_cli::run::run_with(&case, &models)?;
             let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout_file());
             if json {
-                serde_json::to_writer(&mut out, &report)?;
+                vivpeak_cli::output::json::write(&mut out, &report)?;
                 out.write_all(b"\n")?;
             } else {
                 out.write_all(vivpeak_cli::output::render(&report).as_bytes())?;
