@@ -9,7 +9,7 @@ impl<'m> SpanAverage<&'m Envelope> {
     /// The span averages of Eq. 12 over a mode, held below `lo` (as
     /// [`SpanAverage::held_below`]) and as it is (as [`SpanAverage::new`]), built in step:
     /// at every point either table needs, the exponentials of Eq. 12 at the reduced rule's
-    /// nodes are computed once (a vectorised exp) and serve both tables.
+    /// nodes are computed once and serve both tables.
     pub fn envelope_pair(env: &'m Envelope, lo: f64, dist: &SpanDistribution) -> (Self, Self) {
         let (mut held, g_held) = Self::prepare(env, dist, true, Some(lo));
         let (mut plain, g_plain) = Self::prepare(env, dist, true, None);
@@ -31,7 +31,8 @@ impl<'m> SpanAverage<&'m Envelope> {
         (held, plain)
     }
 
-    /// [`SpanAverage::new`] of Eq. 12 with the vectorised exponentials.
+    /// [`SpanAverage::new`] of Eq. 12, its exponentials at the nodes computed in one pass
+    /// per amplitude.
     pub fn of_envelope(env: &'m Envelope, dist: &SpanDistribution) -> Self {
         let (mut plain, grid) = Self::prepare(env, dist, true, None);
         let mut ev = EnvelopeNodes::new(env, &plain.nodes);
@@ -102,25 +103,6 @@ impl EnvelopeNodes {
     /// `plain` with the plain span average Σ W H(a s), Σ W s H'(a s) (NaN otherwise). Each
     /// node's values do not depend on `from`.
     pub(super) fn at(&mut self, a: f64, from: usize) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if has_avx2_fma() {
-                // SAFETY: the processor supports the features the function is compiled for.
-                unsafe { self.at_avx2(a, from) };
-                return;
-            }
-        }
-        self.at_kernel::<false>(a, from);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,fma")]
-    pub(super) unsafe fn at_avx2(&mut self, a: f64, from: usize) {
-        self.at_kernel::<true>(a, from);
-    }
-
-    #[inline(always)]
-    pub(super) fn at_kernel<const FMA: bool>(&mut self, a: f64, from: usize) {
         let n = self.s.len();
         let from = from.min(n);
         {
@@ -135,9 +117,8 @@ impl EnvelopeNodes {
             for &(p, k) in &self.terms {
                 let f = a * k;
                 for (x, &s) in x.iter_mut().zip(s) {
-                    *x = f * s;
+                    *x = (f * s).exp();
                 }
-                exp_kernel::<FMA>(x);
                 for i in 0..x.len() {
                     let e = p * x[i];
                     h[i] += e;
@@ -150,7 +131,7 @@ impl EnvelopeNodes {
             return;
         }
         let (w, ws, h, d) = (&self.w[..n], &self.ws[..n], &self.h[..n], &self.d[..n]);
-        // Four partial sums, so that the sums vectorise too.
+        // Four partial sums, so that the sums vectorise.
         let (mut sh, mut sd) = ([0.0f64; 4], [0.0f64; 4]);
         let mut i = 0;
         while i + 4 <= n {
@@ -174,96 +155,5 @@ impl EnvelopeNodes {
     /// the last [`Self::at`].
     pub(super) fn sum(&self) -> (f64, f64) {
         self.plain
-    }
-}
-
-/// Whether the processor has AVX2 and FMA (checked once, then cached by std).
-#[cfg(target_arch = "x86_64")]
-#[inline]
-pub(super) fn has_avx2_fma() -> bool {
-    std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
-}
-
-/// e^x in place for every x ≤ 0 (within 2 ulp; x below −708 gives ≈ 0 instead of a
-/// subnormal). Written for the compiler to vectorise (no branches, no table), with AVX2 and
-/// FMA where the processor has them: the exponentials of Eq. 12 at the nodes were the
-/// largest single cost of the bridge tables, and libm's exp is one scalar call each.
-/// (The tables call the kernel inside their own vectorised loop; this is its test entry.)
-#[cfg(test)]
-pub(super) fn exp_in_place(x: &mut [f64]) {
-    #[cfg(target_arch = "x86_64")]
-    {
-        if has_avx2_fma() {
-            // SAFETY: the processor supports the features the function is compiled for.
-            unsafe { exp_avx2(x) };
-            return;
-        }
-    }
-    exp_kernel::<false>(x);
-}
-
-#[cfg(all(test, target_arch = "x86_64"))]
-#[target_feature(enable = "avx2,fma")]
-pub(super) unsafe fn exp_avx2(x: &mut [f64]) {
-    exp_kernel::<true>(x);
-}
-
-#[inline(always)]
-pub(super) fn exp_kernel<const FMA: bool>(xs: &mut [f64]) {
-    #[inline(always)]
-    pub(super) fn madd<const FMA: bool>(a: f64, b: f64, c: f64) -> f64 {
-        if FMA {
-            a.mul_add(b, c)
-        } else {
-            a * b + c
-        }
-    }
-    const LOG2E: f64 = std::f64::consts::LOG2_E;
-    // ln 2 split so that n·LN2_HI is exact for |n| < 2^11.
-    const LN2_HI: f64 = f64::from_bits(0x3FE6_2E42_FEE0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3DEA_39EF_3579_3C76);
-    // 1.5·2^52: adding it rounds to an integer held in the low bits of the mantissa.
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    // Taylor coefficients 1/k!, k = 2..13: on |r| ≤ ln2/2 the remainder is below 2e-16.
-    const C: [f64; 12] = [
-        1.0 / 2.0,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40320.0,
-        1.0 / 362880.0,
-        1.0 / 3628800.0,
-        1.0 / 39916800.0,
-        1.0 / 479001600.0,
-        1.0 / 6227020800.0,
-    ];
-    #[inline(always)]
-    pub(super) fn one<const FMA: bool>(v: f64) -> f64 {
-        let x = if v < -708.0 { -708.0 } else { v };
-        let t = madd::<FMA>(x, LOG2E, SHIFT);
-        let n = t - SHIFT;
-        let r = madd::<FMA>(-n, LN2_LO, madd::<FMA>(-n, LN2_HI, x));
-        let mut p = C[11];
-        p = madd::<FMA>(p, r, C[10]);
-        p = madd::<FMA>(p, r, C[9]);
-        p = madd::<FMA>(p, r, C[8]);
-        p = madd::<FMA>(p, r, C[7]);
-        p = madd::<FMA>(p, r, C[6]);
-        p = madd::<FMA>(p, r, C[5]);
-        p = madd::<FMA>(p, r, C[4]);
-        p = madd::<FMA>(p, r, C[3]);
-        p = madd::<FMA>(p, r, C[2]);
-        p = madd::<FMA>(p, r, C[1]);
-        p = madd::<FMA>(p, r, C[0]);
-        let p = madd::<FMA>(madd::<FMA>(p, r, 1.0), r, 1.0);
-        // 2^n from the integer in t's low bits (n ≥ −1022 after the clamp).
-        let bits = (t.to_bits().wrapping_sub(SHIFT.to_bits()).wrapping_add(1023)) << 52;
-        p * f64::from_bits(bits)
-    }
-    // A plain loop without branches, which the compiler vectorises.
-    for v in xs.iter_mut() {
-        *v = one::<FMA>(*v);
     }
 }

@@ -1,7 +1,6 @@
 //! Tests of the span averages against slow, obviously correct quadratures.
 
 use super::cubic::*;
-use super::eq12::*;
 use super::*;
 use crate::aero::{Envelope, Term, VanDerPol};
 use crate::modes::ModeShape;
@@ -291,37 +290,6 @@ fn envelope_tables_built_in_step_match_the_tables_built_alone() {
             );
             let e = naive(&shape, &env, a);
             assert!(close(plain.h1(a), e, 1e-4), "a={a}: {} vs {e}", plain.h1(a));
-        }
-    }
-}
-
-#[test]
-fn the_vectorised_exp_is_within_two_ulp() {
-    let mut rng = SplitMix64(3);
-    let mut xs: Vec<f64> = (0..20000)
-        .map(|_| -rng.uniform(0.0, 1.0).powi(3) * 760.0)
-        .collect();
-    xs.extend([
-        0.0,
-        -0.0,
-        -1e-300,
-        -0.5 * std::f64::consts::LN_2,
-        -708.0,
-        -708.5,
-        -800.0,
-    ]);
-    let mut ys = xs.clone();
-    exp_in_place(&mut ys);
-    let mut zs = xs.clone();
-    exp_kernel::<false>(&mut zs);
-    for ((&x, &y), &z) in xs.iter().zip(&ys).zip(&zs) {
-        let e = x.exp();
-        if x < -708.0 {
-            assert!((0.0..=4e-308).contains(&y) && z <= 4e-308, "x={x}: {y}");
-            continue;
-        }
-        for v in [y, z] {
-            assert!((v - e).abs() <= 2.0 * f64::EPSILON * e, "x={x}: {v} vs {e}");
         }
     }
 }
