@@ -1,14 +1,11 @@
-//! RK4 steps per second of the simulator (target: ≥ 20 million per second for the sectional
-//! model with the Eq. 12 envelope, on one core). Each step evaluates the model four times.
+//! RK4 steps per second of the simulator's one driver (`vivpeak::simulate::simulate`), one
+//! trajectory on one core, for each model. Each step evaluates the model four times.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use std::hint::black_box;
 use vivpeak::aero::{Envelope, Term, VanDerPol};
 use vivpeak::section::{Air, Structure};
-use vivpeak::simulate::{
-    simulate, simulate_lanes, simulate_tabulated, CachedEnvelope, EnvelopeLanes, Forcing, Lift,
-    Oscillator, Sectional, Settings, TabulatedEnvelope, VanDerPolDeck,
-};
+use vivpeak::simulate::{simulate, Forcing, Lift, Oscillator, Sectional, Settings, VanDerPolDeck};
 use vivpeak::testing::lock_in_family;
 
 const STEPS: f64 = 1_000_000.0;
@@ -55,35 +52,6 @@ fn bench(c: &mut Criterion) {
     g.bench_function("sectional_envelope_eq12_rk4", |b| {
         b.iter(|| run(&sys, st.omega))
     });
-    let cached = Sectional::new(
-        CachedEnvelope::<2>::new(env.clone()).unwrap(),
-        &st,
-        &air,
-        depth,
-    )
-    .unwrap();
-    g.bench_function("sectional_cached_envelope_eq12_rk4", |b| {
-        b.iter(|| run(&cached, st.omega))
-    });
-    // The single-trajectory kernel (what `vivpeak simulate` runs for Eq. 12 by default):
-    // one trajectory, Eq. 12 with n = 2 tabulated in A², one million steps, observer off.
-    let table = TabulatedEnvelope::new(env.clone()).unwrap();
-    assert!(table.is_accurate());
-    let tab = Sectional::new(table, &st, &air, depth).unwrap();
-    g.bench_function("sectional_tabulated_envelope_eq12_rk4_single", |b| {
-        b.iter(|| {
-            simulate_tabulated(
-                &tab,
-                black_box(1e-4),
-                0.0,
-                &settings(st.omega),
-                u64::MAX,
-                |_, _, _, _| {},
-            )
-            .unwrap()
-            .steady_amplitude
-        })
-    });
     let one = Envelope::new(-0.8, vec![Term { p: 45.0, c: 0.012 }]).unwrap();
     let sys1 = Sectional::new(&one, &st, &air, depth).unwrap();
     g.bench_function("sectional_envelope_one_term_rk4", |b| {
@@ -116,57 +84,6 @@ fn bench(c: &mut Criterion) {
         .with_excitation(f);
     g.bench_function("sectional_envelope_with_lift_forcing_rk4", |b| {
         b.iter(|| run(&forced, st.omega))
-    });
-    g.finish();
-
-    // A Scruton sweep: independent lanes integrated together (steps counted over all lanes).
-    lanes::<4>(c, &env, &air, depth);
-    lanes::<8>(c, &env, &air, depth);
-    lanes::<16>(c, &env, &air, depth);
-}
-
-fn lanes<const N: usize>(c: &mut Criterion, env: &Envelope, air: &Air, depth: f64) {
-    let mut g = c.benchmark_group("simulate");
-    g.throughput(Throughput::Elements(STEPS as u64 * N as u64));
-    g.sample_size(10);
-    let systems: [Sectional<&Envelope>; N] = std::array::from_fn(|k| {
-        let st = Structure::new(7.19, 49.5, 0.004 + 0.001 * k as f64).unwrap();
-        Sectional::new(env, &st, air, depth).unwrap()
-    });
-    g.bench_function(format!("sectional_envelope_eq12_rk4_{N}_lanes"), |b| {
-        b.iter(|| {
-            let r = simulate_lanes(&systems, [(black_box(1e-4), 0.0); N], &settings(49.5));
-            r.map(|s| s.unwrap().steady_amplitude)
-        })
-    });
-    let cached: [Sectional<CachedEnvelope<2>>; N] = std::array::from_fn(|k| {
-        let st = Structure::new(7.19, 49.5, 0.004 + 0.001 * k as f64).unwrap();
-        Sectional::new(
-            CachedEnvelope::<2>::new(env.clone()).unwrap(),
-            &st,
-            air,
-            depth,
-        )
-        .unwrap()
-    });
-    g.bench_function(
-        format!("sectional_cached_envelope_eq12_rk4_{N}_lanes"),
-        |b| {
-            b.iter(|| {
-                let r = simulate_lanes(&cached, [(black_box(1e-4), 0.0); N], &settings(49.5));
-                r.map(|s| s.unwrap().steady_amplitude)
-            })
-        },
-    );
-    // The lane-by-lane kernel for Eq. 12 sweeps.
-    let structures: [Structure; N] =
-        std::array::from_fn(|k| Structure::new(7.19, 49.5, 0.004 + 0.001 * k as f64).unwrap());
-    let kernel = EnvelopeLanes::<N, 2>::new(env, &structures, air, depth).unwrap();
-    g.bench_function(format!("envelope_lanes_kernel_eq12_rk4_{N}_lanes"), |b| {
-        b.iter(|| {
-            let r = kernel.simulate([(black_box(1e-4), 0.0); N], &settings(49.5));
-            r.map(|s| s.unwrap().steady_amplitude)
-        })
     });
     g.finish();
 }

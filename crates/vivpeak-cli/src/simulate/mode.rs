@@ -13,19 +13,15 @@
 //! left out; when given they must agree with the mode's within [`AGREE`] (a check that the
 //! user simulates the mode they think), else the case is refused.
 //!
-//! A child module of [`super`] (the `simulate` job), so that it shares its private helpers.
+//! The simulation itself is the library's ([`vivpeak::simulate::study`], with a
+//! [`vivpeak::simulate::study::Mode`]); this module finds the mode and checks the keys.
 
-use super::{
-    algebra, number, run_model, run_vdp, text, validate, Chosen, Outcome, RawSimulate, SimulateSpec,
-};
+use super::spec::{number, text, validate, RawSimulate, SimulateSpec};
 use crate::bridge::{Bridge, BridgeMode};
-use crate::case::Case;
 use crate::diag::{did_you_mean, InputError, Source};
 use toml::Spanned;
-use vivpeak::aero::AeroDamping;
-use vivpeak::modes::SpanAverage;
-use vivpeak::section::{scruton, Air, Section, Structure};
-use vivpeak::simulate::SimulationError;
+use vivpeak::section::{scruton, Air, Section};
+use vivpeak::simulate::study::Mode;
 
 /// Largest relative difference accepted between `[simulate] mass`/`omega`/`frequency` and
 /// the mode's own values (they are printed rounded elsewhere, e.g. by the bridge tables).
@@ -41,13 +37,16 @@ pub struct SimMode {
     /// `[bridge] below_data = "hold"`: the envelope is held at its value at the data's
     /// smallest amplitude below it, as in the bridge job.
     pub hold_envelope: bool,
-    /// ∫φ⁴/∫φ² (van der Pol's cubic term on the mode).
-    pub shape_factor: f64,
 }
 
-/// The van der Pol shape factor of `spec`: ∫φ⁴/∫φ² for a mode, 1 for a section.
-pub fn shape_factor(spec: &SimulateSpec) -> f64 {
-    spec.mode.as_ref().map_or(1.0, |m| m.shape_factor)
+impl SimMode {
+    /// The mode as the library simulates it (Eq. 10b).
+    pub fn library(&self) -> Mode {
+        Mode {
+            shape: self.mode.shape.clone(),
+            hold_below_data: self.hold_envelope,
+        }
+    }
 }
 
 /// Validates a `[simulate]` table with `mode` (and `damping`) against the case's `bridge`.
@@ -149,80 +148,6 @@ pub(super) fn validate_mode(
         name,
         mode: mode.clone(),
         hold_envelope: bridge.hold_envelope,
-        shape_factor: mode.shape.phi4_integral() / mode.shape.phi2_integral(),
     });
     Ok(spec)
-}
-
-/// What the run gives back: the record, (algebraic amplitude, time constant), data range.
-pub(super) type ModeRun = (
-    Result<Outcome, SimulationError>,
-    (Option<f64>, Option<f64>),
-    Option<(f64, f64)>,
-);
-
-/// Simulates the mode of `spec` with the model `chosen` span-averaged over its shape, and
-/// the bridge job's algebra on the same H̄.
-pub(super) fn run_mode(
-    chosen: Chosen,
-    case: &Case,
-    spec: &SimulateSpec,
-    structure: &Structure,
-    level: f64,
-    out: Option<&std::path::Path>,
-    warnings: &mut Vec<String>,
-) -> Result<ModeRun, InputError> {
-    let sim = spec.mode.as_ref().expect("a mode spec");
-    let dist = sim.mode.shape.distribution();
-    let air = &case.air;
-    fn go<M: AeroDamping>(
-        hbar: SpanAverage<M>,
-        structure: &Structure,
-        spec: &SimulateSpec,
-        air: &Air,
-        level: f64,
-        out: Option<&std::path::Path>,
-    ) -> Result<ModeRun, InputError> {
-        let run = run_model(&hbar, structure, spec, air, out)?;
-        let alg = algebra(&hbar, spec, level).map_err(|e| InputError(e.to_string()))?;
-        Ok((run, alg, hbar.data_range()))
-    }
-    match chosen {
-        // As `bridge::run_bridge`: held below the data's smallest amplitude under the
-        // hold rule, Eq. 12 as it is otherwise (or without a data range).
-        Chosen::Envelope(e) => {
-            let hbar = match (e.data_range(), sim.hold_envelope) {
-                (Some((lo, _)), true) => SpanAverage::held_below(e, lo, &dist),
-                _ => SpanAverage::new(e, &dist),
-            };
-            go(hbar, structure, spec, air, level, out)
-        }
-        Chosen::Curve(c) => go(
-            SpanAverage::of_curve(c, &dist),
-            structure,
-            spec,
-            air,
-            level,
-            out,
-        ),
-        Chosen::Upper(u) => go(
-            SpanAverage::of_upper_envelope(u, &dist),
-            structure,
-            spec,
-            air,
-            level,
-            out,
-        ),
-        Chosen::VanDerPol(v) => {
-            if v.h0 > level && v.epsilon <= 0.0 {
-                warnings.push(format!("the van der Pol model has ε = {} ≤ 0: it has no limit cycle, the response grows without bound", v.epsilon));
-            }
-            // The true cubic force with ε·∫φ⁴/∫φ² (run_vdp reads the factor from spec),
-            // beside the bridge job's span-averaged describing function.
-            let run = run_vdp(v, structure, spec, air, out)?;
-            let alg = algebra(SpanAverage::new(v, &dist), spec, level)
-                .map_err(|e| crate::diag::internal(&case.path, e))?;
-            Ok((run, alg, None))
-        }
-    }
 }

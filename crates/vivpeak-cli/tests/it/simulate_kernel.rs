@@ -1,5 +1,6 @@
-//! `vivpeak simulate` kernels end to end: the tabulated Eq. 12 kernel by default for an
-//! envelope, the exact one on request, the same record from both, and clear refusals.
+//! The `[simulate] kernel` key end to end: it keeps parsing (case files are a contract) but
+//! changes nothing since the tabulated Eq. 12 kernel was removed, and a value that is none
+//! of "auto", "tabulated", "exact" is still refused.
 
 use std::path::Path;
 use std::process::Command;
@@ -64,57 +65,50 @@ fn read_series(p: &Path) -> Vec<[f64; 3]> {
 }
 
 #[test]
-fn the_envelope_runs_tabulated_by_default_and_agrees_with_exact() {
+fn the_kernel_key_is_accepted_and_changes_nothing() {
+    // Since the tabulated kernel was removed, "auto", "tabulated" and "exact" all run the
+    // exact model: the same record, bit for bit, and the JSON says "exact".
     let dir = tempfile::tempdir().unwrap();
-    let fast = json(dir.path(), "", &["--out", "fast.csv"]);
-    assert_eq!(fast["kernel"], "tabulated");
-    assert!(fast["table_error"].as_f64().unwrap() <= 1e-9);
-    let auto = json(dir.path(), "kernel = \"auto\"\n", &[]);
-    assert_eq!(auto["kernel"], "tabulated");
-    let exact = json(dir.path(), "kernel = \"exact\"\n", &["--out", "exact.csv"]);
-    assert_eq!(exact["kernel"], "exact");
-    assert!(exact["table_error"].is_null());
-    let (a, b) = (
-        fast["steady_amplitude"].as_f64().unwrap(),
-        exact["steady_amplitude"].as_f64().unwrap(),
+    let none = json(dir.path(), "", &["--out", "none.csv"]);
+    assert_eq!(none["kernel"], "exact");
+    assert!(none["table_error"].is_null());
+    let series = std::fs::read(dir.path().join("none.csv")).unwrap();
+    assert_eq!(
+        read_series(&dir.path().join("none.csv")).len() as u64,
+        none["samples"].as_u64().unwrap()
     );
-    assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
-    assert_eq!(fast["steps"], exact["steps"]);
-    // The series: the same rows at the same times, the same motion to the table's error.
-    let (f, e) = (
-        read_series(&dir.path().join("fast.csv")),
-        read_series(&dir.path().join("exact.csv")),
-    );
-    assert_eq!(f.len(), e.len());
-    assert_eq!(f.len() as u64, fast["samples"].as_u64().unwrap());
-    let y_max = e.iter().map(|r| r[1].abs()).fold(0.0, f64::max);
-    for (r, s) in f.iter().zip(&e) {
-        assert_eq!(r[0], s[0]);
-        assert!(
-            (r[1] - s[1]).abs() <= 1e-6 * y_max,
-            "t = {}: {} vs {}",
-            r[0],
-            r[1],
-            s[1]
-        );
+    for k in ["auto", "tabulated", "exact"] {
+        let out = format!("{k}.csv");
+        let j = json(dir.path(), &format!("kernel = \"{k}\"\n"), &["--out", &out]);
+        assert_eq!(j["kernel"], "exact", "{k}");
+        assert!(j["table_error"].is_null(), "{k}");
+        for key in [
+            "steady_amplitude",
+            "steps",
+            "final_amplitude",
+            "max_amplitude",
+        ] {
+            assert_eq!(j[key], none[key], "{k}: {key}");
+        }
+        assert_eq!(std::fs::read(dir.path().join(&out)).unwrap(), series, "{k}");
     }
-    // Explicitly asked for, it is the same run; the text output names the kernel.
-    let tab = json(dir.path(), "kernel = \"tabulated\"\n", &[]);
-    assert_eq!(tab["steady_amplitude"], fast["steady_amplitude"]);
-    let (code, text, _) = run(dir.path(), "", &[]);
+    let (code, text, _) = run(dir.path(), "kernel = \"tabulated\"\n", &[]);
     assert_eq!(code, 0);
-    assert!(text.contains("tabulated"), "{text}");
+    assert!(
+        text.contains("exact") && !text.contains("tabulated"),
+        "{text}"
+    );
 }
 
 #[test]
-fn the_tabulated_kernel_carries_the_extras() {
+fn the_kernel_key_is_ignored_with_the_extras_and_other_models() {
     let dir = tempfile::tempdir().unwrap();
     let extra =
         "h4 = 0.5\nlift = 0.01\nur = 8.0\nbuffeting = 0.005\nbuffeting_time = 0.05\nseed = 3\n";
     // The lift needs [section] strouhal.
     let case = BASE.replace("depth = 0.075\n", "depth = 0.075\nstrouhal = 0.12\n");
-    let go = |k: &str| {
-        let text = format!("{case}{extra}kernel = \"{k}\"\n");
+    let go = |more: &str| {
+        let text = format!("{case}{extra}{more}");
         std::fs::write(dir.path().join("case.toml"), text).unwrap();
         let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
             .args(["simulate", "case.toml", "--json"])
@@ -128,26 +122,22 @@ fn the_tabulated_kernel_carries_the_extras() {
         );
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["simulation"].clone()
     };
-    let (f, e) = (go("tabulated"), go("exact"));
-    assert_eq!(f["kernel"], "tabulated");
-    let (a, b) = (
-        f["steady_amplitude"].as_f64().unwrap(),
-        e["steady_amplitude"].as_f64().unwrap(),
+    let (t, e) = (go("kernel = \"tabulated\"\n"), go("kernel = \"exact\"\n"));
+    assert_eq!(t["kernel"], "exact");
+    assert_eq!(t["steady_amplitude"], e["steady_amplitude"]);
+    // "tabulated" used to be refused for a model other than Eq. 12: now it is ignored too.
+    let (v, w) = (
+        go("model = \"vdp\"\nkernel = \"tabulated\"\n"),
+        go("model = \"vdp\"\n"),
     );
-    assert!((a - b).abs() <= 1e-6 * b, "{a} vs {b}");
+    assert_eq!(v["kernel"], "exact");
+    assert_eq!(v["model"], "vdp");
+    assert_eq!(v["steady_amplitude"], w["steady_amplitude"]);
 }
 
 #[test]
-fn other_models_run_exact_and_refuse_the_tabulated_kernel() {
+fn a_kernel_that_is_not_one_of_the_three_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    let v = json(dir.path(), "model = \"vdp\"\n", &[]);
-    assert_eq!(v["kernel"], "exact");
-    let (code, _, err) = run(dir.path(), "model = \"vdp\"\nkernel = \"tabulated\"\n", &[]);
-    assert_ne!(code, 0);
-    assert!(
-        err.contains("case.toml: line") && err.contains("kernel") && err.contains("vdp"),
-        "{err}"
-    );
     let (code, _, err) = run(dir.path(), "kernel = \"fast\"\n", &[]);
     assert_ne!(code, 0);
     assert!(

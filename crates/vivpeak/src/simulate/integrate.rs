@@ -28,41 +28,6 @@ pub fn rk4_step<S: Oscillator + ?Sized>(s: &S, t: f64, y: f64, v: f64, h: f64) -
     )
 }
 
-/// One RK4 step of size `h` for `N` independent systems at once, stage by stage across the
-/// lanes: the same arithmetic as [`rk4_step`] lane by lane (bit-for-bit the same results),
-/// but the lanes' independent chains of square roots and exponentials overlap in the
-/// processor, where a single trajectory waits on each in turn.
-#[inline(always)]
-pub fn rk4_step_lanes<S: Oscillator, const N: usize>(
-    s: &[S; N],
-    t: f64,
-    y: &mut [f64; N],
-    v: &mut [f64; N],
-    h: f64,
-) {
-    let hh = 0.5 * h;
-    let h6 = h / 6.0;
-    let (mut a1, mut a2, mut a3, mut a4) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
-    let (mut y2, mut v2, mut y3, mut v3) = ([0.0; N], [0.0; N], [0.0; N], [0.0; N]);
-    for k in 0..N {
-        a1[k] = s[k].accel(t, y[k], v[k]);
-    }
-    for k in 0..N {
-        (y2[k], v2[k]) = (y[k] + hh * v[k], v[k] + hh * a1[k]);
-        a2[k] = s[k].accel(t + hh, y2[k], v2[k]);
-    }
-    for k in 0..N {
-        (y3[k], v3[k]) = (y[k] + hh * v2[k], v[k] + hh * a2[k]);
-        a3[k] = s[k].accel(t + hh, y3[k], v3[k]);
-    }
-    for k in 0..N {
-        let (y4, v4) = (y[k] + h * v3[k], v[k] + h * a3[k]);
-        a4[k] = s[k].accel(t + h, y4, v4);
-        y[k] += h6 * (v[k] + 2.0 * (v2[k] + v3[k]) + v4);
-        v[k] += h6 * (a1[k] + 2.0 * (a2[k] + a3[k]) + a4[k]);
-    }
-}
-
 /// Error tolerances of the adaptive integrator, on the state (y, ẏ/ω0), both in metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Tolerance {

@@ -16,15 +16,10 @@
 //!   function; on a mode, εy²/D² becomes ε(∫φ⁴/∫φ²)q²/D².
 //!
 //! Integration is by classical RK4 with a fixed step ([`simulate`], [`integrate::rk4_step`]),
-//! checked against an adaptive Dormand–Prince 5(4) ([`integrate::dormand_prince`]). The
-//! steady amplitude of a record is the mean of A(t) over its last 10 %.
-//!
-//! Speed: one trajectory is latency-bound (every stage waits on √ and the exponentials of
-//! the stage before). [`CachedEnvelope`] evaluates Eq. 12 from the last exponentials
-//! computed; [`simulate_lanes`] runs several trajectories of any model together and
-//! [`EnvelopeLanes`] is the vectorised kernel for Eq. 12 sweeps. For ONE trajectory with
-//! Eq. 12, [`simulate_tabulated`] with a [`TabulatedEnvelope`] (H1* tabulated in A², within
-//! 1e-9 of its scale) takes the square root and the exponentials off the chain.
+//! the one driver for every model, checked against an adaptive Dormand–Prince 5(4)
+//! ([`integrate::dormand_prince`]). The steady amplitude of a record is the mean of A(t) over
+//! its last 10 %. [`study`] runs a whole sectional or single-mode simulation (the oscillator
+//! for a model, the record, the check, the harmonic-balance comparison) from typed inputs.
 //!
 //! **Outside a model's data.** A tabulated [`crate::aero::Curve`] gives H1* = −∞ outside its
 //! amplitude range, which would make the equation meaningless. The models clamp A to the
@@ -34,23 +29,14 @@
 //! [`Outside::Hold`] it goes on with H1* held at its end value and reports the time spent
 //! outside in [`Summary::outside`].
 
-mod cached;
 pub mod excitation;
 pub mod integrate;
-mod lanes;
-mod single;
-pub mod tabulated;
+pub mod study;
 #[cfg(test)]
 mod tests;
-#[cfg(test)]
-mod tests_tabulated;
 
-pub use cached::CachedEnvelope;
 pub use excitation::{Buffeting, Excitation, Forcing, Gaussian, Lift, Quiet};
-pub use integrate::{dormand_prince, rk4_step, rk4_step_lanes, AdaptiveSummary, Tolerance};
-pub use lanes::EnvelopeLanes;
-pub use single::simulate_tabulated;
-pub use tabulated::TabulatedEnvelope;
+pub use integrate::{dormand_prince, rk4_step, AdaptiveSummary, Tolerance};
 
 use crate::aero::{AeroDamping, VanDerPol};
 use crate::response::SteadySolver;
@@ -488,9 +474,6 @@ pub fn simulate<S: Oscillator>(
     let n = (steps_f as u64).max(10);
     let h = duration / n as f64;
     let (lo, hi) = system.valid_range();
-    let n_window = (n / 10).max(2);
-    let half = n - n_window / 2;
-    let start = n - n_window;
     let (mut y, mut v) = (y0, v0);
     let a0 = system.amplitude(y, v);
     let mut excursion: Option<Excursion> = None;
@@ -525,171 +508,91 @@ pub fn simulate<S: Oscillator>(
         check(0, a0)?;
     }
     observe(0, 0.0, y, v);
-    let (mut sum1, mut sum2, mut max_a) = (0.0, 0.0, a0);
-    let mut a = a0;
+    let mut window = Window::new(n, a0);
     for i in 1..=n {
         let t = (i - 1) as f64 * h;
         (y, v) = rk4_step(system, t, y, v, h);
-        a = system.amplitude(y, v);
+        let a = system.amplitude(y, v);
         if !(a >= lo && a <= fast_hi) {
             check(i, a)?;
         }
-        max_a = max_a.max(a);
-        if i > start {
-            if i > half {
-                sum2 += a;
-            } else {
-                sum1 += a;
-            }
-        }
+        window.add(i, a);
         observe(i, i as f64 * h, y, v);
     }
-    let (n1, n2) = ((half - start) as f64, (n - half) as f64);
-    let mean = (sum1 + sum2) / (n1 + n2);
-    let drift = if mean > 0.0 {
-        (sum2 / n2 - sum1 / n1) / mean
-    } else {
-        0.0
-    };
-    Ok(Summary {
-        steady_amplitude: mean,
-        drift,
-        steps: n,
-        dt: h,
-        duration,
-        final_amplitude: a,
-        max_amplitude: max_a,
-        y,
-        v,
-        outside: excursion,
-    })
+    Ok(window.summary(h, duration, (y, v), excursion))
 }
 
-/// [`simulate`] for `N` systems of one type at once (a sweep over Scruton numbers or
-/// initial amplitudes, an ensemble of seeds), lane `k` starting from `starts[k]` = (y0, ẏ0).
-/// Each lane's result is what [`simulate`] gives for it alone, bit for bit; a lane that fails
-/// (leaves its range, diverges) gets its error and the others go on. No observer: this is
-/// the throughput path.
-pub fn simulate_lanes<S: Oscillator, const N: usize>(
-    systems: &[S; N],
-    starts: [(f64, f64); N],
-    settings: &Settings,
-) -> [Result<Summary, SimulationError>; N] {
-    // Validate once with a zero-length run of each lane's set-up.
-    let Settings {
-        dt,
-        duration,
-        outside,
-    } = *settings;
-    let bad = |e: SimulationError| std::array::from_fn(|_| Err(e.clone()));
-    if !(duration.is_finite() && duration > 0.0) {
-        return bad(SimulationError::Invalid(
-            "duration must be positive and finite",
-        ));
-    }
-    if !(dt.is_finite() && dt > 0.0) {
-        return bad(SimulationError::Invalid(
-            "time step must be positive and finite",
-        ));
-    }
-    let steps_f = (duration / dt).ceil();
-    if steps_f > MAX_STEPS as f64 {
-        return bad(SimulationError::Invalid(
-            "more than 10 billion steps: lengthen the step or shorten the record",
-        ));
-    }
-    let n = (steps_f as u64).max(10);
-    let h = duration / n as f64;
-    let n_window = (n / 10).max(2);
-    let half = n - n_window / 2;
-    let start = n - n_window;
-    let ranges: [(f64, f64); N] = std::array::from_fn(|k| systems[k].valid_range());
-    let fast_hi: [f64; N] = std::array::from_fn(|k| ranges[k].1.min(MAX_AMPLITUDE));
-    let mut y: [f64; N] = std::array::from_fn(|k| starts[k].0);
-    let mut v: [f64; N] = std::array::from_fn(|k| starts[k].1);
-    let mut failed: [Option<SimulationError>; N] = std::array::from_fn(|_| None);
-    let mut excursion: [Option<Excursion>; N] = [None; N];
-    let (mut sum1, mut sum2) = ([0.0; N], [0.0; N]);
-    let mut max_a: [f64; N] = std::array::from_fn(|k| systems[k].amplitude(y[k], v[k]));
-    let mut a = max_a;
-    // The rare path: out of range, diverged, or not finite at all.
-    let mut check = |k: usize, i: u64, a: f64, failed: &mut [Option<SimulationError>; N]| {
-        if failed[k].is_some() {
-            return;
-        }
-        let time = i as f64 * h;
-        let (lo, hi) = ranges[k];
-        if a.is_nan() || a > MAX_AMPLITUDE {
-            failed[k] = Some(SimulationError::Diverged { time });
-        } else if !(a >= lo && a <= hi) {
-            match outside {
-                Outside::Stop => {
-                    failed[k] = Some(SimulationError::LeftRange {
-                        time,
-                        amplitude: a,
-                        range: (lo, hi),
-                    })
-                }
-                Outside::Hold => {
-                    excursion[k]
-                        .get_or_insert(Excursion {
-                            first_time: time,
-                            first_amplitude: a,
-                            time_outside: 0.0,
-                        })
-                        .time_outside += h;
-                }
-            }
-        }
-    };
-    for k in 0..N {
-        if !(y[k].is_finite() && v[k].is_finite()) {
-            failed[k] = Some(SimulationError::Invalid("initial state must be finite"));
-        } else if !(a[k] >= ranges[k].0 && a[k] <= fast_hi[k]) {
-            check(k, 0, a[k], &mut failed);
+/// The statistics of a record that make its [`Summary`]: the largest amplitude, and the
+/// sums of A over the two halves of the last 10 % of the `n` steps.
+#[derive(Debug, Clone, Copy)]
+struct Window {
+    n: u64,
+    /// Steps after `start` are in the window; after `half`, in its second half.
+    start: u64,
+    half: u64,
+    sum1: f64,
+    sum2: f64,
+    max: f64,
+    last: f64,
+}
+
+impl Window {
+    /// The window of a run of `n` ≥ 10 steps starting at amplitude `a0`.
+    fn new(n: u64, a0: f64) -> Self {
+        let width = (n / 10).max(2);
+        Self {
+            n,
+            start: n - width,
+            half: n - width / 2,
+            sum1: 0.0,
+            sum2: 0.0,
+            max: a0,
+            last: a0,
         }
     }
-    for i in 1..=n {
-        let t = (i - 1) as f64 * h;
-        rk4_step_lanes(systems, t, &mut y, &mut v, h);
-        for k in 0..N {
-            a[k] = systems[k].amplitude(y[k], v[k]);
-            if !(a[k] >= ranges[k].0 && a[k] <= fast_hi[k]) {
-                check(k, i, a[k], &mut failed);
-            }
-            max_a[k] = max_a[k].max(a[k]);
-            if i > start {
-                if i > half {
-                    sum2[k] += a[k];
-                } else {
-                    sum1[k] += a[k];
-                }
-            }
-        }
-    }
-    let (n1, n2) = ((half - start) as f64, (n - half) as f64);
-    std::array::from_fn(|k| {
-        if let Some(e) = failed[k].take() {
-            return Err(e);
-        }
-        let mean = (sum1[k] + sum2[k]) / (n1 + n2);
-        Ok(Summary {
-            steady_amplitude: mean,
-            drift: if mean > 0.0 {
-                (sum2[k] / n2 - sum1[k] / n1) / mean
+
+    /// Takes the amplitude `a` after step `i` (1 ..= n).
+    #[inline(always)]
+    fn add(&mut self, i: u64, a: f64) {
+        self.max = self.max.max(a);
+        self.last = a;
+        if i > self.start {
+            if i > self.half {
+                self.sum2 += a;
             } else {
-                0.0
-            },
-            steps: n,
+                self.sum1 += a;
+            }
+        }
+    }
+
+    /// The summary of the run, of step `h` and length `duration`, ending at `(y, v)`.
+    fn summary(
+        self,
+        h: f64,
+        duration: f64,
+        (y, v): (f64, f64),
+        outside: Option<Excursion>,
+    ) -> Summary {
+        let (n1, n2) = ((self.half - self.start) as f64, (self.n - self.half) as f64);
+        let mean = (self.sum1 + self.sum2) / (n1 + n2);
+        let drift = if mean > 0.0 {
+            (self.sum2 / n2 - self.sum1 / n1) / mean
+        } else {
+            0.0
+        };
+        Summary {
+            steady_amplitude: mean,
+            drift,
+            steps: self.n,
             dt: h,
             duration,
-            final_amplitude: a[k],
-            max_amplitude: max_a[k],
-            y: y[k],
-            v: v[k],
-            outside: excursion[k],
-        })
-    })
+            final_amplitude: self.last,
+            max_amplitude: self.max,
+            y,
+            v,
+            outside,
+        }
+    }
 }
 
 /// One sample of a record: time (s), displacement (m), velocity (m/s).
