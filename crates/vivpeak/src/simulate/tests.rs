@@ -610,3 +610,57 @@ fn nonsense_set_ups_are_refused() {
     };
     assert!(dormand_prince(&sys, 0.001, 0.0, 1.0, tol, 1000, |_, _, _| {}).is_err());
 }
+
+#[test]
+fn the_study_runs_a_section_and_a_mode_and_observes_the_record() {
+    use crate::modes::ModeShape;
+    use crate::section::Section;
+    use study::{Mode, Model, Problem, Shedding, StudyError};
+    // A sine mode: van der Pol's antinode amplitude is √(4/3) times the section's (∫φ⁴/∫φ²
+    // = 3/4 scales its cubic term), each on its own algebra.
+    let x: Vec<f64> = (0..=200).map(|i| f64::from(i) / 200.0).collect();
+    let phi = x.iter().map(|x| (PI * x).sin()).collect();
+    let shape = ModeShape::new(x, phi).unwrap();
+    let vdp = VanDerPol::new(30.0, 1000.0).unwrap();
+    let section = Section::new(0.3, DEPTH).unwrap();
+    let settings = Settings::per_period(OMEGA, 64.0, 100.0);
+    let mut p = Problem::new(
+        Model::VanDerPol(vdp),
+        structure_at_level(10.0),
+        air(),
+        section,
+        0.01,
+        settings,
+    );
+    assert_relative_eq!(p.damping_level(), 10.0, max_relative = 1e-12);
+    let mut samples = 0u64;
+    let rigid = study::run_observed(&p, 10, |_, _, _| samples += 1).unwrap();
+    assert_eq!(samples, rigid.summary.steps / 10 + 1);
+    assert!(rigid.settled && rigid.check.is_none());
+    let closed = 2.0 * ((1.0 - 10.0 / 30.0) / 1000.0f64).sqrt();
+    assert_relative_eq!(
+        rigid.algebraic_amplitude.unwrap(),
+        closed,
+        max_relative = 1e-9
+    );
+    assert!(rigid.relative_difference.unwrap().abs() < 1e-3);
+    p.mode = Some(Mode {
+        shape,
+        hold_below_data: true,
+    });
+    p.check = true;
+    let mode = study::run(&p).unwrap();
+    assert!(mode.relative_difference.unwrap().abs() < 1e-3);
+    assert!(mode.check.unwrap().relative_difference.abs() < 1e-4);
+    let ratio = mode.summary.steady_amplitude / rigid.summary.steady_amplitude;
+    assert_relative_eq!(ratio, (4.0f64 / 3.0).sqrt(), max_relative = 5e-3);
+    // The forcing of Eq. 5 needs a wind speed.
+    p.extras.lift = Some(Shedding {
+        coefficient: 0.01,
+        phase: 0.0,
+    });
+    assert!(matches!(
+        study::run(&p),
+        Err(StudyError::Simulation(SimulationError::Invalid(_)))
+    ));
+}
