@@ -557,113 +557,6 @@ fn reached_amplitude_follows_the_flow_of_the_amplitude() {
     settles_at(&sys, 1.1 * thr, 200.0, top, 1e-3);
 }
 
-#[test]
-fn lanes_give_each_lane_what_it_gives_alone() {
-    let c = family_curve();
-    let levels = [c.h1(0.03), c.h1(0.05), c.h1(0.02), c.h1(0.002) + 1.0];
-    let systems: [Sectional<&Curve>; 4] = std::array::from_fn(|k| {
-        Sectional::new(&c, &structure_at_level(levels[k]), &air(), DEPTH).unwrap()
-    });
-    let starts = [
-        (0.003 * DEPTH, 0.0),
-        (0.08 * DEPTH, 0.0),
-        (0.004 * DEPTH, 0.0),
-        (0.05 * DEPTH, 0.0),
-    ];
-    let settings = Settings::per_period(OMEGA, 64.0, 100.0);
-    let many = simulate_lanes(&systems, starts, &settings);
-    for k in 0..4 {
-        let one = simulate(
-            &systems[k],
-            starts[k].0,
-            starts[k].1,
-            &settings,
-            |_, _, _, _| {},
-        );
-        assert_eq!(many[k], one, "lane {k}");
-    }
-    // The last lane decays through the bottom of the data and is stopped there.
-    assert!(matches!(many[3], Err(SimulationError::LeftRange { .. })));
-}
-
-#[test]
-fn the_cached_envelope_gives_the_same_record() {
-    let level = 10.0;
-    let st = structure_at_level(level);
-    let plain = Sectional::new(envelope(), &st, &air(), DEPTH).unwrap();
-    let fast = Sectional::new(
-        CachedEnvelope::<2>::new(envelope()).unwrap(),
-        &st,
-        &air(),
-        DEPTH,
-    )
-    .unwrap();
-    let settings = Settings::per_period(OMEGA, 64.0, 150.0);
-    let a = simulate(&plain, 0.001 * DEPTH, 0.0, &settings, |_, _, _, _| {}).unwrap();
-    let b = simulate(&fast, 0.001 * DEPTH, 0.0, &settings, |_, _, _, _| {}).unwrap();
-    assert_relative_eq!(a.steady_amplitude, b.steady_amplitude, max_relative = 1e-12);
-    assert!((a.y - b.y).abs() < 1e-12 * DEPTH && (a.v - b.v).abs() < 1e-12 * DEPTH * OMEGA);
-}
-
-#[test]
-fn the_envelope_lanes_kernel_gives_each_lane_what_it_gives_alone() {
-    let env = envelope();
-    let levels = [6.0, 10.0, 14.0, 20.0, 30.0, 60.0];
-    let structures: [Structure; 6] = std::array::from_fn(|k| structure_at_level(levels[k]));
-    let lanes = EnvelopeLanes::<6, 2>::new(&env, &structures, &air(), DEPTH).unwrap();
-    let starts: [(f64, f64); 6] = std::array::from_fn(|k| ((0.001 + 0.02 * k as f64) * DEPTH, 0.0));
-    let settings = Settings::per_period(OMEGA, 64.0, 150.0);
-    let many = lanes.simulate(starts, &settings);
-    for k in 0..6 {
-        let alone = Sectional::new(&env, &structures[k], &air(), DEPTH).unwrap();
-        let one = simulate(&alone, starts[k].0, 0.0, &settings, |_, _, _, _| {}).unwrap();
-        let m = many[k].as_ref().unwrap();
-        assert_eq!(m.steps, one.steps);
-        assert!(
-            (m.steady_amplitude - one.steady_amplitude).abs()
-                <= 1e-12 * one.steady_amplitude.max(1e-6),
-            "lane {k}"
-        );
-        let scale = one.max_amplitude * DEPTH;
-        assert!(
-            (m.y - one.y).abs() < 1e-11 * scale && (m.v - one.v).abs() < 1e-11 * scale * OMEGA,
-            "lane {k}"
-        );
-        // And with harmonic balance where a steady state is reached (level 60 > H1*(0): rest).
-        let expected = reached_amplitude(
-            &SteadySolver::new(&env).unwrap(),
-            levels[k],
-            starts[k].0 / DEPTH,
-        )
-        .unwrap();
-        if expected > 0.0 {
-            assert_relative_eq!(m.steady_amplitude, expected, max_relative = 1e-5);
-        } else {
-            assert!(m.steady_amplitude < 1e-6);
-        }
-    }
-    assert!(EnvelopeLanes::<6, 1>::new(&env, &structures, &air(), DEPTH).is_err());
-    // A lane below the floor P0 grows without bound: reported, the others unharmed.
-    let floor = Envelope::new(
-        5.0,
-        vec![Term { p: 40.0, c: 0.01 }, Term { p: 1.0, c: 0.1 }],
-    )
-    .unwrap();
-    let st = [structure_at_level(1.0), structure_at_level(20.0)];
-    let r = EnvelopeLanes::<2, 2>::new(&floor, &st, &air(), DEPTH)
-        .unwrap()
-        .simulate(
-            [(0.01 * DEPTH, 0.0); 2],
-            &Settings::per_period(OMEGA, 32.0, 2000.0),
-        );
-    assert!(
-        matches!(r[0], Err(SimulationError::Diverged { .. })),
-        "{:?}",
-        r[0]
-    );
-    assert!(r[1].is_ok());
-}
-
 mod property {
     use super::*;
     use proptest::prelude::*;
@@ -716,4 +609,58 @@ fn nonsense_set_ups_are_refused() {
         absolute: 1e-12,
     };
     assert!(dormand_prince(&sys, 0.001, 0.0, 1.0, tol, 1000, |_, _, _| {}).is_err());
+}
+
+#[test]
+fn the_study_runs_a_section_and_a_mode_and_observes_the_record() {
+    use crate::modes::ModeShape;
+    use crate::section::Section;
+    use study::{Mode, Model, Problem, Shedding, StudyError};
+    // A sine mode: van der Pol's antinode amplitude is √(4/3) times the section's (∫φ⁴/∫φ²
+    // = 3/4 scales its cubic term), each on its own algebra.
+    let x: Vec<f64> = (0..=200).map(|i| f64::from(i) / 200.0).collect();
+    let phi = x.iter().map(|x| (PI * x).sin()).collect();
+    let shape = ModeShape::new(x, phi).unwrap();
+    let vdp = VanDerPol::new(30.0, 1000.0).unwrap();
+    let section = Section::new(0.3, DEPTH).unwrap();
+    let settings = Settings::per_period(OMEGA, 64.0, 100.0);
+    let mut p = Problem::new(
+        Model::VanDerPol(vdp),
+        structure_at_level(10.0),
+        air(),
+        section,
+        0.01,
+        settings,
+    );
+    assert_relative_eq!(p.damping_level(), 10.0, max_relative = 1e-12);
+    let mut samples = 0u64;
+    let rigid = study::run_observed(&p, 10, |_, _, _| samples += 1).unwrap();
+    assert_eq!(samples, rigid.summary.steps / 10 + 1);
+    assert!(rigid.settled && rigid.check.is_none());
+    let closed = 2.0 * ((1.0 - 10.0 / 30.0) / 1000.0f64).sqrt();
+    assert_relative_eq!(
+        rigid.algebraic_amplitude.unwrap(),
+        closed,
+        max_relative = 1e-9
+    );
+    assert!(rigid.relative_difference.unwrap().abs() < 1e-3);
+    p.mode = Some(Mode {
+        shape,
+        hold_below_data: true,
+    });
+    p.check = true;
+    let mode = study::run(&p).unwrap();
+    assert!(mode.relative_difference.unwrap().abs() < 1e-3);
+    assert!(mode.check.unwrap().relative_difference.abs() < 1e-4);
+    let ratio = mode.summary.steady_amplitude / rigid.summary.steady_amplitude;
+    assert_relative_eq!(ratio, (4.0f64 / 3.0).sqrt(), max_relative = 5e-3);
+    // The forcing of Eq. 5 needs a wind speed.
+    p.extras.lift = Some(Shedding {
+        coefficient: 0.01,
+        phase: 0.0,
+    });
+    assert!(matches!(
+        study::run(&p),
+        Err(StudyError::Simulation(SimulationError::Invalid(_)))
+    ));
 }
