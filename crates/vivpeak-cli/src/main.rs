@@ -84,22 +84,23 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
-/// `VIVPEAK_THREADS=N`, the tool's older name for rayon's `RAYON_NUM_THREADS` (which wins
-/// when both are set): the threads a run may use, e.g. 1 when many cases run side by side.
+/// The rayon pool of the run: `RAYON_NUM_THREADS` threads, else `VIVPEAK_THREADS` (the
+/// tool's older name for it, e.g. 1 when many cases run side by side), else one per core.
+/// On one thread the pool is the main thread itself, so that no step waits for a worker to
+/// be woken (on small virtual machines a woken thread may wait a millisecond for a core).
 fn threads_from_env() {
-    if std::env::var_os("RAYON_NUM_THREADS").is_some() {
-        return;
-    }
-    let n = std::env::var("VIVPEAK_THREADS")
+    let n = std::env::var("RAYON_NUM_THREADS")
+        .or_else(|_| std::env::var("VIVPEAK_THREADS"))
         .ok()
         .and_then(|v| v.trim().parse::<usize>().ok())
         .filter(|&n| n > 0);
-    if let Some(n) = n {
-        // Fails only if the pool already exists, which it cannot yet.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global();
+    let Some(n) = n else { return };
+    let mut pool = rayon::ThreadPoolBuilder::new().num_threads(n);
+    if n == 1 {
+        pool = pool.use_current_thread();
     }
+    // Fails only if the pool already exists, which it cannot yet; rayon then makes its own.
+    let _ = pool.build_global();
 }
 
 /// Standard output without its line buffer: a long `--json` is written in 64 KB blocks,
