@@ -2,7 +2,6 @@
 //! The `vivpeak` command line as a library: case files, jobs, and their output, so that the
 //! binary stays thin and the tests and benchmarks can drive the same code.
 
-pub mod bridge;
 pub mod case;
 pub mod data;
 pub mod diag;
@@ -10,6 +9,5 @@ pub mod examples;
 pub mod output;
 pub mod report;
 pub mod run;
-pub mod signal;
 pub mod simulate;
 pub mod table;

@@ -186,7 +186,7 @@ fn data_sources(case: &Case) -> String {
     .into_iter()
     .filter_map(|(key, p)| p.map(|p| format!("[aero] {key} = {}", p.display())))
     .collect();
-    if a.data.identified.is_some() {
+    if a.signals.is_some() {
         names.push("[[aero.signal]]".into());
     }
     if names.is_empty() {
@@ -196,9 +196,22 @@ fn data_sources(case: &Case) -> String {
     }
 }
 
-/// Builds the models of `case` ([`Models::build`]), its errors named by the case's keys.
+/// Builds the models of `case` ([`Models::build`]), its errors named by the case's keys:
+/// first the identification of its `[[aero.signal]]` records, if any (Sec. 4).
 pub fn models(case: &Case) -> Result<Models, InputError> {
-    Models::build(&case.aero.data, &case.section).map_err(|e| {
+    let with_records;
+    let data = match &case.aero.signals {
+        None => &case.aero.data,
+        Some(s) => {
+            let identified = s.identify(case.aero.data.steady.as_ref(), &case.section)?;
+            with_records = vivpeak::study::AeroData {
+                identified: Some(identified),
+                ..case.aero.data.clone()
+            };
+            &with_records
+        }
+    };
+    Models::build(data, &case.section).map_err(|e| {
         let path = case.path.display();
         let sources = data_sources(case);
         InputError(match e {
@@ -251,7 +264,7 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
         }
         None => None,
     };
-    let (identified, records, envelope_band) = match &case.aero.data.identified {
+    let (identified, records, envelope_band) = match &models.identified {
         Some(i) => {
             warnings.extend(i.warnings.iter().cloned());
             let (a, b, c) = models.identified_report(i);

@@ -143,7 +143,7 @@ pub fn render(report: &Report) -> String {
         );
     }
     if let Some(rows) = &report.identified {
-        crate::signal::render_identified(report, rows, &mut out);
+        render_identified(report, rows, &mut out);
     }
     if let Some(rows) = &report.comparison {
         let _ = writeln!(out, "Measured peak amplitudes against the models");
@@ -411,6 +411,47 @@ fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String) {
             cells.push(cell);
         }
         t.row(cells);
+    }
+    t.render(out);
+    out.push('\n');
+}
+
+/// The text table of the identified curves (part of `vivpeak run`'s output).
+fn render_identified(
+    report: &crate::run::Report,
+    rows: &[vivpeak::study::IdentifiedRow],
+    out: &mut String,
+) {
+    use crate::table::{num, Table};
+    use std::fmt::Write;
+    let _ = writeln!(
+        out,
+        "H1*(A) identified from records (Sec. 4: H1* = 2m[ξ0(A) − ξ_tot(A)]/(ρD²), ξ_tot = −(dA/dt)/(ω0 A))"
+    );
+    if let Some(recs) = &report.records {
+        let mut t = Table::new(["record", "Ur", "kind", "A from", "A to", "settles at"]);
+        for r in recs {
+            t.row(vec![
+                r.file.clone(),
+                num(Some(r.ur), 4),
+                r.kind.to_string(),
+                num(Some(r.amplitude_range[0]), 4),
+                num(Some(r.amplitude_range[1]), 4),
+                num(r.steady_amplitude, 4),
+            ]);
+        }
+        t.render(out);
+    }
+    let mut t = Table::new(["Ur", "A", "H1*", "90 % low", "90 % high", "source"]);
+    for r in rows {
+        t.row(vec![
+            num(Some(r.ur), 4),
+            num(Some(r.amplitude), 4),
+            num(Some(r.h1), 5),
+            num(r.h1_low, 5),
+            num(r.h1_high, 5),
+            r.source.clone(),
+        ]);
     }
     t.render(out);
     out.push('\n');

@@ -94,7 +94,7 @@ pub fn lambda_figure(rows: &[Value]) -> Option<Figure> {
 }
 
 /// The mode shapes φ(x), normalised to max |φ| = 1 (paper Figs. 11 and 12).
-pub fn shapes_figure(bridge: &crate::bridge::Bridge) -> Option<Figure> {
+pub fn shapes_figure(bridge: &crate::case::bridge::Bridge) -> Option<Figure> {
     if bridge.modes.is_empty() {
         return None;
     }

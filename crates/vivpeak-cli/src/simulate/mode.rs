@@ -17,7 +17,7 @@
 //! [`vivpeak::simulate::study::Mode`]); this module finds the mode and checks the keys.
 
 use super::spec::{number, text, validate, RawSimulate, SimulateSpec};
-use crate::bridge::{Bridge, BridgeMode};
+use crate::case::bridge::{Bridge, BridgeMode};
 use crate::diag::{did_you_mean, InputError, Source};
 use toml::Spanned;
 use vivpeak::section::{scruton, Air, Section};
@@ -147,7 +147,7 @@ pub(super) fn validate_mode(
     spec.mode = Some(SimMode {
         name,
         mode: mode.clone(),
-        hold_envelope: bridge.below_data == crate::bridge::BelowData::Hold,
+        hold_envelope: bridge.below_data == crate::case::bridge::BelowData::Hold,
     });
     Ok(spec)
 }

@@ -176,7 +176,7 @@ pub fn validate(
     raw: &RawSimulate,
     air: &Air,
     section: &Section,
-    bridge: Option<&crate::bridge::Bridge>,
+    bridge: Option<&crate::case::bridge::Bridge>,
 ) -> Result<SimulateSpec, InputError> {
     let key = |k: &str| format!("[simulate] {k}");
     let positive = |v: &Spanned<toml::Value>, k: &str| {

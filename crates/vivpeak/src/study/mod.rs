@@ -46,6 +46,7 @@ mod bands;
 pub mod bridge;
 pub mod envelope;
 mod models;
+pub mod records;
 pub mod sectional;
 #[cfg(feature = "serde")]
 mod ser;
@@ -57,6 +58,7 @@ pub use models::{
     AeroData, FitChoice, Identified, IdentifiedCurve, Models, ModelsError, PeakData, PointRow,
     RecordInfo, SteadyData,
 };
+pub use records::{identify_records, RecordError, RecordRef, SignalRecord, StillAirSource};
 pub use sectional::{Comparison, Counts, LockIn, SectionalRow, Sweep, Sweeper};
 
 use crate::response::Tail;

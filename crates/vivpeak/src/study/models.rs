@@ -83,7 +83,7 @@ pub struct IdentifiedCurve {
     pub with_steady: bool,
 }
 
-/// Everything a set of records gave ([`crate::identify::study::identify_records`]).
+/// Everything a set of records gave ([`super::identify_records`]).
 #[derive(Debug, Clone, Default)]
 pub struct Identified {
     /// One curve per Ur, sorted by Ur.
@@ -247,8 +247,9 @@ pub struct Models {
     pub replicates: Vec<Envelope>,
     /// The number of terms asked for (for reports: "fixed" or "AICc").
     pub terms: Terms,
-    /// Reduced speeds of the identified curves, to label their points.
-    identified_urs: Vec<f64>,
+    /// The curves identified from records, if the data had them (their rows and bands are
+    /// [`Models::identified_report`]).
+    pub identified: Option<Identified>,
 }
 
 impl Models {
@@ -367,9 +368,7 @@ impl Models {
             vdp,
             replicates,
             terms: aero.terms,
-            identified_urs: identified
-                .map(|i| i.curves.iter().map(|c| c.ur).collect())
-                .unwrap_or_default(),
+            identified: identified.cloned(),
         })
     }
 
@@ -388,7 +387,7 @@ impl Models {
         self.points
             .iter()
             .map(|p| {
-                let identified = |ur: f64| self.identified_urs.iter().any(|&u| same_ur(u, ur));
+                let identified = |ur: f64| self.identified.as_ref().is_some_and(|i| i.has(ur));
                 let (source, ur, scruton) = match p.source {
                     Source::Family { ur } | Source::Steady { ur } if identified(ur) => {
                         ("identified", Some(ur), None)

@@ -3,6 +3,9 @@
 //!
 //! The keys are a contract shared with other tools: add, never rename.
 
+pub mod bridge;
+pub mod signal;
+
 use crate::data::{read_table, read_text, Table};
 use crate::diag::{finite, positive, reword_unknown_field, InputError, Source};
 use serde::Deserialize;
@@ -22,7 +25,7 @@ struct RawCase {
     aero: Option<RawAero>,
     sectional: Option<RawSectional>,
     simulate: Option<crate::simulate::RawSimulate>,
-    bridge: Option<crate::bridge::RawBridge>,
+    bridge: Option<bridge::RawBridge>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -49,7 +52,7 @@ struct RawAero {
     fit: Option<Spanned<String>>,
     envelope: Option<Spanned<RawEnvelope>>,
     vdp: Option<RawVdp>,
-    signal: Option<Spanned<Vec<Spanned<crate::signal::RawSignal>>>>,
+    signal: Option<Spanned<Vec<Spanned<signal::RawSignal>>>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -94,6 +97,8 @@ pub struct Aero {
     pub steady_path: Option<PathBuf>,
     /// See `family_path`.
     pub peaks_path: Option<PathBuf>,
+    /// The `[[aero.signal]]` records, read but not yet identified.
+    pub signals: Option<signal::Signals>,
 }
 
 /// A validated case.
@@ -114,7 +119,7 @@ pub struct Case {
     /// `[simulate]`: a time-domain simulation (`vivpeak simulate`).
     pub simulate: Option<crate::simulate::SimulateSpec>,
     /// `[bridge]`: the modes of a flexible deck.
-    pub bridge: Option<crate::bridge::Bridge>,
+    pub bridge: Option<bridge::Bridge>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -195,13 +200,12 @@ impl Case {
                     "the list of records is empty",
                 ));
             }
-            aero.data.identified = Some(crate::signal::load_signals(
+            aero.signals = Some(signal::load_signals(
                 &src,
                 &dir,
                 &section,
                 &air,
                 sig.get_ref(),
-                aero.data.steady.as_ref(),
             )?);
         }
         let scruton = raw
@@ -212,7 +216,7 @@ impl Case {
         let bridge = raw
             .bridge
             .as_ref()
-            .map(|b| crate::bridge::load(&src, &dir, b))
+            .map(|b| bridge::load(&src, &dir, b))
             .transpose()?;
         // After [bridge]: `[simulate] mode` names one of its modes.
         let simulate = raw
@@ -397,6 +401,7 @@ fn load_aero(
         family_path: written(&ra.family),
         steady_path: written(&ra.steady),
         peaks_path: written(&ra.peaks),
+        signals: None,
         data: AeroData {
             family,
             steady,

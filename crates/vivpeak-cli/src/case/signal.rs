@@ -1,7 +1,8 @@
 //! `[[aero.signal]]`: free-vibration records (decay- or grow-to-resonance) from which H1*(A)
-//! is identified at one Ur (paper Sec. 4), read, validated and run through
-//! [`vivpeak::identify`]. Records of one Ur are merged; where the case also has steady
-//! amplitudes at that Ur, the two methods are combined ([`vivpeak::identify::combine_with_steady`]).
+//! is identified at one Ur (paper Sec. 4), read and validated into the library's
+//! [`SignalRecord`]s. The identification itself ([`vivpeak::study::identify_records`]) runs
+//! when the models are built, not while the case is read; [`Signals::identify`] names the
+//! record and line of anything it refuses.
 //!
 //! Keys of one entry (SI units; paths relative to the case file):
 //! `file` (CSV with columns t,y in s and m), `ur` or `u` (m/s), `mass` (kg/m), `omega`
@@ -14,16 +15,13 @@ use crate::data::{read_table, Table};
 use crate::diag::positive;
 use crate::diag::{InputError, Source};
 use serde::Deserialize;
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use toml::Spanned;
-use vivpeak::identify::signal::SignalProcessor;
-use vivpeak::identify::{
-    self, combine_with_steady, damping_curve, merge, DampingCurve, H1Curve, IdentifyError, Kind,
-    Options, Record, Setup, StillAir,
-};
+use vivpeak::identify::{IdentifyError, Kind, Options, Record, Setup};
 use vivpeak::section::{Air, Section};
-use vivpeak::study::SteadyData;
+use vivpeak::study::{
+    identify_records, Identified, RecordRef, SignalRecord, SteadyData, StillAirSource,
+};
 
 /// One `[[aero.signal]]` entry as read.
 #[derive(Debug, Deserialize)]
@@ -46,15 +44,6 @@ pub struct RawSignal {
 
 /// Largest bootstrap count accepted.
 pub const MAX_BOOTSTRAP: i64 = 100_000;
-
-pub use vivpeak::study::{Identified, IdentifiedCurve, RecordInfo};
-
-/// The records of one Ur: (Ur, curves with their files, bootstrap count, seed).
-type UrGroup = (f64, Vec<(H1Curve, String)>, usize, u64);
-
-fn same_ur(a: f64, b: f64) -> bool {
-    (a - b).abs() <= 1e-6 * a.abs().max(b.abs())
-}
 
 fn count(
     src: &Source,
@@ -105,21 +94,79 @@ fn read_record(path: &Path, what: &str) -> Result<(Table, Record), InputError> {
     Ok((t, r))
 }
 
-/// Reads, validates and identifies every `[[aero.signal]]` entry; combines with the steady
-/// amplitudes of the same Ur when `steady` has them.
+/// The `[[aero.signal]]` records of a case, read and validated, with what it takes to name
+/// a record's file, line and key in a message.
+#[derive(Debug, Clone)]
+pub struct Signals {
+    /// The records, for the library.
+    pub records: Vec<SignalRecord>,
+    /// The wind-off records they refer to (each file read once).
+    pub still_air: Vec<Record>,
+    /// The tables of `records`, for the line of a sample.
+    tables: Vec<Table>,
+    /// The tables of `still_air`.
+    still_tables: Vec<Table>,
+    /// Where each entry's `still_air` key is, as a message prefix (`case: line N: key`).
+    still_air_at: Vec<String>,
+}
+
+impl Signals {
+    /// Identifies the records and combines them with `steady` ([`identify_records`]),
+    /// an error naming the record's file (and line of a sample) or the case's key.
+    pub fn identify(
+        &self,
+        steady: Option<&SteadyData>,
+        section: &Section,
+    ) -> Result<Identified, InputError> {
+        let names: Vec<String> = self
+            .still_tables
+            .iter()
+            .map(|t| t.path.display().to_string())
+            .collect();
+        identify_records(&self.records, &self.still_air, &names, steady, section).map_err(|e| {
+            match e.record {
+                RecordRef::StillAir(k) => {
+                    let t = &self.still_tables[k];
+                    match e.error {
+                        e @ IdentifyError::StillAirGrows { .. } => {
+                            InputError(format!("{}: {e}", t.path.display()))
+                        }
+                        other => record_error(t, other),
+                    }
+                }
+                RecordRef::Signal(i) => {
+                    let t = &self.tables[i];
+                    match e.error {
+                        e @ IdentifyError::StillAirRange { .. } => InputError(format!(
+                            "{}: {}: {e}",
+                            self.still_air_at[i],
+                            t.path.display()
+                        )),
+                        other => record_error(t, other),
+                    }
+                }
+            }
+        })
+    }
+}
+
+/// Reads and validates every `[[aero.signal]]` entry and the records they name (no
+/// identification: see [`Signals::identify`]).
 pub fn load_signals(
     src: &Source,
     dir: &Path,
     section: &Section,
     air: &Air,
     raw: &[Spanned<RawSignal>],
-    steady: Option<&SteadyData>,
-) -> Result<Identified, InputError> {
-    let mut processor = SignalProcessor::new();
-    let mut still_cache: HashMap<PathBuf, DampingCurve> = HashMap::new();
-    let mut per_ur: Vec<UrGroup> = Vec::new();
-    let mut records = Vec::new();
-    let mut warnings = Vec::new();
+) -> Result<Signals, InputError> {
+    let mut out = Signals {
+        records: Vec::new(),
+        still_air: Vec::new(),
+        tables: Vec::new(),
+        still_tables: Vec::new(),
+        still_air_at: Vec::new(),
+    };
+    let mut still_paths: Vec<PathBuf> = Vec::new();
     for (i, entry) in raw.iter().enumerate() {
         let s = entry.get_ref();
         let key = |k: &str| format!("[[aero.signal]] #{} {k}", i + 1);
@@ -215,32 +262,21 @@ pub fn load_signals(
                 if !(x.is_finite() && (0.0..0.5).contains(&x)) {
                     return Err(src.error(Some(d.span()), &key("damping"), format!("must be a damping ratio from 0 to 0.5, got {x}")));
                 }
-                StillAir::Constant(x)
+                StillAirSource::Constant(x)
             }
             (None, Some(f)) => {
                 let path = dir.join(f.get_ref());
-                let curve = match still_cache.get(&path) {
-                    Some(c) => c.clone(),
+                let k = match still_paths.iter().position(|p| *p == path) {
+                    Some(k) => k,
                     None => {
                         let (t, rec) = read_record(&path, "still-air record")?;
-                        let o = Options { kind: None, ..options };
-                        let c = damping_curve(&mut processor, &rec, &setup, &o)
-                            .map_err(|e| record_error(&t, e))?;
-                        if c.kind != Kind::Decay {
-                            let e = IdentifyError::StillAirGrows {
-                                a_start: c.amplitudes[0],
-                                a_end: c.amplitudes[c.amplitudes.len() - 1],
-                            };
-                            return Err(InputError(format!("{}: {e}", path.display())));
-                        }
-                        for w in &c.warnings {
-                            warnings.push(format!("{}: {w}", path.display()));
-                        }
-                        still_cache.insert(path.clone(), c.clone());
-                        c
+                        still_paths.push(path);
+                        out.still_air.push(rec);
+                        out.still_tables.push(t);
+                        out.still_air.len() - 1
                     }
                 };
-                StillAir::Measured(curve)
+                StillAirSource::Record(k)
             }
             (Some(d), Some(_)) => {
                 return Err(src.error(Some(d.span()), &key("damping"), "give damping (ξ0) or still_air (a wind-off decay record), not both"))
@@ -250,118 +286,27 @@ pub fn load_signals(
             }
         };
         let path = dir.join(s.file.get_ref());
-        let (t, rec) = read_record(&path, "signal record")?;
-        let curve = identify::identify(&mut processor, &rec, &setup, &still, &options).map_err(
-            |e| match e {
-                IdentifyError::StillAirRange { .. } => src.error(
-                    s.still_air.as_ref().map(|x| x.span()),
-                    &key("still_air"),
-                    format!("{}: {e}", path.display()),
-                ),
-                other => record_error(&t, other),
-            },
-        )?;
-        for w in &curve.warnings {
-            warnings.push(format!("{}: {w}", path.display()));
-        }
-        records.push(RecordInfo {
-            file: s.file.get_ref().clone(),
+        let (t, record) = read_record(&path, "signal record")?;
+        out.still_air_at.push(
+            src.error(
+                s.still_air.as_ref().map(|x| x.span()),
+                &key("still_air"),
+                "",
+            )
+            .0
+            .trim_end_matches(": ")
+            .to_string(),
+        );
+        out.tables.push(t);
+        out.records.push(SignalRecord {
+            name: s.file.get_ref().clone(),
+            source: path.display().to_string(),
+            record,
             ur,
-            kind: curve.methods[0],
-            steady_amplitude: curve.steady_amplitudes.first().copied(),
-            amplitude_range: [
-                curve.amplitudes[0],
-                curve.amplitudes[curve.amplitudes.len() - 1],
-            ],
-        });
-        match per_ur.iter_mut().find(|g| same_ur(g.0, ur)) {
-            Some(g) => {
-                g.1.push((curve, s.file.get_ref().clone()));
-                g.2 = g.2.min(options.bootstrap);
-            }
-            None => per_ur.push((
-                ur,
-                vec![(curve, s.file.get_ref().clone())],
-                options.bootstrap,
-                options.seed,
-            )),
-        }
-    }
-    per_ur.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mut curves = Vec::new();
-    for (ur, group, nboot, seed) in per_ur {
-        let files: Vec<String> = group.iter().map(|g| g.1.clone()).collect();
-        let merged = merge(&group.into_iter().map(|g| g.0).collect::<Vec<_>>());
-        let points: Vec<(f64, f64)> = steady
-            .map(|s| {
-                s.rows
-                    .iter()
-                    .filter(|r| same_ur(r.0, ur))
-                    .map(|r| (r.2, section.damping_level(r.1)))
-                    .collect()
-            })
-            .unwrap_or_default();
-        let with_steady = !points.is_empty();
-        let curve = if with_steady {
-            let c = combine_with_steady(&merged, &points, nboot, seed);
-            for w in c.warnings.iter().skip(merged.warnings.len()) {
-                warnings.push(format!("Ur = {ur}: {w}"));
-            }
-            c
-        } else {
-            merged
-        };
-        curves.push(IdentifiedCurve {
-            ur,
-            curve,
-            files,
-            with_steady,
+            setup,
+            still_air: still,
+            options,
         });
     }
-    Ok(Identified {
-        curves,
-        records,
-        warnings,
-    })
-}
-
-/// The text table of the identified curves (part of `vivpeak run`'s output).
-pub fn render_identified(
-    report: &crate::run::Report,
-    rows: &[vivpeak::study::IdentifiedRow],
-    out: &mut String,
-) {
-    use crate::table::{num, Table};
-    use std::fmt::Write;
-    let _ = writeln!(
-        out,
-        "H1*(A) identified from records (Sec. 4: H1* = 2m[ξ0(A) − ξ_tot(A)]/(ρD²), ξ_tot = −(dA/dt)/(ω0 A))"
-    );
-    if let Some(recs) = &report.records {
-        let mut t = Table::new(["record", "Ur", "kind", "A from", "A to", "settles at"]);
-        for r in recs {
-            t.row(vec![
-                r.file.clone(),
-                num(Some(r.ur), 4),
-                r.kind.to_string(),
-                num(Some(r.amplitude_range[0]), 4),
-                num(Some(r.amplitude_range[1]), 4),
-                num(r.steady_amplitude, 4),
-            ]);
-        }
-        t.render(out);
-    }
-    let mut t = Table::new(["Ur", "A", "H1*", "90 % low", "90 % high", "source"]);
-    for r in rows {
-        t.row(vec![
-            num(Some(r.ur), 4),
-            num(Some(r.amplitude), 4),
-            num(Some(r.h1), 5),
-            num(r.h1_low, 5),
-            num(r.h1_high, 5),
-            r.source.clone(),
-        ]);
-    }
-    t.render(out);
-    out.push('\n');
+    Ok(out)
 }
