@@ -5,6 +5,8 @@
 
 pub mod bridge;
 pub mod signal;
+pub mod simulate;
+pub mod simulate_mode;
 
 use crate::data::{read_table, read_text, Table};
 use crate::diag::{finite, positive, reword_unknown_field, InputError, Source};
@@ -24,7 +26,7 @@ struct RawCase {
     section: Option<RawSection>,
     aero: Option<RawAero>,
     sectional: Option<RawSectional>,
-    simulate: Option<crate::simulate::RawSimulate>,
+    simulate: Option<simulate::RawSimulate>,
     bridge: Option<bridge::RawBridge>,
 }
 
@@ -117,7 +119,7 @@ pub struct Case {
     /// Things worth telling the user about the inputs (not errors).
     pub warnings: Vec<String>,
     /// `[simulate]`: a time-domain simulation (`vivpeak simulate`).
-    pub simulate: Option<crate::simulate::SimulateSpec>,
+    pub simulate: Option<simulate::SimulateSpec>,
     /// `[bridge]`: the modes of a flexible deck.
     pub bridge: Option<bridge::Bridge>,
 }
@@ -222,7 +224,7 @@ impl Case {
         let simulate = raw
             .simulate
             .as_ref()
-            .map(|r| crate::simulate::validate(&src, r, &air, &section, bridge.as_ref()))
+            .map(|r| simulate::validate(&src, r, &air, &section, bridge.as_ref()))
             .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),

@@ -1,4 +1,4 @@
-//! `vivpeak simulate`: the `[simulate]` table of a case file ([`spec`]), and the job that
+//! `vivpeak simulate`: the `[simulate]` table of a case file ([`crate::case::simulate`]), and the job that
 //! integrates it in time through the library ([`vivpeak::simulate::study`]) and sets the
 //! record's steady amplitude beside the harmonic-balance one ([`render`]).
 //!
@@ -16,16 +16,14 @@ use vivpeak::aero::UpperEnvelope;
 use vivpeak::section::Structure;
 use vivpeak::simulate::study::{self, Model, StudyError};
 
-pub mod mode;
 pub mod render;
 mod series;
-pub mod spec;
 
-pub use render::{render, CheckJson, OutsideJson, SimulationJson, SimulationReport};
-pub use spec::{
+pub use crate::case::simulate::{
     validate, KernelChoice, ModelChoice, RawSimulate, SimulateSpec, MAX_ROWS, MAX_STEPS,
     MIN_STEPS_PER_PERIOD, STEPS_PER_PERIOD,
 };
+pub use render::{render, CheckJson, OutsideJson, SimulationJson, SimulationReport};
 pub use study::SETTLED_DRIFT;
 
 use series::SeriesWriter;

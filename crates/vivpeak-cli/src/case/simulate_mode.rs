@@ -16,7 +16,7 @@
 //! The simulation itself is the library's ([`vivpeak::simulate::study`], with a
 //! [`vivpeak::simulate::study::Mode`]); this module finds the mode and checks the keys.
 
-use super::spec::{number, text, validate, RawSimulate, SimulateSpec};
+use super::simulate::{number, text, validate, RawSimulate, SimulateSpec};
 use crate::case::bridge::{Bridge, BridgeMode};
 use crate::diag::{did_you_mean, InputError, Source};
 use toml::Spanned;

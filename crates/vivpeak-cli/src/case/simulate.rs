@@ -1,7 +1,7 @@
 //! The `[simulate]` table: its TOML schema ([`RawSimulate`]) and its checks, into a
 //! [`SimulateSpec`] and from it the library's [`Problem`].
 
-use super::mode;
+use super::simulate_mode as mode;
 use crate::diag::{InputError, Source};
 use serde::Deserialize;
 use toml::Spanned;
