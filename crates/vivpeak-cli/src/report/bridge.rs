@@ -1,49 +1,47 @@
-//! Figures of the flexible-bridge job, read from the report's JSON rows (`"modes"`, the
-//! contract of the bridge issue), so that they follow the contract rather than a Rust type:
-//! peak amplitude and mode-shape correction factor against ξ0 for each mode and model
-//! (paper Figs. 13 and 14).
+//! Figures of the flexible-bridge job, from the study's typed mode rows
+//! ([`vivpeak::study::ModeRow`]): peak amplitude and mode-shape correction factor against ξ0
+//! for each mode and model (paper Figs. 13 and 14), the aerodynamic damping (Fig. 15), the
+//! shapes (Figs. 11 and 12), and the designer's table.
 
 use super::figure::{Figure, Series, Style};
-use serde_json::Value;
+use vivpeak::study::ModeRow;
 
-fn f(v: &Value, key: &str) -> Option<f64> {
-    v.get(key).and_then(Value::as_f64)
-}
+/// A number of a mode row.
+type Field = fn(&ModeRow) -> Option<f64>;
 
 /// The mode names in order of first appearance.
-fn mode_names(rows: &[Value]) -> Vec<String> {
+fn mode_names(rows: &[ModeRow]) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for r in rows {
-        if let Some(n) = r.get("name").and_then(Value::as_str) {
-            if !names.iter().any(|m| m == n) {
-                names.push(n.to_string());
-            }
+        if !names.contains(&r.name) {
+            names.push(r.name.clone());
         }
     }
     names
 }
 
-/// (ξ0 in %, value of `key`) for the rows of one mode.
-fn curve(rows: &[Value], mode: &str, key: &str) -> Vec<(f64, f64)> {
+/// (ξ0 in %, `field`) for the rows of one mode.
+fn curve(rows: &[ModeRow], mode: &str, field: Field) -> Vec<(f64, f64)> {
     rows.iter()
-        .filter(|r| r.get("name").and_then(Value::as_str) == Some(mode))
-        .filter_map(|r| Some((100.0 * f(r, "damping")?, f(r, key)?)))
+        .filter(|r| r.name == mode)
+        .filter_map(|r| Some((100.0 * r.damping, field(r)?)))
         .collect()
 }
 
 /// Peak amplitude (m) against the damping ratio for every mode: envelope model, DF model
 /// and van der Pol where the rows have them.
-pub fn peak_figure(rows: &[Value], depth: f64) -> Option<Figure> {
+pub fn peak_figure(rows: &[ModeRow], depth: f64) -> Option<Figure> {
     if rows.is_empty() {
         return None;
     }
     let mut series = Vec::new();
     for (k, m) in mode_names(rows).into_iter().enumerate() {
-        for (key, label, style) in [
-            ("amax", "envelope", Style::Line),
-            ("amax_df", "DF", Style::Dashed),
-            ("amax_vdp", "van der Pol", Style::Markers),
-        ] {
+        let fields: [(Field, &str, Style); 3] = [
+            (|r| r.amax, "envelope", Style::Line),
+            (|r| r.amax_df, "DF", Style::Dashed),
+            (|r| r.amax_vdp, "van der Pol", Style::Markers),
+        ];
+        for (key, label, style) in fields {
             let pts: Vec<(f64, f64)> = curve(rows, &m, key)
                 .into_iter()
                 .map(|(x, a)| (x, a * depth))
@@ -65,17 +63,18 @@ pub fn peak_figure(rows: &[Value], depth: f64) -> Option<Figure> {
 }
 
 /// The mode-shape correction factor λ = Amax(flexible)/Amax(rigid) against ξ0.
-pub fn lambda_figure(rows: &[Value]) -> Option<Figure> {
+pub fn lambda_figure(rows: &[ModeRow]) -> Option<Figure> {
     if rows.is_empty() {
         return None;
     }
     let mut series = Vec::new();
     for (k, m) in mode_names(rows).into_iter().enumerate() {
-        for (key, label, style) in [
-            ("lambda", "envelope", Style::Line),
-            ("lambda_df", "DF", Style::Dashed),
-            ("lambda_vdp", "van der Pol", Style::Markers),
-        ] {
+        let fields: [(Field, &str, Style); 3] = [
+            (|r| r.lambda, "envelope", Style::Line),
+            (|r| r.lambda_df, "DF", Style::Dashed),
+            (|r| r.lambda_vdp, "van der Pol", Style::Markers),
+        ];
+        for (key, label, style) in fields {
             let pts = curve(rows, &m, key);
             if !pts.is_empty() {
                 series.push(Series::new(format!("{m}, {label}"), pts, style).in_colour(k));
@@ -130,11 +129,11 @@ pub fn shapes_figure(bridge: &crate::case::bridge::Bridge) -> Option<Figure> {
 pub fn aero_damping_figure(
     case: &crate::case::Case,
     models: &crate::run::Models,
-    rows: &[Value],
+    rows: &[ModeRow],
 ) -> Option<Figure> {
     use vivpeak::aero::AeroDamping;
     let first = rows.first()?;
-    let (mode, mass) = (first.get("name")?.as_str()?.to_string(), f(first, "mass")?);
+    let (mode, mass) = (first.name.clone(), first.mass);
     let scale = case.air.density * case.section.depth * case.section.depth / (2.0 * mass);
     let hi = models
         .points
@@ -179,8 +178,8 @@ pub fn aero_damping_figure(
         // The curves at the Ur of the DF peaks of this mode at its lowest and highest damping.
         let mut urs: Vec<f64> = rows
             .iter()
-            .filter(|r| r.get("name").and_then(Value::as_str) == Some(mode.as_str()))
-            .filter_map(|r| f(r, "ur_peak"))
+            .filter(|r| r.name == mode)
+            .filter_map(|r| r.ur_peak)
             .collect();
         urs.dedup();
         let picks: Vec<f64> = match (urs.first(), urs.last()) {
@@ -222,28 +221,28 @@ pub fn aero_damping_figure(
 }
 
 /// A per-mode summary table in HTML: the numbers a designer checks at every damping ratio.
-pub fn summary_html(rows: &[Value]) -> String {
+pub fn summary_html(rows: &[ModeRow]) -> String {
     use crate::table::num;
     let mut out = String::new();
     for m in mode_names(rows) {
         let cells: Vec<Vec<String>> = rows
             .iter()
-            .filter(|r| r.get("name").and_then(Value::as_str) == Some(m.as_str()))
+            .filter(|r| r.name == m)
             .map(|r| {
-                let pass = match r.get("passes").and_then(Value::as_bool) {
+                let pass = match r.passes {
                     Some(true) => "pass".to_string(),
                     Some(false) => "FAIL".to_string(),
                     None => "—".to_string(),
                 };
                 vec![
-                    num(f(r, "damping").map(|x| 100.0 * x), 3),
-                    num(f(r, "scruton"), 4),
-                    num(f(r, "amax_m"), 4),
-                    num(f(r, "acceleration"), 4),
-                    num(f(r, "u_peak"), 4),
-                    num(f(r, "allowable_m"), 4),
+                    num(Some(100.0 * r.damping), 3),
+                    num(Some(r.scruton), 4),
+                    num(r.amax_m, 4),
+                    num(r.acceleration, 4),
+                    num(r.u_peak, 4),
+                    num(Some(r.allowable_m), 4),
                     pass,
-                    num(f(r, "damping_required").map(|x| 100.0 * x), 3),
+                    num(r.damping_required.map(|x| 100.0 * x), 3),
                 ]
             })
             .collect();

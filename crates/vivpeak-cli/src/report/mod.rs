@@ -45,28 +45,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
 
 /// The figures of a case, in the order the report shows them.
 pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
-    let rows = mode_rows(report);
+    let rows = report.modes.as_deref().unwrap_or_default();
     [
         sectional::h1_figure(models),
         sectional::peak_figure(case, models, report),
         sectional::lock_in_figure(report),
         sectional::identified_figure(report, models),
-        bridge::peak_figure(&rows, case.section.depth),
-        bridge::lambda_figure(&rows),
-        bridge::aero_damping_figure(case, models, &rows),
+        bridge::peak_figure(rows, case.section.depth),
+        bridge::lambda_figure(rows),
+        bridge::aero_damping_figure(case, models, rows),
         case.bridge.as_ref().and_then(bridge::shapes_figure),
     ]
     .into_iter()
     .flatten()
     .collect()
-}
-
-/// The `"modes"` rows of the report as JSON values (the bridge contract).
-fn mode_rows(report: &Report) -> Vec<serde_json::Value> {
-    serde_json::to_value(report)
-        .ok()
-        .and_then(|v| v.get("modes").and_then(|m| m.as_array().cloned()))
-        .unwrap_or_default()
 }
 
 /// Writes the report of `case` into `dir` (created if needed). `tick` is called after each
@@ -294,11 +286,11 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
             body: html::table(&crate::output::COMPARISON_HEADER, &cells),
         });
     }
-    let modes = mode_rows(report);
+    let modes = report.modes.as_deref().unwrap_or_default();
     if !modes.is_empty() {
         out.push(Section {
             title: "Bridge modes: the designer's numbers".into(),
-            body: bridge::summary_html(&modes),
+            body: bridge::summary_html(modes),
         });
     }
     if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
