@@ -45,7 +45,7 @@ pub struct RawBridge {
     damping: Spanned<Vec<f64>>,
     allowable: Option<Spanned<f64>>,
     allowable_acceleration: Option<Spanned<f64>>,
-    below_data: Option<Spanned<String>>,
+    below_data: Option<Spanned<super::shapes::BelowDataKey>>,
     mode: Option<Vec<Spanned<RawMode>>>,
     girder: Option<Spanned<RawGirder>>,
 }
@@ -66,30 +66,19 @@ struct RawMode {
 #[serde(deny_unknown_fields)]
 struct RawGirder {
     spans: Spanned<Vec<f64>>,
-    stiffness: Spanned<toml::Value>,
-    mass: Spanned<toml::Value>,
+    stiffness: Spanned<super::shapes::Numbers>,
+    mass: Spanned<super::shapes::Numbers>,
     tension: Option<Spanned<f64>>,
     modes: Option<Spanned<i64>>,
     elements: Option<Spanned<i64>>,
 }
 
-fn numbers(src: &Source, v: &Spanned<toml::Value>, key: &str) -> Result<Vec<f64>, InputError> {
-    let num = |x: &toml::Value| match x {
-        toml::Value::Float(f) => Some(*f),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    };
-    let list = match v.get_ref() {
-        toml::Value::Array(a) => a.iter().map(num).collect::<Option<Vec<f64>>>(),
-        x => num(x).map(|f| vec![f]),
-    }
-    .ok_or_else(|| {
-        src.error(
-            Some(v.span()),
-            key,
-            "must be a number or a list of numbers (one per span)",
-        )
-    })?;
+fn numbers(
+    src: &Source,
+    v: &Spanned<super::shapes::Numbers>,
+    key: &str,
+) -> Result<Vec<f64>, InputError> {
+    let list = v.get_ref().0.clone();
     if list.is_empty() {
         return Err(src.error(Some(v.span()), key, "the list is empty"));
     }
@@ -150,19 +139,9 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
         }
         (None, None) => Limit::Code,
     };
-    let below_data = match &raw.below_data {
-        None => BelowData::Hold,
-        Some(v) => match v.get_ref().as_str() {
-            "hold" => BelowData::Hold,
-            "extrapolate" => BelowData::Extrapolate,
-            other => {
-                return Err(src.error(
-                    Some(v.span()),
-                    "[bridge] below_data",
-                    format!("must be \"hold\" or \"extrapolate\", got \"{other}\""),
-                ))
-            }
-        },
+    let below_data = match raw.below_data.as_ref().map(|v| *v.get_ref()) {
+        None | Some(super::shapes::BelowDataKey::Hold) => BelowData::Hold,
+        Some(super::shapes::BelowDataKey::Extrapolate) => BelowData::Extrapolate,
     };
     let girder = raw
         .girder

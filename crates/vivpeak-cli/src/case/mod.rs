@@ -4,12 +4,13 @@
 //! The keys are a contract shared with other tools: add, never rename.
 
 pub mod bridge;
+pub mod shapes;
 pub mod signal;
 pub mod simulate;
 pub mod simulate_mode;
 
 use crate::data::{read_table, read_text, Table};
-use crate::diag::{finite, positive, reword_unknown_field, InputError, Source};
+use crate::diag::{finite, positive, InputError, Source};
 use serde::Deserialize;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
@@ -50,8 +51,8 @@ struct RawAero {
     family: Option<Spanned<String>>,
     steady: Option<Spanned<String>>,
     peaks: Option<Spanned<String>>,
-    terms: Option<Spanned<toml::Value>>,
-    fit: Option<Spanned<String>>,
+    terms: Option<Spanned<shapes::TermsKey>>,
+    fit: Option<Spanned<shapes::FitKey>>,
     envelope: Option<Spanned<RawEnvelope>>,
     vdp: Option<RawVdp>,
     signal: Option<Spanned<Vec<Spanned<signal::RawSignal>>>>,
@@ -82,7 +83,7 @@ struct RawVdp {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSectional {
-    scruton: Spanned<toml::Value>,
+    scruton: Spanned<shapes::Scruton>,
 }
 
 pub use vivpeak::study::{FitChoice, PeakData, SteadyData};
@@ -152,13 +153,13 @@ impl Case {
                         .collect::<Vec<_>>()
                         .join(".");
                     let inner = e.into_inner();
-                    let msg = inner.message().replace("missing field", "missing key");
+                    let msg = shapes::reword(inner.message());
                     let key = if path.is_empty() || path == "." {
                         "case file".to_string()
                     } else {
-                        path
+                        shapes::key_name(&path)
                     };
-                    src.error(inner.span(), &key, reword_unknown_field(&msg)).0
+                    src.error(inner.span(), &key, msg).0
                 })
             })
             .map_err(InputError)?;
@@ -297,37 +298,28 @@ fn load_aero(
             load_peaks(section, &table, warnings)
         })
         .transpose()?;
-    let terms = match &ra.terms {
+    let terms = match ra.terms.as_ref().map(|t| (t.get_ref(), t.span())) {
         None => Terms::Fixed(2),
-        Some(t) => match t.get_ref() {
-            toml::Value::Integer(n) if (1..=3).contains(n) => Terms::Fixed(*n as usize),
-            toml::Value::String(s) if s == "auto" => Terms::Auto,
-            other => {
-                return Err(src.error(
-                    Some(t.span()),
-                    "[aero] terms",
-                    format!("must be 1, 2, 3 or \"auto\", got {other}"),
-                ))
-            }
-        },
+        Some((shapes::TermsKey::Fixed(n @ 1..=3), _)) => Terms::Fixed(*n as usize),
+        Some((shapes::TermsKey::Word(w), _)) if w == "auto" => Terms::Auto,
+        Some((other, span)) => {
+            let got = match other {
+                shapes::TermsKey::Fixed(n) => n.to_string(),
+                shapes::TermsKey::Word(w) => format!("\"{}\"", w.escape_debug()),
+            };
+            return Err(src.error(
+                Some(span),
+                "[aero] terms",
+                format!("must be 1, 2, 3 or \"auto\", got {got}"),
+            ));
+        }
     };
-    let fit = match &ra.fit {
-        None => FitChoice::Eq12(vivpeak::fit::Fit::LeastSquares),
-        Some(f) => match f.get_ref().as_str() {
-            "least-squares" => FitChoice::Eq12(vivpeak::fit::Fit::LeastSquares),
-            "one-sided" => FitChoice::Eq12(vivpeak::fit::Fit::OneSided),
-            "none" => FitChoice::None,
-            other => {
-                return Err(src.error(
-                    Some(f.span()),
-                    "[aero] fit",
-                    format!(
-                        "must be \"least-squares\", \"one-sided\" or \"none\", got \"{}\"",
-                        other.escape_debug()
-                    ),
-                ))
-            }
-        },
+    let fit = match ra.fit.as_ref().map(|f| *f.get_ref()) {
+        None | Some(shapes::FitKey::LeastSquares) => {
+            FitChoice::Eq12(vivpeak::fit::Fit::LeastSquares)
+        }
+        Some(shapes::FitKey::OneSided) => FitChoice::Eq12(vivpeak::fit::Fit::OneSided),
+        Some(shapes::FitKey::None) => FitChoice::None,
     };
     let envelope = ra
         .envelope
@@ -587,72 +579,29 @@ fn load_peaks(
     })
 }
 
-fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, InputError> {
+fn scruton_list(src: &Source, v: &Spanned<shapes::Scruton>) -> Result<Vec<f64>, InputError> {
     let key = "[sectional] scruton";
     let span: Option<Range<usize>> = Some(v.span());
-    let as_num = |x: &toml::Value| match x {
-        toml::Value::Float(f) => Some(*f),
-        toml::Value::Integer(i) => Some(*i as f64),
-        _ => None,
-    };
     let list = match v.get_ref() {
-        toml::Value::Array(items) => {
+        shapes::Scruton::List(items) => {
             if items.is_empty() {
                 return Err(src.error(span, key, "the list of Scruton numbers is empty"));
             }
-            items
-                .iter()
-                .enumerate()
-                .map(|(i, x)| {
-                    as_num(x).ok_or_else(|| {
-                        src.error(
-                            span.clone(),
-                            key,
-                            format!("item {} is {x}, not a number", i + 1),
-                        )
-                    })
-                })
-                .collect::<Result<Vec<f64>, _>>()?
+            items.clone()
         }
-        toml::Value::Table(t) => {
-            for k in t.keys() {
-                if !["from", "to", "count", "spacing"].contains(&k.as_str()) {
-                    let hint = crate::diag::did_you_mean(k, ["from", "to", "count", "spacing"])
-                        .map(|b| format!(", did you mean `{b}`?"))
-                        .unwrap_or_default();
-                    return Err(src.error(span, key, format!("unknown key `{k}` in the range{hint} (allowed: from, to, count, spacing)")));
-                }
-            }
-            let get = |name: &str| {
-                t.get(name)
-                    .ok_or_else(|| {
-                        src.error(span.clone(), key, format!("the range needs `{name}`"))
-                    })
-                    .and_then(|x| {
-                        as_num(x).ok_or_else(|| {
-                            src.error(span.clone(), key, format!("`{name}` = {x} is not a number"))
-                        })
-                    })
-            };
-            let (from, to) = (get("from")?, get("to")?);
-            let count = match t.get("count") {
-                Some(toml::Value::Integer(n)) if *n >= 1 && (*n as usize) <= MAX_SWEEP => {
-                    *n as usize
-                }
-                Some(x) => {
+        shapes::Scruton::Range(r) => {
+            let (from, to) = (r.from, r.to);
+            let count = match usize::try_from(r.count) {
+                Ok(n) if (1..=MAX_SWEEP).contains(&n) => n,
+                _ => {
                     return Err(src.error(
                         span,
                         key,
-                        format!("`count` = {x} must be a whole number from 1 to {MAX_SWEEP}"),
+                        format!(
+                            "`count` = {} must be a whole number from 1 to {MAX_SWEEP}",
+                            r.count
+                        ),
                     ))
-                }
-                None => return Err(src.error(span, key, "the range needs `count`")),
-            };
-            let log = match t.get("spacing").map(|s| s.as_str()) {
-                None | Some(Some("linear")) => false,
-                Some(Some("log")) => true,
-                Some(_) => {
-                    return Err(src.error(span, key, "`spacing` must be \"linear\" or \"log\""))
                 }
             };
             if !(from.is_finite() && to.is_finite() && from > 0.0 && to >= from) {
@@ -672,21 +621,15 @@ fn scruton_list(src: &Source, v: &Spanned<toml::Value>) -> Result<Vec<f64>, Inpu
                     i as f64 / (count - 1) as f64
                 }
             };
-            // Two loops rather than one with a branch inside: the optimiser would otherwise
-            // evaluate powf for the linear sweep too.
-            if log {
-                let ratio = to / from;
-                (0..count).map(|i| from * ratio.powf(step(i))).collect()
-            } else {
-                (0..count).map(|i| from + (to - from) * step(i)).collect()
+            match r.spacing {
+                shapes::Spacing::Log => {
+                    let ratio = to / from;
+                    (0..count).map(|i| from * ratio.powf(step(i))).collect()
+                }
+                shapes::Spacing::Linear => {
+                    (0..count).map(|i| from + (to - from) * step(i)).collect()
+                }
             }
-        }
-        other => {
-            return Err(src.error(
-                span,
-                key,
-                format!("must be a list of numbers or a range {{ from, to, count }}, got {other}"),
-            ))
         }
     };
     if let Some(bad) = list.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
