@@ -374,7 +374,7 @@ fn load_mode(
     })
 }
 
-/// Reads a mode-shape CSV (columns x,phi[,mass]) with errors naming the line.
+/// Reads a mode-shape CSV (columns `x,phi[,mass]`) with errors naming the line.
 pub fn load_shape(path: &Path) -> Result<ModeShape, InputError> {
     let t = read_table(path, "mode-shape file", &["x", "phi"], &["mass"])?;
     if t.len() < MIN_SHAPE_POINTS {

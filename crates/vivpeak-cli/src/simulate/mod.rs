@@ -1,6 +1,6 @@
 //! `vivpeak simulate`: the `[simulate]` table of a case file ([`crate::case::simulate`]), and the job that
 //! integrates it in time through the library ([`vivpeak::simulate::study`]) and sets the
-//! record's steady amplitude beside the harmonic-balance one ([`render`]).
+//! record's steady amplitude beside the harmonic-balance one ([`render()`]).
 //!
 //! The keys are a contract shared with other tools: add, never rename. Contract keys:
 //! `scruton` (or `mode` + `damping`), `mass`, `omega` (or `frequency`), `initial_amplitude`,

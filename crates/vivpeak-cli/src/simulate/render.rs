@@ -25,7 +25,7 @@ pub struct SimulationJson {
     pub duration: f64,
     /// RK4 step used, s.
     pub dt: f64,
-    /// "envelope", "vdp" or "ur:<Ur>".
+    /// "envelope", "vdp" or `"ur:<Ur>"`.
     pub model: String,
     /// How the model was evaluated: always "exact" now. It was "tabulated" when Eq. 12 ran
     /// from a table in A² (the default for an envelope until the tabulated kernel was

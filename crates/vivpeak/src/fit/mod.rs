@@ -74,7 +74,7 @@ pub struct EnvelopeFit {
 /// Which Eq. 12 fit (the case file's `[aero] fit`, a contract key).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Fit {
-    /// Least squares in H1* at the envelope points, under the [`Rules`] (the default).
+    /// Least squares in H1* at the envelope points, under the rules (`Rules`) (the default).
     #[default]
     LeastSquares,
     /// The fit closest to the data that is nowhere below the upper boundary of the curves

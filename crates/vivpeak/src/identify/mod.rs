@@ -3,7 +3,7 @@
 //!
 //! - **Transient method**: a decay-to-resonance or grow-to-resonance record at one Sc and one
 //!   Ur gives the instantaneous amplitude A(t) (analytic signal of the band-passed record,
-//!   [`signal`]), a smooth fit of ln A(t) ([`smooth`]) and from its slope the total damping
+//!   [`signal`]), a smooth fit of ln A(t) (`smooth`) and from its slope the total damping
 //!   ξ_tot(A) = −(dA/dt)/(ω0 A), hence H1*(A) = 2m[ξ0(A) − ξ_tot(A)]/(ρD²). ω0 is the
 //!   still-air natural frequency, the coefficient of Eq. 8: averaging Eq. 8 over a cycle
 //!   gives dA/dt = −ω0[ξ0 − ρD²H1*/(2m)]A whatever the oscillation frequency.
@@ -20,7 +20,7 @@
 
 pub mod bootstrap;
 pub mod signal;
-pub mod smooth;
+pub(crate) mod smooth;
 pub mod synthetic;
 
 mod error;

@@ -47,7 +47,7 @@ fn apply_offset(a: f64, off: &(Vec<f64>, Vec<f64>)) -> f64 {
 
 /// Joins a transient curve with steady points (A_j, H1*_j = Sc_j·B/(2πD), Eq. 11) of the same
 /// Ur, as the paper recommends (Sec. 4): the steady points, which the paper finds the more
-/// reliable, fix the level (the transient curve is shifted through them by [`offset`]), and
+/// reliable, fix the level (the transient curve is shifted through them by `offset`), and
 /// the record gives the shape between and beyond them; steady points outside the record's
 /// range are added as they are. Replicate b shifts transient replicate b through a point
 /// resample of the steady points (`bootstrap` resamples when the transient has none).

@@ -1,7 +1,7 @@
 //! The extra terms of the paper's Eq. 5 that turn a clean limit cycle into a realistic
 //! record: the vortex-shedding forcing C_L sin(ω_s t + θ), a random buffeting force, and the
 //! Gaussian numbers behind them and behind measurement noise. Every random number comes
-//! from a seeded [`SplitMix64`], so a record is reproducible from its seed.
+//! from a seeded `SplitMix64`, so a record is reproducible from its seed.
 
 use crate::rng::SplitMix64;
 
@@ -24,7 +24,7 @@ impl Excitation for Quiet {
     }
 }
 
-/// Standard normal numbers by the Box–Muller transform on a [`SplitMix64`] stream (both
+/// Standard normal numbers by the Box–Muller transform on a `SplitMix64` stream (both
 /// numbers of each pair are used).
 #[derive(Debug, Clone)]
 pub struct Gaussian {

@@ -28,7 +28,7 @@ mod refine;
 #[cfg(test)]
 mod tests;
 
-pub use cubic::PiecewiseCubic;
+pub(crate) use cubic::PiecewiseCubic;
 pub use distribution::SpanDistribution;
 
 use crate::aero::{AeroDamping, Curve, EnvelopeModel, SubGrid, UpperEnvelope};
@@ -78,7 +78,7 @@ impl<M: AeroDamping> SpanAverage<M> {
 
     /// The span average of a model that is exactly the piecewise cubic `cubic` (checked
     /// by the caller), through the exact moment sums.
-    pub fn with_cubic(model: M, cubic: PiecewiseCubic, dist: &SpanDistribution) -> Self {
+    pub(crate) fn with_cubic(model: M, cubic: PiecewiseCubic, dist: &SpanDistribution) -> Self {
         Self::build(model, dist, Exact::Cubic(cubic), None)
     }
 
