@@ -40,6 +40,7 @@ pub mod modes;
 pub mod response;
 mod rng;
 pub mod section;
+mod simd;
 pub mod simulate;
 pub mod study;
 #[cfg(any(test, feature = "testing"))]

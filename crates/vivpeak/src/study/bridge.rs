@@ -13,7 +13,6 @@ use crate::response::flexible::{
 use crate::response::rigid::family_solvers;
 use crate::response::{Peak, SteadySolver, Tail};
 use crate::section::{scruton, Air, Section};
-use rayon::prelude::*;
 use std::collections::HashMap;
 use std::f64::consts::PI;
 use std::sync::OnceLock;
@@ -304,60 +303,56 @@ impl Bridge {
         let hold_envelope = bridge.below_data == BelowData::Hold;
         // One task per mode and model (DF tables first, the largest), and the rigid deck's
         // solvers and peaks as one more.
-        let built: Vec<Built> = (0..3 * n + 1)
-            .into_par_iter()
-            .with_max_len(1)
-            .map(|t| {
-                if t == n {
-                    let rigid = (|| {
-                        Ok(RigidSolvers {
-                            envelope: env.map(SteadySolver::new).transpose()?,
-                            df: models.family.as_ref().map(family_solvers).transpose()?,
-                            vdp: vdp.map(SteadySolver::new).transpose()?,
-                        })
-                    })();
-                    return Built::Rigid(rigid.map(|rigid| {
-                        levels
-                            .iter()
-                            .map(|&l| (l, rigid.peaks(f64::from_bits(l))))
-                            .collect()
-                    }));
-                }
-                let (kind, i) = if t < n {
-                    (0, t)
-                } else {
-                    ((t - 1) / n, (t - 1) % n)
-                };
-                match kind {
-                    0 => Built::Df(
-                        models
-                            .family
-                            .as_ref()
-                            .map(|f| df_solvers(f, dist(i)))
-                            .transpose(),
-                    ),
-                    1 => Built::Env((|| {
-                        let Some(e) = env else {
-                            return Ok(Box::new((None, None)));
-                        };
-                        // Eq. 12 gives the table held below its data and the one as it is;
-                        // the measured boundary (fit = "none") only the held one.
-                        let (held, plain) = SpanAverage::of_envelope_model(e, lo, dist(i));
-                        let held = SteadySolver::new(held)?;
-                        let plain = plain.map(SteadySolver::new).transpose()?;
-                        Ok(Box::new(match plain {
-                            Some(plain) if !hold_envelope => (Some(plain), Some(held)),
-                            plain => (Some(held), plain),
-                        }))
-                    })()),
-                    _ => Built::Vdp(
-                        vdp.map(|v| span_solver(v, dist(i)))
-                            .transpose()
-                            .map(Box::new),
-                    ),
-                }
-            })
-            .collect();
+        let built: Vec<Built> = in_order(3 * n + 1, |t| {
+            if t == n {
+                let rigid = (|| {
+                    Ok(RigidSolvers {
+                        envelope: env.map(SteadySolver::new).transpose()?,
+                        df: models.family.as_ref().map(family_solvers).transpose()?,
+                        vdp: vdp.map(SteadySolver::new).transpose()?,
+                    })
+                })();
+                return Built::Rigid(rigid.map(|rigid| {
+                    levels
+                        .iter()
+                        .map(|&l| (l, rigid.peaks(f64::from_bits(l))))
+                        .collect()
+                }));
+            }
+            let (kind, i) = if t < n {
+                (0, t)
+            } else {
+                ((t - 1) / n, (t - 1) % n)
+            };
+            match kind {
+                0 => Built::Df(
+                    models
+                        .family
+                        .as_ref()
+                        .map(|f| df_solvers(f, dist(i)))
+                        .transpose(),
+                ),
+                1 => Built::Env((|| {
+                    let Some(e) = env else {
+                        return Ok(Box::new((None, None)));
+                    };
+                    // Eq. 12 gives the table held below its data and the one as it is;
+                    // the measured boundary (fit = "none") only the held one.
+                    let (held, plain) = SpanAverage::of_envelope_model(e, lo, dist(i));
+                    let held = SteadySolver::new(held)?;
+                    let plain = plain.map(SteadySolver::new).transpose()?;
+                    Ok(Box::new(match plain {
+                        Some(plain) if !hold_envelope => (Some(plain), Some(held)),
+                        plain => (Some(held), plain),
+                    }))
+                })()),
+                _ => Built::Vdp(
+                    vdp.map(|v| span_solver(v, dist(i)))
+                        .transpose()
+                        .map(Box::new),
+                ),
+            }
+        });
         let mut tables: Vec<ModeTables> = (0..n)
             .map(|_| ModeTables {
                 df: None,
@@ -377,21 +372,17 @@ impl Bridge {
                 Built::Vdp(x) => m.vdp = *x?,
             }
         }
-        let results: Vec<crate::Result<ModeResult>> = (0..n)
-            .into_par_iter()
-            .with_max_len(1)
-            .map(|i| {
-                bridge_mode(
-                    models,
-                    air,
-                    section,
-                    bridge,
-                    &bridge.modes[i],
-                    &tables[i],
-                    &rigid_peaks,
-                )
-            })
-            .collect();
+        let results: Vec<crate::Result<ModeResult>> = in_order(n, |i| {
+            bridge_mode(
+                models,
+                air,
+                section,
+                bridge,
+                &bridge.modes[i],
+                &tables[i],
+                &rigid_peaks,
+            )
+        });
         let mut study = BridgeStudy::default();
         for result in results {
             let (r, w) = result?;
@@ -400,6 +391,23 @@ impl Bridge {
         }
         Ok(study)
     }
+}
+
+/// `f(0..n)` on the threads of the rayon pool, handed out in index order as threads come
+/// free (the callers put the largest tasks first: a greedy schedule, which a split of the
+/// index range in halves is not), results in index order.
+fn in_order<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    let mut slots: Vec<Option<T>> = (0..n).map(|_| None).collect();
+    let f = &f;
+    rayon::scope_fifo(|s| {
+        for (t, slot) in slots.iter_mut().enumerate() {
+            s.spawn_fifo(move |_| *slot = Some(f(t)));
+        }
+    });
+    slots
+        .into_iter()
+        .map(|x| x.expect("every task ran"))
+        .collect()
 }
 
 /// The rigid-deck solvers of the case's models.

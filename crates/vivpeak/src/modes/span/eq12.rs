@@ -79,7 +79,6 @@ pub(super) struct EnvelopeNodes {
     pub(super) ws: Vec<f64>,
     pub(super) h: Vec<f64>,
     pub(super) d: Vec<f64>,
-    pub(super) x: Vec<f64>,
     pub(super) plain: (f64, f64),
 }
 
@@ -94,7 +93,6 @@ impl EnvelopeNodes {
             ws: nodes.iter().map(|p| p.0 * p.1).collect(),
             h: vec![0.0; n],
             d: vec![0.0; n],
-            x: vec![0.0; n],
             plain: (0.0, 0.0),
         }
     }
@@ -106,25 +104,10 @@ impl EnvelopeNodes {
         let n = self.s.len();
         let from = from.min(n);
         {
-            let (s, h, d, x) = (
-                &self.s[from..n],
-                &mut self.h[from..n],
-                &mut self.d[from..n],
-                &mut self.x[from..n],
-            );
+            let (s, h, d) = (&self.s[from..n], &mut self.h[from..n], &mut self.d[from..n]);
             h.fill(self.p0);
             d.fill(0.0);
-            for &(p, k) in &self.terms {
-                let f = a * k;
-                for (x, &s) in x.iter_mut().zip(s) {
-                    *x = (f * s).exp();
-                }
-                for i in 0..x.len() {
-                    let e = p * x[i];
-                    h[i] += e;
-                    d[i] += e * k;
-                }
-            }
+            crate::simd::add_exponential_terms(a, &self.terms, s, h, d);
         }
         if from > 0 {
             self.plain = (f64::NAN, f64::NAN);
