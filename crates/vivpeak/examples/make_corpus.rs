@@ -1,5 +1,5 @@
 //! Writes the mode-shape corpus of `crates/vivpeak/tests/corpus/` (read by
-//! `tests/corpus.rs`): girder modes of several span layouts and tabulated sines as finite
+//! `tests/corpus/main.rs`): girder modes of several span layouts and tabulated sines as finite
 //! element programs export them (noise, mirrored rows, duplicated nodes, mm and km, uneven
 //! grids, any sign and scale). Deterministic: fixed seeds, no dependencies.
 //!
