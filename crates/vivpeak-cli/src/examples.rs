@@ -2,7 +2,7 @@
 //! directory: each is a case file with its data and source note.
 
 use crate::diag::InputError;
-use crate::report::{html, write_atomic};
+use crate::output::html::{page as html, write_atomic};
 use std::path::{Path, PathBuf};
 
 /// One bundled example.

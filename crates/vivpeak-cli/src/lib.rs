@@ -7,7 +7,6 @@ pub mod data;
 pub mod diag;
 pub mod examples;
 pub mod output;
-pub mod report;
 pub mod run;
 pub mod simulate;
 pub mod table;

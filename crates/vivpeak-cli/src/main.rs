@@ -171,7 +171,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
         Command::Report { case, out, quiet } => {
             let case = Case::load(&case)?;
             let bar = progress(2 + 3, quiet);
-            let written = vivpeak_cli::report::write(&case, &out, |step| {
+            let written = vivpeak_cli::output::html::write(&case, &out, |step| {
                 bar.set_message(step.to_string());
                 bar.inc(1);
             })?;
@@ -203,13 +203,13 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             for (ex, case_path) in cases {
                 bar.set_message(ex.name);
                 let case = Case::load(&case_path)?;
-                let written = vivpeak_cli::report::write(&case, &out.join(ex.name), |_| {})?;
+                let written = vivpeak_cli::output::html::write(&case, &out.join(ex.name), |_| {})?;
                 bar.inc(1);
                 done.push((ex, written.html));
             }
             bar.finish_and_clear();
             let index_path = out.join("index.html");
-            vivpeak_cli::report::write_atomic(&index_path, index(&done).as_bytes())?;
+            vivpeak_cli::output::html::write_atomic(&index_path, index(&done).as_bytes())?;
             if !quiet {
                 for (ex, html) in &done {
                     println!("{:<12} {}", ex.name, html.display());

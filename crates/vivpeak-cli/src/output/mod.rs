@@ -1,6 +1,8 @@
-//! The renderers of a [`crate::run::Report`]: aligned text tables ([`text`]) and the JSON
-//! contract ([`json`]); the HTML report is [`crate::report`].
+//! The renderers of a [`crate::run::Report`]: aligned text tables ([`text`]), the JSON
+//! contract ([`json`]) and the HTML report with its figures, CSV tables and `results.json`
+//! ([`html`]). They read the library's typed results only.
 
+pub mod html;
 pub mod json;
 pub mod text;
 

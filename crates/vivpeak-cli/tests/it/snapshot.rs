@@ -1,6 +1,6 @@
 //! The JSON of every bundled example against its snapshot in `snapshots/`: a guard for
 //! refactors (the JSON is a contract, issue 12) — the same keys and strings, and numbers
-//! to 1e-9 relative (not bits: an FMA or a vectorised exp elsewhere may move the last
+//! to 1e-9 relative (not bits: an FMA or the vectorised exp of `simd.rs` may move the last
 //! digit). After a deliberate change of the answers, `VIVPEAK_UPDATE_SNAPSHOTS=1 cargo test
 //! -p vivpeak-cli --test it snapshot` rewrites them; say why in the commit.
 

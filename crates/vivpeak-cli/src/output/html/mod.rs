@@ -3,7 +3,7 @@
 
 pub mod bridge;
 pub mod figure;
-pub mod html;
+pub mod page;
 pub mod records;
 pub mod sectional;
 
@@ -12,7 +12,7 @@ use crate::diag::InputError;
 use crate::run::{Models, Report};
 use crate::table::{num, pct};
 use figure::Figure;
-use html::{esc, Section};
+use page::{esc, Section};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
@@ -122,7 +122,7 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
     all_sections.extend(extra_sections);
     all_sections.extend(files_section);
     let title = format!("vivpeak report — {}", case.path.display());
-    let page = html::page(&title, &intro(case, &report), &all_sections);
+    let page = page::page(&title, &intro(case, &report), &all_sections);
     let html_path = dir.join("report.html");
     write_atomic(&html_path, page.as_bytes())?;
     files.push(html_path.clone());
@@ -143,7 +143,7 @@ fn emit(fig: &Figure, fig_dir: &Path, files: &mut Vec<PathBuf>) -> Result<String
     let png_path = fig_dir.join(format!("{}.png", fig.id));
     fig.png(&png_path).map_err(fail)?;
     files.extend([svg_path, png_path]);
-    Ok(html::figure(fig, &svg))
+    Ok(page::figure(fig, &svg))
 }
 
 /// Runs the case's `[simulate]` table, writing `series.csv` and `simulation.json` into `dir`;
@@ -191,7 +191,7 @@ fn simulation(case: &Case, dir: &Path) -> Result<(Figure, Section, Vec<PathBuf>)
             if s.settled { "yes".into() } else { "no".into() },
         ],
     ];
-    let mut body = html::table(&["quantity", "value"], &rows);
+    let mut body = page::table(&["quantity", "value"], &rows);
     for w in &sim.warnings {
         let _ = write!(body, "<div class=\"warn\">{}</div>", esc(w));
     }
@@ -244,7 +244,7 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
             models,
             "<p>Envelope H1*max(A) = P0 + Σ P<sub>i</sub> exp(−A/c<sub>i</sub>) (Eq. 12), {}.</p>{}",
             if e.origin == "fit" { format!("fitted to {} points", report.points.len()) } else { "given in the case file".into() },
-            html::table(&["", "P", "c"], &rows)
+            page::table(&["", "P", "c"], &rows)
         );
         if let (Some(r), Some(ra), Some(rel)) =
             (e.rmse, e.amplitude_range, e.max_relative_amplitude)
@@ -253,7 +253,7 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
                 models,
                 "<p>RMS residual in H1* {}; RMS error of the predicted amplitudes {}; data amplitudes {} to {}.</p>",
                 num(Some(r), 4),
-                esc(&crate::output::amplitude_error(e.rms_amplitude, rel)),
+                esc(&crate::output::text::amplitude_error(e.rms_amplitude, rel)),
                 num(Some(ra[0]), 4),
                 num(Some(ra[1]), 4)
             );
@@ -280,10 +280,13 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
         });
     }
     if let Some(rows) = &report.comparison {
-        let cells: Vec<Vec<String>> = rows.iter().map(crate::output::comparison_cells).collect();
+        let cells: Vec<Vec<String>> = rows
+            .iter()
+            .map(crate::output::text::comparison_cells)
+            .collect();
         out.push(Section {
             title: "Measured peaks against the models".into(),
-            body: html::table(&crate::output::COMPARISON_HEADER, &cells),
+            body: page::table(&crate::output::text::COMPARISON_HEADER, &cells),
         });
     }
     let modes = report.modes.as_deref().unwrap_or_default();
@@ -294,7 +297,10 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
         });
     }
     if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
-        let step = rows.len().div_ceil(crate::output::MAX_TABLE_ROWS).max(1);
+        let step = rows
+            .len()
+            .div_ceil(crate::output::text::MAX_TABLE_ROWS)
+            .max(1);
         let cells: Vec<Vec<String>> = rows
             .iter()
             .enumerate()
@@ -315,7 +321,7 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
                 ]
             })
             .collect();
-        let mut body = html::table(
+        let mut body = page::table(
             &[
                 "Sc",
                 "level",

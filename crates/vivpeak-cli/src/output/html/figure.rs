@@ -106,7 +106,7 @@ pub struct Figure {
 
 const WIDTH: u32 = 860;
 const HEIGHT: u32 = 520;
-const FONT: &[u8] = include_bytes!("../../assets/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../../../assets/DejaVuSans.ttf");
 static REGISTER: Once = Once::new();
 
 fn colour(i: usize) -> RGBColor {

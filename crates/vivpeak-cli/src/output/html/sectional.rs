@@ -192,7 +192,7 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
 pub fn lock_in_figure(report: &Report) -> Option<Figure> {
     let rows = report.sectional.as_ref()?.rows();
     if rows.is_empty()
-        || rows.len() > crate::output::MAX_LOCK_IN_COLUMNS
+        || rows.len() > crate::output::text::MAX_LOCK_IN_COLUMNS
         || !rows.iter().any(|r| r.lock_in.is_some())
     {
         return None;

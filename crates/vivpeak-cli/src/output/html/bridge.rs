@@ -246,8 +246,8 @@ pub fn summary_html(rows: &[ModeRow]) -> String {
                 ]
             })
             .collect();
-        out.push_str(&format!("<h3>{}</h3>", super::html::esc(&m)));
-        out.push_str(&super::html::table(
+        out.push_str(&format!("<h3>{}</h3>", super::page::esc(&m)));
+        out.push_str(&super::page::table(
             &[
                 "ξ0 [%]",
                 "Sc",
