@@ -63,8 +63,12 @@ impl<'a> SectionalRows<'a> {
     }
 
     /// Calls `f` with consecutive chunks of the rows, in order, and returns their counts.
+    /// With `ahead`, the pool computes each next chunk while `f` reads the current one (for a
+    /// reader that does real work, as serde writing JSON; for a light one the hand-overs
+    /// cost more than they hide).
     pub fn for_each_chunk<E>(
         &self,
+        ahead: bool,
         mut f: impl FnMut(&[SectionalRow]) -> Result<(), E>,
     ) -> Result<Counts, E> {
         let st = &self.0;
@@ -72,12 +76,36 @@ impl<'a> SectionalRows<'a> {
         if let Some(rows) = st.rows.get() {
             counts.add(rows);
             f(rows)?;
-        } else {
+        } else if !ahead {
             let mut buf = Vec::new();
             for chunk in st.scruton.chunks(SWEEP_CHUNK) {
                 st.sweeper.rows_into(chunk, &mut buf);
                 counts.add(&buf);
                 f(&buf)?;
+            }
+        } else {
+            // A pipeline: while `f` reads one chunk here, the pool computes the next one.
+            let sweeper = &st.sweeper;
+            let mut chunks = st.scruton.chunks(SWEEP_CHUNK);
+            let (mut cur, mut next) = (Vec::new(), Vec::new());
+            if let Some(c) = chunks.next() {
+                sweeper.rows_into(c, &mut cur);
+            }
+            while !cur.is_empty() {
+                let ahead = chunks.next();
+                let mut result = Ok(());
+                rayon::in_place_scope(|s| {
+                    if let Some(c) = ahead {
+                        let next = &mut next;
+                        s.spawn(move |_| sweeper.rows_into(c, next));
+                    } else {
+                        next.clear();
+                    }
+                    counts.add(&cur);
+                    result = f(&cur);
+                });
+                result?;
+                std::mem::swap(&mut cur, &mut next);
             }
         }
         let _ = st.counts.set(counts);
@@ -100,7 +128,7 @@ impl<'a> SectionalRows<'a> {
     pub fn counts(&self) -> Counts {
         match self.0.counts.get() {
             Some(c) => *c,
-            None => match self.for_each_chunk(|_| Ok::<(), std::convert::Infallible>(())) {
+            None => match self.for_each_chunk(false, |_| Ok::<(), std::convert::Infallible>(())) {
                 Ok(c) => c,
                 Err(e) => match e {},
             },
@@ -116,7 +144,9 @@ impl<'a> SectionalRows<'a> {
 impl Serialize for SectionalRows<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut seq = s.serialize_seq(Some(self.len()))?;
-        self.for_each_chunk(|rows| rows.iter().try_for_each(|r| seq.serialize_element(r)))?;
+        self.for_each_chunk(true, |rows| {
+            rows.iter().try_for_each(|r| seq.serialize_element(r))
+        })?;
         seq.end()
     }
 }

@@ -184,7 +184,7 @@ pub fn render(report: &Report) -> String {
         let n = sweep.len();
         let step = n.div_ceil(MAX_TABLE_ROWS).max(1);
         let (mut shown, mut has_df, mut has_band, mut at) = (Vec::new(), false, false, 0);
-        let _ = sweep.for_each_chunk(|rows| {
+        let _ = sweep.for_each_chunk(false, |rows| {
             for r in rows {
                 has_df |= r.amax_df.is_some() || r.lock_in.is_some();
                 has_band |= r.amax_low.is_some() || r.amax_high.is_some();
