@@ -23,6 +23,11 @@ use vivpeak::study::{
 /// time faulting in 20 MB of fresh pages).
 pub const SWEEP_CHUNK: usize = 16_384;
 
+/// Rows per piece of [`SectionalRows::map_chunks`] (200 kB of rows: they stay in the
+/// second-level cache between being computed and being read; 16 384 at a time cost a
+/// quarter more CPU for the same instructions).
+const MAP_CHUNK: usize = 1_024;
+
 /// The `[sectional]` rows of a report, computed when they are read: streamed chunk by chunk
 /// to a writer ([`SectionalRows::for_each_chunk`], and its `Serialize`), or kept whole for
 /// the figures ([`SectionalRows::rows`]).
@@ -110,6 +115,30 @@ impl<'a> SectionalRows<'a> {
         }
         let _ = st.counts.set(counts);
         Ok(counts)
+    }
+
+    /// `map` of every run of consecutive rows (with the index of its first row), in order,
+    /// the runs computed and mapped side by side on the pool's threads in cache-sized
+    /// pieces: for a reader that looks at every row but keeps few (the text tables).
+    pub fn map_chunks<T: Send>(&self, map: impl Fn(usize, &[SectionalRow]) -> T + Sync) -> Vec<T> {
+        let st = &self.0;
+        let out: Vec<(T, Counts)> = st.sweeper.map_chunks(st.scruton, MAP_CHUNK, |i, rows| {
+            let mut c = Counts::default();
+            c.add(rows);
+            (map(i, rows), c)
+        });
+        let mut counts = Counts::default();
+        let out = out
+            .into_iter()
+            .map(|(t, c)| {
+                counts.rows += c.rows;
+                counts.extrapolated += c.extrapolated;
+                counts.unbounded += c.unbounded;
+                t
+            })
+            .collect();
+        let _ = st.counts.set(counts);
+        out
     }
 
     /// Every row, computed once and kept.

@@ -183,18 +183,25 @@ pub fn render(report: &Report) -> String {
         // columns it needs from all of them.
         let n = sweep.len();
         let step = n.div_ceil(MAX_TABLE_ROWS).max(1);
-        let (mut shown, mut has_df, mut has_band, mut at) = (Vec::new(), false, false, 0);
-        let _ = sweep.for_each_chunk(false, |rows| {
-            for r in rows {
+        let parts = sweep.map_chunks(|first, rows| {
+            let mut shown = Vec::new();
+            let (mut has_df, mut has_band) = (false, false);
+            for (j, r) in rows.iter().enumerate() {
                 has_df |= r.amax_df.is_some() || r.lock_in.is_some();
                 has_band |= r.amax_low.is_some() || r.amax_high.is_some();
+                let at = first + j;
                 if at % step == 0 || at + 1 == n {
                     shown.push(r.clone());
                 }
-                at += 1;
             }
-            Ok::<(), std::convert::Infallible>(())
+            (shown, has_df, has_band)
         });
+        let (mut shown, mut has_df, mut has_band) = (Vec::new(), false, false);
+        for (s, df, band) in parts {
+            shown.extend(s);
+            has_df |= df;
+            has_band |= band;
+        }
         let _ = writeln!(
             out,
             "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))"

@@ -198,6 +198,30 @@ impl<'m> Sweeper<'m> {
         super::bands::apply_bands(&self.bands, out);
     }
 
+    /// `map` of every run of `chunk` consecutive rows of `scruton` (with the index of its
+    /// first row), in order; the runs are computed and mapped on the threads of the pool,
+    /// each into a buffer of its own that stays in cache (a sweep whose rows are only
+    /// looked at, not kept, never holds more than a few runs).
+    pub fn map_chunks<T: Send>(
+        &self,
+        scruton: &[f64],
+        chunk: usize,
+        map: impl Fn(usize, &[SectionalRow]) -> T + Sync,
+    ) -> Vec<T> {
+        let chunk = chunk.max(1);
+        scruton
+            .par_chunks(chunk)
+            .enumerate()
+            .map_init(Vec::new, |buf: &mut Vec<SectionalRow>, (k, c)| {
+                buf.clear();
+                let mut cursor = self.env.as_ref().map(|s| s.cursor());
+                buf.extend(c.iter().map(|&sc| self.row(sc, cursor.as_mut())));
+                super::bands::apply_bands(&self.bands, buf);
+                map(k * chunk, buf)
+            })
+            .collect()
+    }
+
     /// The rows of `scruton`.
     pub fn rows(&self, scruton: &[f64]) -> Vec<SectionalRow> {
         let mut out = Vec::new();
