@@ -141,6 +141,52 @@ impl<'a> SectionalRows<'a> {
         out
     }
 
+    /// [`Self::map_chunks`] a wave of [`SWEEP_CHUNK`] rows at a time, each wave's results
+    /// handed to `sink` in order while the pool maps the next wave (for a reader that does
+    /// real work with every row and must see them in order, as the JSON writer).
+    pub fn map_waves<T: Send, E>(
+        &self,
+        map: impl Fn(usize, &[SectionalRow]) -> T + Sync,
+        mut sink: impl FnMut(Vec<T>) -> Result<(), E>,
+    ) -> Result<Counts, E> {
+        let st = &self.0;
+        let sweeper = &st.sweeper;
+        let map = &map;
+        let wave = |k: usize, c: &[f64]| -> Vec<(T, Counts)> {
+            sweeper.map_chunks(c, MAP_CHUNK, |i, rows| {
+                let mut n = Counts::default();
+                n.add(rows);
+                (map(k * SWEEP_CHUNK + i, rows), n)
+            })
+        };
+        let mut counts = Counts::default();
+        let mut waves = st.scruton.chunks(SWEEP_CHUNK).enumerate();
+        let mut cur = waves.next().map(|(k, c)| wave(k, c));
+        while let Some(done) = cur.take() {
+            let ahead = waves.next();
+            let mut next = None;
+            let mut result = Ok(());
+            rayon::in_place_scope(|s| {
+                if let Some((k, c)) = ahead {
+                    let next = &mut next;
+                    s.spawn(move |_| *next = Some(wave(k, c)));
+                }
+                let mut items = Vec::with_capacity(done.len());
+                for (t, n) in done {
+                    counts.rows += n.rows;
+                    counts.extrapolated += n.extrapolated;
+                    counts.unbounded += n.unbounded;
+                    items.push(t);
+                }
+                result = sink(items);
+            });
+            result?;
+            cur = next;
+        }
+        let _ = st.counts.set(counts);
+        Ok(counts)
+    }
+
     /// Every row, computed once and kept.
     pub fn rows(&self) -> &[SectionalRow] {
         let st = &self.0;

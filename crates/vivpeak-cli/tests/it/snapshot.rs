@@ -77,3 +77,39 @@ fn every_bundled_examples_json_matches_its_snapshot() {
         failures.join("\n")
     );
 }
+
+/// `vivpeak run --json` writes the report field by field and its sweep in parallel pieces;
+/// its bytes must be those of serde's derived `Serialize` of the same report, on every
+/// example and on a sweep long enough for several chunks and pieces, with the DF model's
+/// lock-in states, bands-free.
+#[test]
+fn the_streamed_json_is_the_derived_json_byte_for_byte() {
+    let d = crate::util::Dir::new();
+    let family = crate::util::root().join("examples/synthetic-b4/family.csv");
+    d.write(
+        "long.toml",
+        &format!(
+            "[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = {:?}\n[sectional]\nscruton = {{ from = 0.5, to = 60.0, count = 40000 }}\n",
+            family.display().to_string()
+        ),
+    );
+    let mut cases: Vec<std::path::PathBuf> = EXAMPLES
+        .iter()
+        .map(|e| crate::util::root().join(format!("examples/{e}/case.toml")))
+        .collect();
+    cases.push(d.path("long.toml"));
+    for path in cases {
+        let case = vivpeak_cli::case::Case::load(&path).unwrap();
+        let models = vivpeak_cli::run::models(&case).unwrap();
+        let report = vivpeak_cli::run::run_with(&case, &models).unwrap();
+        let derived = serde_json::to_vec(&report).unwrap();
+        let report = vivpeak_cli::run::run_with(&case, &models).unwrap();
+        let mut streamed = Vec::new();
+        vivpeak_cli::output::json::write(&mut streamed, &report).unwrap();
+        assert!(
+            derived == streamed,
+            "{}: the streamed JSON differs from the derived one",
+            path.display()
+        );
+    }
+}
