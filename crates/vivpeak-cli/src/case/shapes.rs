@@ -175,6 +175,25 @@ pub fn key_name(path: &str) -> String {
 /// `y`?", "must be \"a\", \"b\" or \"c\", got \"x\"".
 pub fn reword(message: &str) -> String {
     let message = message.replace("missing field", "missing key");
+    // "invalid type: string \"long\", expected f64"
+    if let Some(got) = message
+        .strip_prefix("invalid type: ")
+        .and_then(|m| m.strip_suffix(", expected f64"))
+    {
+        return format!("must be a finite number, got {got}");
+    }
+    if let Some(got) = message
+        .strip_prefix("invalid type: ")
+        .and_then(|m| m.strip_suffix(", expected i64"))
+    {
+        return format!("must be a whole number, got {got}");
+    }
+    if let Some(got) = message
+        .strip_prefix("invalid type: ")
+        .and_then(|m| m.strip_suffix(", expected a boolean"))
+    {
+        return format!("must be true or false, got {got}");
+    }
     if let Some(rest) = message.strip_prefix("unknown variant `") {
         if let Some((got, tail)) = rest.split_once('`') {
             let allowed: Vec<String> = tail

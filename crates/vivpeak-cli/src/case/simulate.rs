@@ -23,29 +23,29 @@ pub const MAX_ROWS: f64 = 2e7;
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RawSimulate {
-    pub(super) scruton: Option<Spanned<toml::Value>>,
-    pub(super) mode: Option<Spanned<toml::Value>>,
-    pub(super) damping: Option<Spanned<toml::Value>>,
-    pub(super) mass: Option<Spanned<toml::Value>>,
-    pub(super) omega: Option<Spanned<toml::Value>>,
-    pub(super) frequency: Option<Spanned<toml::Value>>,
-    pub(super) initial_amplitude: Spanned<toml::Value>,
-    pub(super) duration: Spanned<toml::Value>,
-    pub(super) dt: Option<Spanned<toml::Value>>,
-    pub(super) model: Option<Spanned<toml::Value>>,
-    pub(super) outside: Option<Spanned<toml::Value>>,
-    pub(super) output_interval: Option<Spanned<toml::Value>>,
-    pub(super) noise: Option<Spanned<toml::Value>>,
-    pub(super) lift: Option<Spanned<toml::Value>>,
-    pub(super) lift_phase: Option<Spanned<toml::Value>>,
-    pub(super) wind_speed: Option<Spanned<toml::Value>>,
-    pub(super) ur: Option<Spanned<toml::Value>>,
-    pub(super) h4: Option<Spanned<toml::Value>>,
-    pub(super) buffeting: Option<Spanned<toml::Value>>,
-    pub(super) buffeting_time: Option<Spanned<toml::Value>>,
-    pub(super) seed: Option<Spanned<toml::Value>>,
-    pub(super) check: Option<Spanned<toml::Value>>,
-    pub(super) kernel: Option<Spanned<toml::Value>>,
+    pub(super) scruton: Option<Spanned<f64>>,
+    pub(super) mode: Option<Spanned<String>>,
+    pub(super) damping: Option<Spanned<f64>>,
+    pub(super) mass: Option<Spanned<f64>>,
+    pub(super) omega: Option<Spanned<f64>>,
+    pub(super) frequency: Option<Spanned<f64>>,
+    pub(super) initial_amplitude: Spanned<f64>,
+    pub(super) duration: Spanned<f64>,
+    pub(super) dt: Option<Spanned<f64>>,
+    pub(super) model: Option<Spanned<String>>,
+    pub(super) outside: Option<Spanned<String>>,
+    pub(super) output_interval: Option<Spanned<f64>>,
+    pub(super) noise: Option<Spanned<f64>>,
+    pub(super) lift: Option<Spanned<f64>>,
+    pub(super) lift_phase: Option<Spanned<f64>>,
+    pub(super) wind_speed: Option<Spanned<f64>>,
+    pub(super) ur: Option<Spanned<f64>>,
+    pub(super) h4: Option<Spanned<f64>>,
+    pub(super) buffeting: Option<Spanned<f64>>,
+    pub(super) buffeting_time: Option<Spanned<f64>>,
+    pub(super) seed: Option<Spanned<i64>>,
+    pub(super) check: Option<Spanned<bool>>,
+    pub(super) kernel: Option<Spanned<String>>,
 }
 
 /// The `kernel` key as written: accepted and ignored. It chose how Eq. 12 was evaluated in
@@ -129,10 +129,10 @@ pub struct SimulateSpec {
     pub mode: Option<mode::SimMode>,
 }
 
-pub(super) fn number(src: &Source, v: &Spanned<toml::Value>, key: &str) -> Result<f64, InputError> {
-    match v.get_ref() {
-        toml::Value::Float(f) if f.is_finite() => Ok(*f),
-        toml::Value::Integer(i) => Ok(*i as f64),
+pub(super) fn number(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
+    // (serde has checked that it is a number: TOML also has inf and nan.)
+    match *v.get_ref() {
+        x if x.is_finite() => Ok(x),
         other => Err(src.error(
             Some(v.span()),
             key,
@@ -143,7 +143,7 @@ pub(super) fn number(src: &Source, v: &Spanned<toml::Value>, key: &str) -> Resul
 
 fn check(
     src: &Source,
-    v: &Spanned<toml::Value>,
+    v: &Spanned<f64>,
     key: &str,
     ok: impl Fn(f64) -> bool,
     need: &str,
@@ -157,17 +157,12 @@ fn check(
 }
 
 pub(super) fn text<'a>(
-    src: &Source,
-    v: &'a Spanned<toml::Value>,
-    key: &str,
+    _src: &Source,
+    v: &'a Spanned<String>,
+    _key: &str,
 ) -> Result<&'a str, InputError> {
-    v.get_ref().as_str().ok_or_else(|| {
-        src.error(
-            Some(v.span()),
-            key,
-            format!("must be a string, got {}", v.get_ref()),
-        )
-    })
+    // (serde has checked that it is a string.)
+    Ok(v.get_ref().as_str())
 }
 
 /// Validates `[simulate]` (`raw`) of a case whose air and section are known.
@@ -179,10 +174,10 @@ pub fn validate(
     bridge: Option<&crate::case::bridge::Bridge>,
 ) -> Result<SimulateSpec, InputError> {
     let key = |k: &str| format!("[simulate] {k}");
-    let positive = |v: &Spanned<toml::Value>, k: &str| {
+    let positive = |v: &Spanned<f64>, k: &str| {
         check(src, v, &key(k), |x| x > 0.0, "must be a positive number")
     };
-    let non_negative = |v: &Spanned<toml::Value>, k: &str| {
+    let non_negative = |v: &Spanned<f64>, k: &str| {
         check(src, v, &key(k), |x| x >= 0.0, "must be zero or positive")
     };
     // Sectional (scruton) or one mode of the bridge (mode + damping).
@@ -429,27 +424,21 @@ pub fn validate(
     }
     let seed = match &raw.seed {
         None => 0,
-        Some(v) => match v.get_ref() {
-            toml::Value::Integer(i) if *i >= 0 => *i as u64,
-            other => {
+        Some(v) => match u64::try_from(*v.get_ref()) {
+            Ok(i) => i,
+            Err(_) => {
                 return Err(src.error(
                     Some(v.span()),
                     &key("seed"),
-                    format!("must be a whole number, zero or positive, got {other}"),
+                    format!(
+                        "must be a whole number, zero or positive, got {}",
+                        v.get_ref()
+                    ),
                 ))
             }
         },
     };
-    let check = match &raw.check {
-        None => false,
-        Some(v) => v.get_ref().as_bool().ok_or_else(|| {
-            src.error(
-                Some(v.span()),
-                &key("check"),
-                format!("must be true or false, got {}", v.get_ref()),
-            )
-        })?,
-    };
+    let check = raw.check.as_ref().is_some_and(|v| *v.get_ref());
     let kernel = match &raw.kernel {
         None => KernelChoice::Auto,
         Some(v) => match text(src, v, &key("kernel"))?.trim() {

@@ -105,7 +105,7 @@ pub(super) fn validate_mode(
         ));
     };
     // The mode's own ω and m_eq; the keys of [simulate], when given, only have to agree.
-    let agree = |v: &Option<Spanned<toml::Value>>, k: &str, scale: f64, want: f64, unit: &str| {
+    let agree = |v: &Option<Spanned<f64>>, k: &str, scale: f64, want: f64, unit: &str| {
         let Some(v) = v else { return Ok(()) };
         let x = number(src, v, &key(k))? * scale;
         if (x - want).abs() <= AGREE * want.abs() {
@@ -134,7 +134,7 @@ pub(super) fn validate_mode(
     )?;
     // Every other key is validated as for a section of mass m_eq, frequency ω and the
     // mode's Scruton number (values placed at the `mode` key, for the line of any error).
-    let at = |x: f64| Some(Spanned::new(m.span(), toml::Value::Float(x)));
+    let at = |x: f64| Some(Spanned::new(m.span(), x));
     let mut r = raw.clone();
     r.mode = None;
     r.damping = None;

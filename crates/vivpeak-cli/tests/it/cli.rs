@@ -304,7 +304,7 @@ fn bad_cases() -> Vec<Bad> {
             what: "wrong type",
             file: "case.toml",
             text: b"[section]\nwidth = \"wide\"\ndepth = 0.075\n[aero]\npeaks = \"peaks.csv\"\n",
-            expect: &["case.toml", "line 2", "[section] width", "invalid type"],
+            expect: &["case.toml", "line 2", "[section] width", "must be a finite number, got string"],
         },
         Bad {
             what: "unknown fit",
