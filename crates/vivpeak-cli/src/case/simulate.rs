@@ -156,15 +156,6 @@ fn check(
     }
 }
 
-pub(super) fn text<'a>(
-    _src: &Source,
-    v: &'a Spanned<String>,
-    _key: &str,
-) -> Result<&'a str, InputError> {
-    // (serde has checked that it is a string.)
-    Ok(v.get_ref().as_str())
-}
-
 /// Validates `[simulate]` (`raw`) of a case whose air and section are known.
 pub fn validate(
     src: &Source,
@@ -263,7 +254,7 @@ pub fn validate(
     let model = match &raw.model {
         None => ModelChoice::Default,
         Some(m) => {
-            let s = text(src, m, &key("model"))?.trim();
+            let s = m.get_ref().as_str().trim();
             match s {
                 "envelope" => ModelChoice::Envelope,
                 "vdp" => ModelChoice::VanDerPol,
@@ -283,7 +274,7 @@ pub fn validate(
     };
     let outside = match &raw.outside {
         None => Outside::Stop,
-        Some(v) => match text(src, v, &key("outside"))? {
+        Some(v) => match v.get_ref().as_str() {
             "stop" => Outside::Stop,
             "hold" => Outside::Hold,
             other => {
@@ -441,7 +432,7 @@ pub fn validate(
     let check = raw.check.as_ref().is_some_and(|v| *v.get_ref());
     let kernel = match &raw.kernel {
         None => KernelChoice::Auto,
-        Some(v) => match text(src, v, &key("kernel"))?.trim() {
+        Some(v) => match v.get_ref().as_str().trim() {
             "auto" => KernelChoice::Auto,
             "tabulated" => KernelChoice::Tabulated,
             "exact" => KernelChoice::Exact,

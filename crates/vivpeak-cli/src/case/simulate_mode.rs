@@ -16,7 +16,7 @@
 //! The simulation itself is the library's ([`vivpeak::simulate::study`], with a
 //! [`vivpeak::simulate::study::Mode`]); this module finds the mode and checks the keys.
 
-use super::simulate::{number, text, validate, RawSimulate, SimulateSpec};
+use super::simulate::{number, validate, RawSimulate, SimulateSpec};
 use crate::case::bridge::{Bridge, BridgeMode};
 use crate::diag::{did_you_mean, InputError, Source};
 use toml::Spanned;
@@ -59,7 +59,7 @@ pub(super) fn validate_mode(
 ) -> Result<SimulateSpec, InputError> {
     let key = |k: &str| format!("[simulate] {k}");
     let m = raw.mode.as_ref().expect("called with a mode");
-    let name = text(src, m, &key("mode"))?.trim().to_string();
+    let name = m.get_ref().as_str().trim().to_string();
     if name.is_empty() {
         return Err(src.error(
             Some(m.span()),
