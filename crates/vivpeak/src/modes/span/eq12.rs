@@ -19,7 +19,7 @@ impl<'m> SpanAverage<&'m Envelope> {
             // its points (around the kinks' images) need few of them.
             ev.at(a, if need[1] { 0 } else { held.first_free_node(a) });
             if need[0] {
-                out[0] = held.nodes_average_with(a, &mut ev);
+                out[0] = held.nodes_average_with(a, &ev);
             }
             if need[1] {
                 out[1] = ev.sum();
@@ -57,45 +57,22 @@ impl<'m> SpanAverage<&'m Envelope> {
 
     /// `nodes_average` of the held table, with the model's values at the nodes taken from
     /// `ev` (evaluated at the same a, from at most [`Self::first_free_node`] on).
-    pub(super) fn nodes_average_with(&self, a: f64, ev: &mut EnvelopeNodes) -> (f64, f64) {
+    pub(super) fn nodes_average_with(&self, a: f64, ev: &EnvelopeNodes) -> (f64, f64) {
         let Some((lo, h_lo)) = self.hold else {
             return ev.sum();
         };
         if a <= 0.0 {
             return (h_lo, 0.0);
         }
-        // As `held_average`, with Eq. 12 at the points of the bin that straddles the kink
-        // (hundreds, where |φ| clusters near the antinode) evaluated in one vectorised pass
-        // instead of point by point: a third of a bridge's Eq. 12 tables went there.
-        let (mut h, mut d) = (0.0, 0.0);
-        let t = lo / a;
-        let first = self.bins.partition_point(|b| b.hi < t);
-        let mut held = self.held_weight[first];
-        let mut upper = first;
-        if let Some(b) = self.bins.get(first).filter(|b| b.lo < t) {
-            upper += 1;
-            let (s, w) = (&self.raw.0[b.start..b.end], &self.raw.1[b.start..b.end]);
-            // The points are sorted by s: those below the kink are held.
-            let k = s.partition_point(|&x| x < t);
-            held += w[..k].iter().sum::<f64>();
-            let (sh, sd) = ev.at_points(a, &s[k..], &w[k..]);
-            h += sh;
-            d += sd;
-        }
-        if let Some(b) = self.bins.get(upper) {
-            for n in b.nodes.0..self.nodes.len() {
-                let (s, w) = self.nodes[n];
-                let (hv, dv) = if a * s < lo {
-                    (h_lo, 0.0)
-                } else {
-                    (ev.h[n], ev.d[n])
-                };
-                h += w * hv;
-                d += w * s * dv;
-            }
-        }
-        h += held * h_lo;
-        (h, d)
+        // Eq. 12 at the points of the bin that straddles the kink (hundreds, where |φ|
+        // clusters near the antinode) in one vectorised pass, not point by point.
+        self.held_average(
+            a,
+            lo,
+            h_lo,
+            |n, _| (ev.h[n], ev.d[n]),
+            |s, w| ev.at_points(a, s, w),
+        )
     }
 }
 
@@ -111,9 +88,6 @@ pub(super) struct EnvelopeNodes {
     pub(super) h: Vec<f64>,
     pub(super) d: Vec<f64>,
     pub(super) plain: (f64, f64),
-    /// Scratch for [`Self::at_points`].
-    point_h: Vec<f64>,
-    point_d: Vec<f64>,
 }
 
 impl EnvelopeNodes {
@@ -128,8 +102,6 @@ impl EnvelopeNodes {
             h: vec![0.0; n],
             d: vec![0.0; n],
             plain: (0.0, 0.0),
-            point_h: Vec::new(),
-            point_d: Vec::new(),
         }
     }
 
@@ -171,17 +143,18 @@ impl EnvelopeNodes {
     }
 
     /// Σ W H(a s) and Σ W s H'(a s) over the points (s, W) given (not the nodes), at a.
-    pub(super) fn at_points(&mut self, a: f64, s: &[f64], w: &[f64]) -> (f64, f64) {
-        let (hb, db) = (&mut self.point_h, &mut self.point_d);
-        hb.clear();
-        hb.resize(s.len(), self.p0);
-        db.clear();
-        db.resize(s.len(), 0.0);
-        crate::simd::add_exponential_terms(a, &self.terms, s, hb, db);
+    pub(super) fn at_points(&self, a: f64, s: &[f64], w: &[f64]) -> (f64, f64) {
+        // A block at a time on the stack.
+        const BLOCK: usize = 64;
         let (mut sh, mut sd) = (0.0, 0.0);
-        for i in 0..s.len() {
-            sh += w[i] * hb[i];
-            sd += w[i] * s[i] * db[i];
+        for (s, w) in s.chunks(BLOCK).zip(w.chunks(BLOCK)) {
+            let n = s.len();
+            let (mut hb, mut db) = ([self.p0; BLOCK], [0.0; BLOCK]);
+            crate::simd::add_exponential_terms(a, &self.terms, s, &mut hb[..n], &mut db[..n]);
+            for i in 0..n {
+                sh += w[i] * hb[i];
+                sd += w[i] * s[i] * db[i];
+            }
         }
         (sh, sd)
     }

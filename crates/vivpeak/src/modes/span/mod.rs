@@ -255,13 +255,30 @@ impl<M: AeroDamping> SpanAverage<M> {
         }
     }
 
+    /// Σ W H(a s), Σ W s H'(a s) over the points (s, W), H held below its kink.
+    fn points_average(&self, a: f64, s: &[f64], w: &[f64]) -> (f64, f64) {
+        let (mut h, mut d) = (0.0, 0.0);
+        for (&s, &w) in s.iter().zip(w) {
+            let (hv, dv) = self.held(a * s);
+            h += w * hv;
+            d += w * s * dv;
+        }
+        (h, d)
+    }
+
     fn nodes_average(&self, a: f64) -> (f64, f64) {
         match self.hold {
             Some((lo, h_lo)) if !self.raw.0.is_empty() => {
                 if a <= 0.0 {
                     return (h_lo, 0.0);
                 }
-                self.held_average(a, lo, h_lo, |_, s| self.model.h1_and_slope(a * s))
+                self.held_average(
+                    a,
+                    lo,
+                    h_lo,
+                    |_, s| self.model.h1_and_slope(a * s),
+                    |s, w| self.points_average(a, s, w),
+                )
             }
             _ => {
                 let (mut h, mut d) = (0.0, 0.0);
@@ -276,16 +293,18 @@ impl<M: AeroDamping> SpanAverage<M> {
     }
 
     /// H̄ and dH̄/da at a > 0 under the hold rule (kink at local amplitude `lo`, value
-    /// `h_lo` below it), with the model's value and slope at node n (value s) from `node`.
+    /// `h_lo` below it), with the model's value and slope at node n (value s) from `node`,
+    /// and Σ W H(a s), Σ W s H'(a s) over given points (s, W) from `points`.
     /// The bins are sorted and disjoint: those wholly below the kink s = lo/a come first
-    /// (held whole), then at most one across it (summed point by point), then those above
-    /// it (their nodes, in order). The sums run in the order of a bin-by-bin loop.
+    /// (held whole), then at most one across it (its points below the kink held, those
+    /// above summed by `points`), then those above it (their nodes, in order).
     fn held_average(
         &self,
         a: f64,
         lo: f64,
         h_lo: f64,
         node: impl Fn(usize, f64) -> (f64, f64),
+        points: impl Fn(&[f64], &[f64]) -> (f64, f64),
     ) -> (f64, f64) {
         let (mut h, mut d) = (0.0, 0.0);
         let t = lo / a;
@@ -294,16 +313,13 @@ impl<M: AeroDamping> SpanAverage<M> {
         let mut upper = first;
         if let Some(b) = self.bins.get(first).filter(|b| b.lo < t) {
             upper += 1;
-            for k in b.start..b.end {
-                let s = self.raw.0[k];
-                if s < t {
-                    held += self.raw.1[k];
-                } else {
-                    let (hv, dv) = self.held(a * s);
-                    h += self.raw.1[k] * hv;
-                    d += self.raw.1[k] * s * dv;
-                }
-            }
+            let (s, w) = (&self.raw.0[b.start..b.end], &self.raw.1[b.start..b.end]);
+            // The points are sorted by s: those below the kink are held.
+            let k = s.partition_point(|&x| x < t);
+            held += w[..k].iter().sum::<f64>();
+            let (sh, sd) = points(&s[k..], &w[k..]);
+            h += sh;
+            d += sd;
         }
         if let Some(b) = self.bins.get(upper) {
             for n in b.nodes.0..self.nodes.len() {
