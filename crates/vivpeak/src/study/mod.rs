@@ -71,3 +71,6 @@ pub fn tail_name(t: Tail) -> &'static str {
         Tail::Unbounded => "unbounded",
     }
 }
+
+#[cfg(test)]
+mod tests;
