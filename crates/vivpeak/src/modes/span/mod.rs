@@ -228,7 +228,7 @@ impl<M: AeroDamping> SpanAverage<M> {
     /// The same table with its model replaced by `f(model)`, which must be the same function
     /// of A (e.g. the model wrapped in [`crate::aero::EnvelopeModel`]): the table is kept,
     /// and the new model serves the evaluations beyond it.
-    pub fn map_model<N: AeroDamping>(self, f: impl FnOnce(M) -> N) -> SpanAverage<N> {
+    pub(crate) fn map_model<N: AeroDamping>(self, f: impl FnOnce(M) -> N) -> SpanAverage<N> {
         SpanAverage {
             model: f(self.model),
             hold: self.hold,
@@ -533,7 +533,7 @@ impl<'m> SpanAverage<&'m EnvelopeModel> {
     /// ([`SpanAverage::envelope_pair`]); without one, (as it is, `None`). For the boundary of
     /// the data (`fit = "none"`): one table by the exact moment sums, held below its first
     /// amplitude as every tabulated model is, and `None`.
-    pub fn of_envelope_model(
+    pub(crate) fn of_envelope_model(
         model: &'m EnvelopeModel,
         lo: Option<f64>,
         dist: &SpanDistribution,
@@ -557,7 +557,7 @@ impl<'m> SpanAverage<&'m EnvelopeModel> {
 impl SpanAverage<UpperEnvelope> {
     /// The span average of the exact upper boundary of a family (exact moment sums where
     /// the boundary is covered everywhere, the reduced rule otherwise).
-    pub fn of_upper_envelope(env: UpperEnvelope, dist: &SpanDistribution) -> Self {
+    pub(crate) fn of_upper_envelope(env: UpperEnvelope, dist: &SpanDistribution) -> Self {
         match PiecewiseCubic::from_upper_envelope(&env) {
             Some(c) => Self::with_cubic(env, c, dist),
             None => Self::new(env, dist),

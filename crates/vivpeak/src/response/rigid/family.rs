@@ -22,7 +22,7 @@ pub struct LockIn {
 /// no peak is positive. The solvers are visited by decreasing `SteadySolver::peak_bound`,
 /// and once the bound falls below the best peak so far the rest are skipped unsolved (most
 /// curves' roots were solved only to lose the maximum).
-pub fn largest_peak<M: AeroDamping>(
+pub(crate) fn largest_peak<M: AeroDamping>(
     solvers: &[SteadySolver<M>],
     level: f64,
 ) -> Option<(usize, Peak)> {

@@ -9,9 +9,8 @@ mod solver;
 #[cfg(test)]
 mod tests;
 
-pub use family::{
-    describing_function, family_solvers, largest_peak, DescribingFunctionResult, LockIn,
-};
+pub(crate) use family::largest_peak;
+pub use family::{describing_function, family_solvers, DescribingFunctionResult, LockIn};
 pub use solver::{Cursor, SteadySolver};
 
 use smallvec::SmallVec;
