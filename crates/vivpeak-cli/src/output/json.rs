@@ -110,14 +110,15 @@ fn field<W: Write>(w: &mut W, first: bool, key: &str, value: &impl Serialize) ->
     serde_json::to_writer(&mut *w, value).map_err(io::Error::from)
 }
 
-/// `rows` as `,{row},{row}…`.
-fn encode(rows: &[SectionalRow]) -> io::Result<Vec<u8>> {
-    let mut buf = Vec::with_capacity(300 * rows.len());
+/// `rows` as `,{row},{row}…`, into `buf` (cleared first).
+fn encode(rows: &[SectionalRow], mut buf: Vec<u8>) -> Vec<u8> {
+    buf.clear();
+    buf.reserve(300 * rows.len());
     for r in rows {
         buf.push(b',');
         row(&mut buf, r);
     }
-    Ok(buf)
+    buf
 }
 
 /// Writes `report` to `w` as compact JSON (no newline after it).
@@ -133,15 +134,26 @@ pub fn write<W: Write>(w: &mut W, report: &Report) -> io::Result<()> {
         Some(sweep) => {
             w.write_all(b"[")?;
             let mut first = true;
+            // The buffers go back to a pool once written: new ones for every run of rows
+            // were fresh pages to fault in, 5 000 of them for 10^5 rows.
+            let pool: std::sync::Mutex<Vec<Vec<u8>>> = std::sync::Mutex::new(Vec::new());
+            let take = || {
+                pool.lock()
+                    .ok()
+                    .and_then(|mut p| p.pop())
+                    .unwrap_or_default()
+            };
             sweep.map_waves(
-                |_, rows| encode(rows),
+                |_, rows| encode(rows, take()),
                 |bufs| {
                     for buf in bufs {
-                        let buf = buf?;
                         // The first row of all has no comma before it.
                         let skip = usize::from(first && !buf.is_empty());
                         first &= buf.is_empty();
                         w.write_all(&buf[skip..])?;
+                        if let Ok(mut p) = pool.lock() {
+                            p.push(buf);
+                        }
                     }
                     Ok::<(), io::Error>(())
                 },
