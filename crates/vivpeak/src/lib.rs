@@ -47,3 +47,8 @@ pub mod study;
 pub mod testing;
 
 pub use error::{Error, Result};
+
+/// The README's Rust example, compiled and run as a doctest so that it stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
