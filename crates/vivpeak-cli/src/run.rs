@@ -68,12 +68,8 @@ impl<'a> SectionalRows<'a> {
     }
 
     /// Calls `f` with consecutive chunks of the rows, in order, and returns their counts.
-    /// With `ahead`, the pool computes each next chunk while `f` reads the current one (for a
-    /// reader that does real work, as serde writing JSON; for a light one the hand-overs
-    /// cost more than they hide).
     pub fn for_each_chunk<E>(
         &self,
-        ahead: bool,
         mut f: impl FnMut(&[SectionalRow]) -> Result<(), E>,
     ) -> Result<Counts, E> {
         let st = &self.0;
@@ -81,36 +77,12 @@ impl<'a> SectionalRows<'a> {
         if let Some(rows) = st.rows.get() {
             counts.add(rows);
             f(rows)?;
-        } else if !ahead {
+        } else {
             let mut buf = Vec::new();
             for chunk in st.scruton.chunks(SWEEP_CHUNK) {
                 st.sweeper.rows_into(chunk, &mut buf);
                 counts.add(&buf);
                 f(&buf)?;
-            }
-        } else {
-            // A pipeline: while `f` reads one chunk here, the pool computes the next one.
-            let sweeper = &st.sweeper;
-            let mut chunks = st.scruton.chunks(SWEEP_CHUNK);
-            let (mut cur, mut next) = (Vec::new(), Vec::new());
-            if let Some(c) = chunks.next() {
-                sweeper.rows_into(c, &mut cur);
-            }
-            while !cur.is_empty() {
-                let ahead = chunks.next();
-                let mut result = Ok(());
-                rayon::in_place_scope(|s| {
-                    if let Some(c) = ahead {
-                        let next = &mut next;
-                        s.spawn(move |_| sweeper.rows_into(c, next));
-                    } else {
-                        next.clear();
-                    }
-                    counts.add(&cur);
-                    result = f(&cur);
-                });
-                result?;
-                std::mem::swap(&mut cur, &mut next);
             }
         }
         let _ = st.counts.set(counts);
@@ -121,23 +93,15 @@ impl<'a> SectionalRows<'a> {
     /// the runs computed and mapped side by side on the pool's threads in cache-sized
     /// pieces: for a reader that looks at every row but keeps few (the text tables).
     pub fn map_chunks<T: Send>(&self, map: impl Fn(usize, &[SectionalRow]) -> T + Sync) -> Vec<T> {
-        let st = &self.0;
-        let out: Vec<(T, Counts)> = st.sweeper.map_chunks(st.scruton, MAP_CHUNK, |i, rows| {
-            let mut c = Counts::default();
-            c.add(rows);
-            (map(i, rows), c)
-        });
         let mut counts = Counts::default();
-        let out = out
+        let out = map_runs(&self.0.sweeper, self.0.scruton, 0, &map)
             .into_iter()
             .map(|(t, c)| {
-                counts.rows += c.rows;
-                counts.extrapolated += c.extrapolated;
-                counts.unbounded += c.unbounded;
+                counts.merge(c);
                 t
             })
             .collect();
-        let _ = st.counts.set(counts);
+        let _ = self.0.counts.set(counts);
         out
     }
 
@@ -149,18 +113,10 @@ impl<'a> SectionalRows<'a> {
         map: impl Fn(usize, &[SectionalRow]) -> T + Sync,
         mut sink: impl FnMut(Vec<T>) -> Result<(), E>,
     ) -> Result<Counts, E> {
-        let st = &self.0;
-        let sweeper = &st.sweeper;
-        let map = &map;
-        let wave = |k: usize, c: &[f64]| -> Vec<(T, Counts)> {
-            sweeper.map_chunks(c, MAP_CHUNK, |i, rows| {
-                let mut n = Counts::default();
-                n.add(rows);
-                (map(k * SWEEP_CHUNK + i, rows), n)
-            })
-        };
+        let sweeper = &self.0.sweeper;
+        let wave = |k: usize, c: &[f64]| map_runs(sweeper, c, k * SWEEP_CHUNK, &map);
         let mut counts = Counts::default();
-        let mut waves = st.scruton.chunks(SWEEP_CHUNK).enumerate();
+        let mut waves = self.0.scruton.chunks(SWEEP_CHUNK).enumerate();
         let mut cur = waves.next().map(|(k, c)| wave(k, c));
         while let Some(done) = cur.take() {
             let ahead = waves.next();
@@ -171,19 +127,19 @@ impl<'a> SectionalRows<'a> {
                     let next = &mut next;
                     s.spawn(move |_| *next = Some(wave(k, c)));
                 }
-                let mut items = Vec::with_capacity(done.len());
-                for (t, n) in done {
-                    counts.rows += n.rows;
-                    counts.extrapolated += n.extrapolated;
-                    counts.unbounded += n.unbounded;
-                    items.push(t);
-                }
+                let items = done
+                    .into_iter()
+                    .map(|(t, n)| {
+                        counts.merge(n);
+                        t
+                    })
+                    .collect();
                 result = sink(items);
             });
             result?;
             cur = next;
         }
-        let _ = st.counts.set(counts);
+        let _ = self.0.counts.set(counts);
         Ok(counts)
     }
 
@@ -192,9 +148,7 @@ impl<'a> SectionalRows<'a> {
         let st = &self.0;
         st.rows.get_or_init(|| {
             let rows = st.sweeper.rows(st.scruton);
-            let mut counts = Counts::default();
-            counts.add(&rows);
-            let _ = st.counts.set(counts);
+            let _ = st.counts.set(Counts::of(&rows));
             rows
         })
     }
@@ -203,7 +157,7 @@ impl<'a> SectionalRows<'a> {
     pub fn counts(&self) -> Counts {
         match self.0.counts.get() {
             Some(c) => *c,
-            None => match self.for_each_chunk(false, |_| Ok::<(), std::convert::Infallible>(())) {
+            None => match self.for_each_chunk(|_| Ok::<(), std::convert::Infallible>(())) {
                 Ok(c) => c,
                 Err(e) => match e {},
             },
@@ -216,12 +170,25 @@ impl<'a> SectionalRows<'a> {
     }
 }
 
+/// `map` of the runs of [`MAP_CHUNK`] rows of `scruton` (the part of the sweep from row
+/// `first` on), with each run's counts, computed side by side on the pool's threads.
+fn map_runs<T: Send>(
+    sweeper: &Sweeper,
+    scruton: &[f64],
+    first: usize,
+    map: &(impl Fn(usize, &[SectionalRow]) -> T + Sync),
+) -> Vec<(T, Counts)> {
+    sweeper.map_chunks(scruton, MAP_CHUNK, |i, rows| {
+        (map(first + i, rows), Counts::of(rows))
+    })
+}
+
 impl Serialize for SectionalRows<'_> {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let mut seq = s.serialize_seq(Some(self.len()))?;
-        self.for_each_chunk(true, |rows| {
-            rows.iter().try_for_each(|r| seq.serialize_element(r))
-        })?;
+        // (The report has read the rows whole for its figures by the time it writes
+        // results.json; `vivpeak run --json` has its own writer, `output::json`.)
+        self.for_each_chunk(|rows| rows.iter().try_for_each(|r| seq.serialize_element(r)))?;
         seq.end()
     }
 }

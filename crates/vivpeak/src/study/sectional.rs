@@ -121,11 +121,25 @@ pub struct Counts {
 }
 
 impl Counts {
+    /// The counts of `rows`.
+    pub fn of(rows: &[SectionalRow]) -> Counts {
+        Counts {
+            rows: rows.len(),
+            extrapolated: rows.iter().filter(|r| r.extrapolated).count(),
+            unbounded: rows.iter().filter(|r| r.tail == Tail::Unbounded).count(),
+        }
+    }
+
     /// Counts `rows` in.
     pub fn add(&mut self, rows: &[SectionalRow]) {
-        self.rows += rows.len();
-        self.extrapolated += rows.iter().filter(|r| r.extrapolated).count();
-        self.unbounded += rows.iter().filter(|r| r.tail == Tail::Unbounded).count();
+        self.merge(Counts::of(rows));
+    }
+
+    /// Adds the counts of other rows.
+    pub fn merge(&mut self, other: Counts) {
+        self.rows += other.rows;
+        self.extrapolated += other.extrapolated;
+        self.unbounded += other.unbounded;
     }
 }
 
@@ -275,8 +289,7 @@ impl<'m> Sweeper<'m> {
 pub fn sweep(models: &Models, section: &Section, scruton: &[f64]) -> crate::Result<Sweep> {
     let sweeper = Sweeper::new(models, section, scruton.len())?;
     let rows = sweeper.rows(scruton);
-    let mut counts = Counts::default();
-    counts.add(&rows);
+    let counts = Counts::of(&rows);
     Ok(Sweep {
         warnings: sweeper.warnings(&counts),
         rows,
