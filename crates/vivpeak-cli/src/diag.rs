@@ -40,6 +40,18 @@ impl Source<'_> {
             + 1
     }
 
+    /// Where `key` at `span` is, as messages begin: `file: line N: key`.
+    pub fn locate(&self, span: Option<Range<usize>>, key: &str) -> String {
+        match span {
+            Some(s) => format!(
+                "{}: line {}: {key}",
+                self.path.display(),
+                self.line_of(s.start)
+            ),
+            None => format!("{}: {key}", self.path.display()),
+        }
+    }
+
     /// An error at `span`, about `key`.
     pub fn error(
         &self,
@@ -47,14 +59,7 @@ impl Source<'_> {
         key: &str,
         problem: impl std::fmt::Display,
     ) -> InputError {
-        match span {
-            Some(s) => InputError(format!(
-                "{}: line {}: {key}: {problem}",
-                self.path.display(),
-                self.line_of(s.start)
-            )),
-            None => InputError(format!("{}: {key}: {problem}", self.path.display())),
-        }
+        InputError(format!("{}: {problem}", self.locate(span, key)))
     }
 }
 
@@ -82,6 +87,30 @@ pub fn finite(src: &Source, v: &toml::Spanned<f64>, key: &str) -> Result<f64, In
             Some(v.span()),
             key,
             format!("must be a finite number, got {x}"),
+        ))
+    }
+}
+
+/// The value of `v` if it is a whole number in `range`; else an error at its line naming
+/// `key`.
+pub fn whole(
+    src: &Source,
+    v: &toml::Spanned<i64>,
+    key: &str,
+    range: std::ops::RangeInclusive<i64>,
+) -> Result<i64, InputError> {
+    let n = *v.get_ref();
+    if range.contains(&n) {
+        Ok(n)
+    } else {
+        Err(src.error(
+            Some(v.span()),
+            key,
+            format!(
+                "must be a whole number from {} to {}, got {n}",
+                range.start(),
+                range.end()
+            ),
         ))
     }
 }

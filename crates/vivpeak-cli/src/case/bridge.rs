@@ -93,15 +93,7 @@ fn numbers(
 }
 
 fn count(src: &Source, v: &Spanned<i64>, key: &str, max: i64) -> Result<usize, InputError> {
-    let n = *v.get_ref();
-    if n < 1 || n > max {
-        return Err(src.error(
-            Some(v.span()),
-            key,
-            format!("must be a whole number from 1 to {max}, got {n}"),
-        ));
-    }
-    Ok(n as usize)
+    crate::diag::whole(src, v, key, 1..=max).map(|n| n as usize)
 }
 
 /// Validates `[bridge]`; shape files are read relative to `dir`.

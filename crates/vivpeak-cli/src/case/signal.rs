@@ -45,6 +45,7 @@ pub struct RawSignal {
 /// Largest bootstrap count accepted.
 pub const MAX_BOOTSTRAP: i64 = 100_000;
 
+/// `v` if given (a whole number in `range`), else `default`.
 fn count(
     src: &Source,
     v: &Option<Spanned<i64>>,
@@ -52,20 +53,8 @@ fn count(
     default: i64,
     range: std::ops::RangeInclusive<i64>,
 ) -> Result<i64, InputError> {
-    match v {
-        None => Ok(default),
-        Some(s) if range.contains(s.get_ref()) => Ok(*s.get_ref()),
-        Some(s) => Err(src.error(
-            Some(s.span()),
-            key,
-            format!(
-                "must be a whole number from {} to {}, got {}",
-                range.start(),
-                range.end(),
-                s.get_ref()
-            ),
-        )),
-    }
+    v.as_ref()
+        .map_or(Ok(default), |s| crate::diag::whole(src, s, key, range))
 }
 
 /// Maps a record error to a message naming the file and, for a sample, its line.
@@ -287,16 +276,8 @@ pub fn load_signals(
         };
         let path = dir.join(s.file.get_ref());
         let (t, record) = read_record(&path, "signal record")?;
-        out.still_air_at.push(
-            src.error(
-                s.still_air.as_ref().map(|x| x.span()),
-                &key("still_air"),
-                "",
-            )
-            .0
-            .trim_end_matches(": ")
-            .to_string(),
-        );
+        out.still_air_at
+            .push(src.locate(s.still_air.as_ref().map(|x| x.span()), &key("still_air")));
         out.tables.push(t);
         out.records.push(SignalRecord {
             name: s.file.get_ref().clone(),

@@ -2,7 +2,7 @@
 //! [`SimulateSpec`] and from it the library's [`Problem`].
 
 use super::simulate_mode as mode;
-use crate::diag::{InputError, Source};
+use crate::diag::{finite, InputError, Source};
 use serde::Deserialize;
 use toml::Spanned;
 use vivpeak::section::{damping_for_scruton, Air, Section, Structure};
@@ -129,18 +129,6 @@ pub struct SimulateSpec {
     pub mode: Option<mode::SimMode>,
 }
 
-pub(super) fn number(src: &Source, v: &Spanned<f64>, key: &str) -> Result<f64, InputError> {
-    // (serde has checked that it is a number: TOML also has inf and nan.)
-    match *v.get_ref() {
-        x if x.is_finite() => Ok(x),
-        other => Err(src.error(
-            Some(v.span()),
-            key,
-            format!("must be a finite number, got {other}"),
-        )),
-    }
-}
-
 fn check(
     src: &Source,
     v: &Spanned<f64>,
@@ -148,7 +136,7 @@ fn check(
     ok: impl Fn(f64) -> bool,
     need: &str,
 ) -> Result<f64, InputError> {
-    let x = number(src, v, key)?;
+    let x = finite(src, v, key)?;
     if ok(x) {
         Ok(x)
     } else {
@@ -327,9 +315,9 @@ pub fn validate(
         .unwrap_or(0.0);
     let lift = match (&raw.lift, &raw.lift_phase) {
         (Some(c), p) => Some((
-            number(src, c, &key("lift"))?,
+            finite(src, c, &key("lift"))?,
             p.as_ref()
-                .map(|p| number(src, p, &key("lift_phase")))
+                .map(|p| finite(src, p, &key("lift_phase")))
                 .transpose()?
                 .unwrap_or(0.0),
         )),
@@ -345,7 +333,7 @@ pub fn validate(
     let h4 = raw
         .h4
         .as_ref()
-        .map(|v| number(src, v, &key("h4")))
+        .map(|v| finite(src, v, &key("h4")))
         .transpose()?
         .unwrap_or(0.0);
     let ratio = air.density * section.depth * section.depth / mass;

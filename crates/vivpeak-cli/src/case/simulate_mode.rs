@@ -16,9 +16,9 @@
 //! The simulation itself is the library's ([`vivpeak::simulate::study`], with a
 //! [`vivpeak::simulate::study::Mode`]); this module finds the mode and checks the keys.
 
-use super::simulate::{number, validate, RawSimulate, SimulateSpec};
+use super::simulate::{validate, RawSimulate, SimulateSpec};
 use crate::case::bridge::{Bridge, BridgeMode};
-use crate::diag::{did_you_mean, InputError, Source};
+use crate::diag::{did_you_mean, finite, InputError, Source};
 use toml::Spanned;
 use vivpeak::section::{scruton, Air, Section};
 use vivpeak::simulate::study::Mode;
@@ -74,7 +74,7 @@ pub(super) fn validate_mode(
             "a mode needs `damping` (its damping ratio ξ0) as well",
         )
     })?;
-    let xi = number(src, d, &key("damping"))?;
+    let xi = finite(src, d, &key("damping"))?;
     if !(xi > 0.0 && xi < 1.0) {
         return Err(src.error(
             Some(d.span()),
@@ -107,7 +107,7 @@ pub(super) fn validate_mode(
     // The mode's own ω and m_eq; the keys of [simulate], when given, only have to agree.
     let agree = |v: &Option<Spanned<f64>>, k: &str, scale: f64, want: f64, unit: &str| {
         let Some(v) = v else { return Ok(()) };
-        let x = number(src, v, &key(k))? * scale;
+        let x = finite(src, v, &key(k))? * scale;
         if (x - want).abs() <= AGREE * want.abs() {
             Ok(())
         } else {
