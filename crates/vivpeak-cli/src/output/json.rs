@@ -4,7 +4,7 @@
 //! 1 024 rows that stay in cache ([`crate::run::SectionalRows::map_chunks`]), 16 384 rows
 //! at a time: a 10^5-value sweep is 28 MB of JSON, most of the run.
 //!
-//! A sectional row is written by [`row`], field by field with its keys as they are, its
+//! A sectional row is written by `row`, field by field with its keys as they are, its
 //! numbers by serde_json's own formatter: serde's derived path escaped every key of every
 //! row afresh, a third of the run.
 
