@@ -14,8 +14,8 @@ use std::cell::OnceCell;
 use std::rc::Rc;
 pub use vivpeak::study::Models;
 use vivpeak::study::{
-    sectional, BandRow, Comparison, Counts, EnvelopeSummary, IdentifiedRow, ModeRow, ModelsError,
-    PointRow, RecordRow, SectionalRow, Sweeper, VdpSummary,
+    sectional, verdict, BandRow, Comparison, Counts, EnvelopeSummary, IdentifiedRow, ModeRow,
+    ModelsError, PointRow, RecordRow, SectionalRow, SectionalVerdict, Sweeper, VdpSummary, Verdict,
 };
 
 /// Rows of a sweep computed at a time when it is streamed (about 3 MB of rows: a
@@ -65,6 +65,11 @@ impl<'a> SectionalRows<'a> {
     /// Whether there are none.
     pub fn is_empty(&self) -> bool {
         self.0.scruton.is_empty()
+    }
+
+    /// The Scruton numbers of the rows.
+    pub fn scruton(&self) -> &'a [f64] {
+        self.0.scruton
     }
 
     /// Calls `f` with consecutive chunks of the rows, in order, and returns their counts.
@@ -218,6 +223,34 @@ impl Serialize for Warnings<'_> {
     }
 }
 
+/// The verdict of a report ([`Verdict`]): the bridge's part known when it was computed,
+/// the sweep's once its rows are (counted as they stream past).
+#[derive(Debug, Clone)]
+pub struct ReportVerdict<'a> {
+    base: Verdict,
+    sweep: Option<(SectionalRows<'a>, Option<[f64; 2]>)>,
+}
+
+impl ReportVerdict<'_> {
+    /// The whole verdict (the sweep's rows computed if they have not been read yet).
+    pub fn get(&self) -> Verdict {
+        match &self.sweep {
+            None => self.base.clone(),
+            Some((rows, within)) => self.base.clone().with_sectional(SectionalVerdict::new(
+                &rows.counts(),
+                rows.scruton(),
+                *within,
+            )),
+        }
+    }
+}
+
+impl Serialize for ReportVerdict<'_> {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.get().serialize(s)
+    }
+}
+
 /// Everything `vivpeak run` computes.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report<'a> {
@@ -245,6 +278,9 @@ pub struct Report<'a> {
     pub envelope_band: Option<Vec<BandRow>>,
     /// Warnings for the user.
     pub warnings: Warnings<'a>,
+    /// The verdict: pass or fail, the governing mode and its damping, the rows beyond the
+    /// data (after every other key: the sweep's part is known once its rows are written).
+    pub verdict: ReportVerdict<'a>,
 }
 
 /// The data files the envelope points come from, for messages ("family.csv and peaks.csv").
@@ -344,6 +380,21 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
         }
         None => (None, None, None),
     };
+    let amplitude_range = models
+        .envelope_model()
+        .and_then(|e| vivpeak::aero::AeroDamping::data_range(e))
+        .map(|(lo, hi)| [lo, hi]);
+    let verdict = ReportVerdict {
+        base: Verdict::new(
+            modes.as_deref().unwrap_or_default(),
+            None,
+            section.depth,
+            amplitude_range,
+        ),
+        sweep: sectional
+            .clone()
+            .map(|s| (s, verdict::scruton_within_data(models, section))),
+    };
     Ok(Report {
         case: case.path.display().to_string(),
         section: [section.width, section.depth],
@@ -360,5 +411,6 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
             list: warnings,
             sweep: sweep_warnings,
         },
+        verdict,
     })
 }

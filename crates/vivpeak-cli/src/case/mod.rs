@@ -23,6 +23,8 @@ use vivpeak::study::AeroData;
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawCase {
+    title: Option<String>,
+    description: Option<String>,
     air: Option<RawAir>,
     section: Option<RawSection>,
     aero: Option<RawAero>,
@@ -104,11 +106,24 @@ pub struct Aero {
     pub signals: Option<signal::Signals>,
 }
 
+/// What a case says about itself, for the report's title and its echo of the inputs.
+#[derive(Debug, Clone, Default)]
+pub struct About {
+    /// `title`: one line naming the study (the report's title).
+    pub title: Option<String>,
+    /// `description`: what the case is, where its data come from.
+    pub description: Option<String>,
+    /// The case file's text as it was read.
+    pub text: String,
+}
+
 /// A validated case.
 #[derive(Debug, Clone)]
 pub struct Case {
     /// The case file.
     pub path: PathBuf,
+    /// Its title, description and text.
+    pub about: About,
     /// `[air]`.
     pub air: Air,
     /// `[section]`.
@@ -229,6 +244,11 @@ impl Case {
             .transpose()?;
         Ok(Case {
             path: path.to_path_buf(),
+            about: About {
+                title: raw.title.clone().filter(|t| !t.trim().is_empty()),
+                description: raw.description.clone().filter(|t| !t.trim().is_empty()),
+                text: text.to_string(),
+            },
             air,
             section,
             aero,

@@ -167,6 +167,7 @@ pub fn write<W: Write>(w: &mut W, report: &Report) -> io::Result<()> {
     field(w, false, "records", &report.records)?;
     field(w, false, "envelope_band", &report.envelope_band)?;
     field(w, false, "warnings", &report.warnings)?;
+    field(w, false, "verdict", &report.verdict)?;
     w.write_all(b"}")
 }
 

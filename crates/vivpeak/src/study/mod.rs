@@ -14,6 +14,8 @@
 //!    (each vertical mode of a flexible deck through its shape, Eq. 10b, with the amplitude
 //!    in metres, the acceleration, the wind speeds of the peak and of lock-in, the allowable
 //!    amplitude and the damping needed to meet it).
+//! 4. The [`Verdict`] of it all: pass or fail, the governing mode, the damping it needs,
+//!    the answers that lie beyond the data.
 //!
 //! Every result is a plain typed value; with the `serde` feature they implement
 //! `serde::Serialize` with the field names of the command line's JSON (a contract: add,
@@ -50,6 +52,7 @@ pub mod records;
 pub mod sectional;
 #[cfg(feature = "serde")]
 mod ser;
+pub mod verdict;
 
 pub use bands::{BandRow, IdentifiedRow, RecordRow};
 pub use bridge::{BelowData, Bridge, BridgeMode, BridgeStudy, Limit, ModeRow};
@@ -60,6 +63,7 @@ pub use models::{
 };
 pub use records::{identify_records, RecordError, RecordRef, SignalRecord, StillAirSource};
 pub use sectional::{Comparison, Counts, LockIn, SectionalRow, Sweep, Sweeper};
+pub use verdict::{ModeVerdict, SectionalVerdict, Verdict};
 
 use crate::response::Tail;
 

@@ -109,8 +109,9 @@ pub struct Sweeper<'m> {
     data_range: Option<(f64, f64)>,
 }
 
-/// How many rows of a sweep were extrapolated or unbounded.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+/// How many rows of a sweep were extrapolated or unbounded, and where the envelope model
+/// has VIV (what the verdict of a sweep needs, gathered while its rows stream past).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Counts {
     /// Rows.
     pub rows: usize,
@@ -118,16 +119,47 @@ pub struct Counts {
     pub extrapolated: usize,
     /// Rows below the envelope's limit P0·2πD/B: unbounded growth.
     pub unbounded: usize,
+    /// The smallest and largest Sc whose envelope answer is VIV (a peak above 0, or
+    /// unbounded growth); `None` when no row has VIV.
+    pub viv_scruton: Option<[f64; 2]>,
+    /// The largest finite envelope peak A of the rows (`None` without one).
+    pub amax_largest: Option<f64>,
+}
+
+/// The smaller and larger ends of two ranges together.
+fn union(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].max(b[1])]),
+        (a, None) => a,
+        (None, b) => b,
+    }
+}
+
+fn larger(a: Option<f64>, b: Option<f64>) -> Option<f64> {
+    match (a, b) {
+        (Some(a), Some(b)) => Some(a.max(b)),
+        (a, None) => a,
+        (None, b) => b,
+    }
 }
 
 impl Counts {
     /// The counts of `rows`.
     pub fn of(rows: &[SectionalRow]) -> Counts {
-        Counts {
+        let mut c = Counts {
             rows: rows.len(),
-            extrapolated: rows.iter().filter(|r| r.extrapolated).count(),
-            unbounded: rows.iter().filter(|r| r.tail == Tail::Unbounded).count(),
+            ..Counts::default()
+        };
+        for r in rows {
+            c.extrapolated += usize::from(r.extrapolated);
+            let unbounded = r.tail == Tail::Unbounded;
+            c.unbounded += usize::from(unbounded);
+            if unbounded || r.amax.is_some_and(|a| a > 0.0) {
+                c.viv_scruton = union(c.viv_scruton, Some([r.scruton, r.scruton]));
+            }
+            c.amax_largest = larger(c.amax_largest, r.amax);
         }
+        c
     }
 
     /// Counts `rows` in.
@@ -140,6 +172,8 @@ impl Counts {
         self.rows += other.rows;
         self.extrapolated += other.extrapolated;
         self.unbounded += other.unbounded;
+        self.viv_scruton = union(self.viv_scruton, other.viv_scruton);
+        self.amax_largest = larger(self.amax_largest, other.amax_largest);
     }
 }
 

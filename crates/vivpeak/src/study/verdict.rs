@@ -1,0 +1,667 @@
+//! The verdict of a study, the lines a checker reads first: does every mode stay within its
+//! allowable amplitude at the damping ratios assessed, which mode governs, the damping it
+//! needs, and how many answers lie beyond the data (extrapolations of the envelope); for a
+//! section model alone, the range of Scruton numbers with VIV and the part of it that the
+//! data cover.
+//!
+//! The verdict reads the typed rows ([`ModeRow`], the sweep's [`Counts`]) and nothing else,
+//! so the command line and the Python module state the same thing in the same words
+//! ([`Verdict::summary`]).
+
+use super::{Counts, ModeRow, Models};
+use crate::aero::AeroDamping;
+use crate::section::Section;
+use std::f64::consts::PI;
+
+/// The verdict on one mode over the damping ratios assessed.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct ModeVerdict {
+    /// Name of the mode.
+    pub name: String,
+    /// f, Hz.
+    pub frequency_hz: f64,
+    /// Equivalent mass per unit length m_eq, kg/m.
+    pub mass: f64,
+    /// Allowable amplitude, m.
+    pub allowable_m: f64,
+    /// The rule that gave it (e.g. "JTG/T 3360-01-2018 (0.04/f m)").
+    pub allowable_rule: &'static str,
+    /// Lock-in wind-speed range [lo, hi], m/s (null when not known).
+    pub u_lock_in: Option<[f64; 2]>,
+    /// `true` when the mode passes at every damping ratio assessed, `false` when it fails
+    /// at one or more, null when some answer is not known (no envelope, unbounded growth).
+    pub passes: Option<bool>,
+    /// The largest damping ratio assessed at which the mode fails (null when it never does).
+    pub fails_up_to: Option<f64>,
+    /// The smallest damping ratio assessed from which on the mode passes at every larger one
+    /// (null when it fails at the largest).
+    pub passes_from: Option<f64>,
+    /// The damping ratio ξ0 that brings the envelope model's peak to the allowable amplitude.
+    pub damping_required: Option<f64>,
+    /// The allowable amplitude (over D) lies outside the envelope's data: the required
+    /// damping comes from the envelope beyond its data.
+    pub damping_required_extrapolated: bool,
+    /// The largest peak of the envelope model over the damping ratios assessed, m.
+    pub amax_m_largest: Option<f64>,
+    /// Rows of the mode (damping ratios assessed).
+    pub rows: usize,
+    /// Rows whose envelope answer lies outside the data's amplitude range.
+    pub extrapolated_rows: usize,
+}
+
+/// The verdict on a sweep of the rigid section over Scruton numbers.
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct SectionalVerdict {
+    /// Rows (Scruton numbers assessed).
+    pub rows: usize,
+    /// Rows whose envelope answer lies outside the data's amplitude range.
+    pub extrapolated_rows: usize,
+    /// Rows with unbounded growth (below the envelope's limit P0·2πD/B).
+    pub unbounded_rows: usize,
+    /// The Scruton numbers assessed [smallest, largest].
+    pub scruton_assessed: Option<[f64; 2]>,
+    /// The smallest and largest Sc assessed at which the envelope model has VIV.
+    pub scruton_with_viv: Option<[f64; 2]>,
+    /// The Sc range whose envelope peaks lie within the data's amplitudes [lo, hi]:
+    /// [Sc at A = hi, Sc at A = lo] (Eq. 11); outside it the answers are extrapolations.
+    pub scruton_within_data: Option<[f64; 2]>,
+    /// The largest envelope peak A of the sweep.
+    pub amax_largest: Option<f64>,
+}
+
+/// The verdict of a whole study (`"verdict"` of the JSON).
+#[derive(Debug, Clone, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct Verdict {
+    /// `true` when every mode passes at every damping ratio assessed, `false` when some mode
+    /// fails at some damping ratio, null without a bridge or when an answer is not known.
+    pub passes: Option<bool>,
+    /// The mode that needs the most damping (null without a bridge).
+    pub governing_mode: Option<String>,
+    /// The largest damping ratio required over the modes (null without a bridge or an
+    /// envelope).
+    pub damping_required: Option<f64>,
+    /// Rows (modes × damping ratios, and the sweep's rows) whose envelope answer lies
+    /// outside the data's amplitude range.
+    pub extrapolated_rows: usize,
+    /// Rows in all.
+    pub rows: usize,
+    /// The damping ratios assessed [smallest, largest] (null without a bridge).
+    pub damping_assessed: Option<[f64; 2]>,
+    /// The envelope's data amplitudes [lo, hi] (null when not known).
+    pub amplitude_range: Option<[f64; 2]>,
+    /// Each mode's verdict, in the order of the modes.
+    pub modes: Vec<ModeVerdict>,
+    /// The sweep's verdict (null without `[sectional]`).
+    pub sectional: Option<SectionalVerdict>,
+    /// The verdict in words, one statement a line (the same in the terminal and the report).
+    pub summary: Vec<String>,
+}
+
+/// `x` with `n` significant digits, trailing zeros dropped ("2.39", "1", "0.011").
+pub fn sig(x: f64, n: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return if x.is_finite() {
+            "0".into()
+        } else {
+            format!("{x}")
+        };
+    }
+    let mag = x.abs().log10().floor() as i32;
+    let decimals = (n as i32 - 1 - mag).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    };
+    if s == "-0" {
+        "0".into()
+    } else {
+        s
+    }
+}
+
+/// A damping ratio in per cent ("2.39 %").
+pub fn percent(x: f64) -> String {
+    format!("{} %", sig(100.0 * x, 3))
+}
+
+/// The Sc range whose envelope peaks lie within the data's amplitudes (Eq. 11:
+/// Sc = 2πD/B · H1*max(A) at A = hi and A = lo), or `None` without an envelope with a data
+/// range. The lower end is 0 where H1*max(hi) ≤ 0.
+pub fn scruton_within_data(models: &Models, section: &Section) -> Option<[f64; 2]> {
+    let e = models.envelope_model()?;
+    let (lo, hi) = e.data_range()?;
+    let to_sc = |h: f64| (2.0 * PI * section.depth / section.width * h).max(0.0);
+    let (a, b) = (to_sc(e.h1(hi)), to_sc(e.h1(lo)));
+    (a.is_finite() && b.is_finite()).then(|| [a.min(b), a.max(b)])
+}
+
+impl SectionalVerdict {
+    /// The verdict on a sweep with `counts` over the Scruton numbers `scruton` (for their
+    /// range), `within` from [`scruton_within_data`].
+    pub fn new(counts: &Counts, scruton: &[f64], within: Option<[f64; 2]>) -> SectionalVerdict {
+        let assessed = scruton.iter().fold(None, |r: Option<[f64; 2]>, &s| {
+            Some(r.map_or([s, s], |r| [r[0].min(s), r[1].max(s)]))
+        });
+        SectionalVerdict {
+            rows: counts.rows,
+            extrapolated_rows: counts.extrapolated,
+            unbounded_rows: counts.unbounded,
+            scruton_assessed: assessed,
+            scruton_with_viv: counts.viv_scruton,
+            scruton_within_data: within,
+            amax_largest: counts.amax_largest,
+        }
+    }
+}
+
+/// The mode names of `rows` in order of first appearance.
+fn names(rows: &[ModeRow]) -> Vec<&str> {
+    let mut out: Vec<&str> = Vec::new();
+    for r in rows {
+        if !out.contains(&r.name.as_str()) {
+            out.push(&r.name);
+        }
+    }
+    out
+}
+
+/// The verdict on the rows of one mode (rows of one name, any order of damping).
+fn mode_verdict(
+    rows: &[&ModeRow],
+    depth: f64,
+    amplitude_range: Option<[f64; 2]>,
+) -> Option<ModeVerdict> {
+    let first = rows.first()?;
+    let mut sorted: Vec<&ModeRow> = rows.to_vec();
+    sorted.sort_by(|a, b| a.damping.total_cmp(&b.damping));
+    let passes = if sorted.iter().any(|r| r.passes == Some(false)) {
+        Some(false)
+    } else if sorted.iter().all(|r| r.passes == Some(true)) {
+        Some(true)
+    } else {
+        None
+    };
+    let fails_up_to = sorted
+        .iter()
+        .filter(|r| r.passes == Some(false))
+        .map(|r| r.damping)
+        .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+    // From the largest damping ratio down, while it passes.
+    let passes_from = sorted
+        .iter()
+        .rev()
+        .take_while(|r| r.passes == Some(true))
+        .last()
+        .map(|r| r.damping);
+    let damping_required = first.damping_required;
+    let damping_required_extrapolated = match (damping_required, amplitude_range) {
+        (Some(_), Some([lo, hi])) if depth > 0.0 => {
+            let a = first.allowable_m / depth;
+            a > hi * (1.0 + 1e-12) || a < lo * (1.0 - 1e-12)
+        }
+        _ => false,
+    };
+    Some(ModeVerdict {
+        name: first.name.clone(),
+        frequency_hz: first.frequency_hz,
+        mass: first.mass,
+        allowable_m: first.allowable_m,
+        allowable_rule: first.allowable_rule,
+        u_lock_in: first.u_lock_in,
+        passes,
+        fails_up_to,
+        passes_from,
+        damping_required,
+        damping_required_extrapolated,
+        amax_m_largest: sorted
+            .iter()
+            .filter_map(|r| r.amax_m)
+            .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
+        rows: sorted.len(),
+        extrapolated_rows: sorted.iter().filter(|r| r.extrapolated).count(),
+    })
+}
+
+impl Verdict {
+    /// The verdict of a study: the bridge's mode rows (empty without a bridge), the sweep's
+    /// verdict (if any), the section depth D (m, for the required damping's amplitude
+    /// allowable/D) and the envelope's data amplitudes [lo, hi].
+    pub fn new(
+        modes: &[ModeRow],
+        sectional: Option<SectionalVerdict>,
+        depth: f64,
+        amplitude_range: Option<[f64; 2]>,
+    ) -> Verdict {
+        let verdicts: Vec<ModeVerdict> = names(modes)
+            .into_iter()
+            .filter_map(|n| {
+                let rows: Vec<&ModeRow> = modes.iter().filter(|r| r.name == n).collect();
+                mode_verdict(&rows, depth, amplitude_range)
+            })
+            .collect();
+        let passes = if verdicts.is_empty() {
+            None
+        } else if verdicts.iter().any(|m| m.passes == Some(false)) {
+            Some(false)
+        } else if verdicts.iter().all(|m| m.passes == Some(true)) {
+            Some(true)
+        } else {
+            None
+        };
+        // The mode that needs the most damping; without required damping, the one whose
+        // peak is largest against its allowable amplitude.
+        // (The first of equals.)
+        let first_largest = |key: &dyn Fn(&ModeVerdict) -> Option<f64>| {
+            verdicts
+                .iter()
+                .filter_map(|m| key(m).map(|k| (m, k)))
+                .fold(
+                    None,
+                    |best: Option<(&ModeVerdict, f64)>, (m, k)| match best {
+                        Some((_, b)) if b >= k => best,
+                        _ => Some((m, k)),
+                    },
+                )
+                .map(|(m, _)| m)
+        };
+        let governing = first_largest(&|m| m.damping_required)
+            .or_else(|| first_largest(&|m| m.amax_m_largest.map(|y| y / m.allowable_m)));
+        let damping_assessed = modes.iter().fold(None, |r: Option<[f64; 2]>, m| {
+            Some(r.map_or([m.damping, m.damping], |r| {
+                [r[0].min(m.damping), r[1].max(m.damping)]
+            }))
+        });
+        let mut v = Verdict {
+            passes,
+            governing_mode: governing.map(|m| m.name.clone()),
+            damping_required: governing.and_then(|m| m.damping_required),
+            extrapolated_rows: verdicts.iter().map(|m| m.extrapolated_rows).sum::<usize>()
+                + sectional.as_ref().map_or(0, |s| s.extrapolated_rows),
+            rows: modes.len() + sectional.as_ref().map_or(0, |s| s.rows),
+            damping_assessed,
+            amplitude_range,
+            modes: verdicts,
+            sectional,
+            summary: Vec::new(),
+        };
+        v.summary = v.words();
+        v
+    }
+
+    /// The same verdict with the sweep's part `sectional` (in place of any before).
+    pub fn with_sectional(mut self, sectional: SectionalVerdict) -> Verdict {
+        if let Some(old) = self.sectional.take() {
+            self.rows -= old.rows;
+            self.extrapolated_rows -= old.extrapolated_rows;
+        }
+        self.rows += sectional.rows;
+        self.extrapolated_rows += sectional.extrapolated_rows;
+        self.sectional = Some(sectional);
+        self.summary = self.words();
+        self
+    }
+
+    /// The statements of [`Verdict::summary`].
+    fn words(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let data = self
+            .amplitude_range
+            .map(|[lo, hi]| format!("A = {} to {}", sig(lo, 3), sig(hi, 3)));
+        if !self.modes.is_empty() {
+            out.extend(self.bridge_words(data.as_deref()));
+        }
+        if let Some(s) = &self.sectional {
+            out.extend(sectional_words(s, data.as_deref()));
+        }
+        out
+    }
+
+    fn bridge_words(&self, data: Option<&str>) -> Vec<String> {
+        let mut out = Vec::new();
+        let n = self.modes.len();
+        // The subject and whether its verb takes an s.
+        let all = |k: usize| {
+            if k == 2 && n == 2 {
+                ("both modes".to_string(), "")
+            } else if k == n && n > 1 {
+                (format!("all {n} modes"), "")
+            } else if n == 1 {
+                ("the mode".to_string(), "s")
+            } else {
+                (format!("{k} of {n} modes"), if k == 1 { "s" } else { "" })
+            }
+        };
+        let range = self
+            .damping_assessed
+            .map(|[a, b]| {
+                if a == b {
+                    format!("ξ0 = {}", percent(a))
+                } else {
+                    format!("ξ0 = {} to {}", percent(a), percent(b))
+                }
+            })
+            .unwrap_or_default();
+        let failing: Vec<&ModeVerdict> = self
+            .modes
+            .iter()
+            .filter(|m| m.passes == Some(false))
+            .collect();
+        match self.passes {
+            Some(true) => {
+                let (who, s) = all(n);
+                let stay = if s.is_empty() { "stay" } else { "stays" };
+                out.push(format!(
+                    "PASSES: {who} {stay} within the allowable amplitude at every damping ratio assessed ({range})"
+                ))
+            }
+            Some(false) => {
+                let always = failing.iter().filter(|m| m.passes_from.is_none()).count();
+                if always == n {
+                    let top = self.damping_assessed.map_or(String::new(), |r| percent(r[1]));
+                    let (who, s) = all(n);
+                    out.push(format!(
+                        "FAILS: {who} fail{s} for ξ0 ≤ {top} (every damping ratio assessed, {range})"
+                    ));
+                } else {
+                    let each: Vec<String> = failing
+                        .iter()
+                        .map(|m| match (m.fails_up_to, m.passes_from) {
+                            (Some(f), Some(p)) => format!(
+                                "{} fails for ξ0 ≤ {}, passes from {}",
+                                m.name,
+                                percent(f),
+                                percent(p)
+                            ),
+                            (Some(f), None) => {
+                                format!("{} fails for ξ0 ≤ {} (every ξ0 assessed)", m.name, percent(f))
+                            }
+                            _ => m.name.clone(),
+                        })
+                        .collect();
+                    let (who, s) = all(failing.len());
+                    out.push(format!(
+                        "FAILS: {who} exceed{s} the allowable amplitude at some damping ratio assessed ({range}): {}",
+                        each.join("; ")
+                    ));
+                }
+            }
+            None => out.push(format!(
+                "NOT KNOWN: some peaks are not known from the models (no envelope, or unbounded growth) at {range}"
+            )),
+        }
+        if let Some(g) = self
+            .governing_mode
+            .as_ref()
+            .and_then(|g| self.modes.iter().find(|m| &m.name == g))
+        {
+            match g.damping_required {
+                Some(req) => out.push(format!(
+                    "governing: {} ({} Hz), needs ξ0 ≥ {} (the largest over the modes){}",
+                    g.name,
+                    sig(g.frequency_hz, 3),
+                    percent(req),
+                    if g.damping_required_extrapolated {
+                        "; the allowable amplitude lies beyond the envelope's data: this damping is an extrapolation"
+                    } else {
+                        ""
+                    }
+                )),
+                None => out.push(format!(
+                    "governing: {} ({} Hz), the largest peak against its allowable amplitude",
+                    g.name,
+                    sig(g.frequency_hz, 3)
+                )),
+            }
+        }
+        let rows: usize = self.modes.iter().map(|m| m.rows).sum();
+        let ext: usize = self.modes.iter().map(|m| m.extrapolated_rows).sum();
+        let within = data.map(|d| format!(" ({d})")).unwrap_or_default();
+        out.push(if ext == 0 {
+            format!("every one of the {rows} mode rows lies within the envelope's data{within}")
+        } else {
+            format!(
+                "{ext} of {rows} mode rows {} beyond the envelope's data{within}: extrapolations, marked †",
+                if ext == 1 { "lies" } else { "lie" }
+            )
+        });
+        out
+    }
+}
+
+fn sectional_words(s: &SectionalVerdict, data: Option<&str>) -> Vec<String> {
+    let mut out = Vec::new();
+    let range = |r: [f64; 2]| {
+        if r[0] == r[1] {
+            format!("Sc = {}", sig(r[0], 3))
+        } else {
+            format!("Sc = {} to {}", sig(r[0], 3), sig(r[1], 3))
+        }
+    };
+    let assessed = s.scruton_assessed.map(range).unwrap_or_default();
+    let largest = s
+        .amax_largest
+        .map(|a| format!(", largest peak A = {}", sig(a, 3)))
+        .unwrap_or_default();
+    out.push(match s.scruton_with_viv {
+        Some(v) if Some(v) == s.scruton_assessed => format!(
+            "rigid section: VIV at every one of the {} Scruton numbers assessed ({assessed}){largest}",
+            s.rows
+        ),
+        Some(v) => format!(
+            "rigid section: VIV at {} of the {} Scruton numbers assessed ({assessed}){largest}",
+            range(v),
+            s.rows,
+        ),
+        None => format!(
+            "rigid section: no VIV at any of the {} Scruton numbers assessed ({assessed})",
+            s.rows
+        ),
+    });
+    if let (Some(w), Some(d)) = (s.scruton_within_data, data) {
+        let below = if w[0] > 0.0 {
+            format!(
+                "below Sc = {} the peak lies above the data's largest amplitude, ",
+                sig(w[0], 3)
+            )
+        } else {
+            String::new()
+        };
+        out.push(format!(
+            "the envelope's data ({d}) cover {}; {below}above Sc = {} below their smallest: beyond the data, not findings",
+            range(w),
+            sig(w[1], 3)
+        ));
+    }
+    out.push(if s.extrapolated_rows == 0 {
+        format!(
+            "every one of the {} sectional rows lies within the envelope's data",
+            s.rows
+        )
+    } else {
+        format!(
+            "{} of {} sectional rows {} beyond the envelope's data: extrapolations, marked †",
+            s.extrapolated_rows,
+            s.rows,
+            if s.extrapolated_rows == 1 {
+                "lies"
+            } else {
+                "lie"
+            }
+        )
+    });
+    if s.unbounded_rows > 0 {
+        out.push(format!(
+            "{} sectional rows predict unbounded growth (below the envelope's limit P0·2πD/B)",
+            s.unbounded_rows
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::response::Tail;
+
+    /// A mode row with the numbers the verdict reads; the others are placeholders.
+    fn row(name: &str, f: f64, xi: f64, amax_m: Option<f64>, allow: f64, req: f64) -> ModeRow {
+        ModeRow {
+            name: name.into(),
+            omega: 2.0 * PI * f,
+            frequency_hz: f,
+            damping: xi,
+            scruton: 0.0,
+            amax: amax_m.map(|y| y / 6.0),
+            amax_rigid: None,
+            lambda: None,
+            amax_hold: None,
+            amax_extrapolate: None,
+            below_data_rule: "hold",
+            amax_df: None,
+            lambda_df: None,
+            amax_vdp: None,
+            lambda_vdp: None,
+            amax_m,
+            acceleration: None,
+            u_peak: None,
+            allowable_m: allow,
+            passes: amax_m.map(|y| y <= allow),
+            damping_required: Some(req),
+            mass: 3.0e4,
+            level: 0.0,
+            amax_rigid_df: None,
+            amax_rigid_vdp: None,
+            ur_peak: None,
+            u_peak_source: None,
+            u_lock_in: None,
+            allowable_rule: "JTG/T 3360-01-2018 (0.04/f m)",
+            extrapolated: amax_m.is_some_and(|y| y / 6.0 > 0.065),
+            tail: Tail::Settles,
+            below_data_share: None,
+            below_data_excess: None,
+            shape_source: String::new(),
+            shape_points: 0,
+            lambda_vdp_closed_form: 1.0,
+        }
+    }
+
+    #[test]
+    fn numbers_keep_their_significant_digits_without_trailing_zeros() {
+        assert_eq!(sig(0.0239, 3), "0.0239");
+        assert_eq!(sig(10.0, 3), "10");
+        assert_eq!(sig(-0.0, 3), "0");
+        assert_eq!(sig(-1e-9, 2), "-0.000000001");
+        assert_eq!(percent(0.001), "0.1 %");
+        assert_eq!(percent(0.02389), "2.39 %");
+        assert_eq!(percent(0.01), "1 %");
+    }
+
+    #[test]
+    fn the_governing_mode_needs_the_most_damping_and_every_failure_is_counted() {
+        // Mode a fails below 0.5 % and passes from there; mode b fails everywhere.
+        let rows = vec![
+            row("a", 0.2, 0.002, Some(0.3), 0.2, 0.004),
+            row("a", 0.2, 0.005, Some(0.15), 0.2, 0.004),
+            row("a", 0.2, 0.01, Some(0.1), 0.2, 0.004),
+            row("b", 0.45, 0.002, Some(0.6), 0.0889, 0.0239),
+            row("b", 0.45, 0.005, Some(0.4), 0.0889, 0.0239),
+            row("b", 0.45, 0.01, Some(0.2), 0.0889, 0.0239),
+        ];
+        let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]));
+        assert_eq!(v.passes, Some(false));
+        assert_eq!(v.governing_mode.as_deref(), Some("b"));
+        assert_eq!(v.damping_required, Some(0.0239));
+        assert_eq!(v.rows, 6);
+        // amax = y/6 above 0.065 m/m: 0.6 and 0.4 m (b), none of a.
+        assert_eq!(v.extrapolated_rows, 2);
+        assert_eq!(v.damping_assessed, Some([0.002, 0.01]));
+        let a = &v.modes[0];
+        assert_eq!(
+            (a.passes, a.fails_up_to, a.passes_from),
+            (Some(false), Some(0.002), Some(0.005))
+        );
+        let b = &v.modes[1];
+        assert_eq!(
+            (b.passes, b.fails_up_to, b.passes_from),
+            (Some(false), Some(0.01), None)
+        );
+        // 0.0889/6 = 0.0148 lies within [0.011, 0.065].
+        assert!(!b.damping_required_extrapolated);
+        assert!(
+            v.summary[0].starts_with("FAILS: both modes exceed"),
+            "{:?}",
+            v.summary
+        );
+        assert!(
+            v.summary[1].contains("governing: b (0.45 Hz), needs ξ0 ≥ 2.39 %"),
+            "{:?}",
+            v.summary
+        );
+        assert!(
+            v.summary[2].starts_with("2 of 6 mode rows lie beyond"),
+            "{:?}",
+            v.summary
+        );
+    }
+
+    #[test]
+    fn a_bridge_that_fails_everywhere_says_so_and_one_that_passes_too() {
+        let fail = vec![
+            row("m1", 0.2, 0.001, Some(0.5), 0.2, 0.012),
+            row("m1", 0.2, 0.01, Some(0.22), 0.2, 0.012),
+        ];
+        let v = Verdict::new(&fail, None, 6.0, None);
+        assert_eq!(
+            v.summary[0],
+            "FAILS: the mode fails for ξ0 ≤ 1 % (every damping ratio assessed, ξ0 = 0.1 % to 1 %)"
+        );
+        let pass = vec![row("m1", 0.2, 0.01, Some(0.1), 0.2, 0.004)];
+        let v = Verdict::new(&pass, None, 6.0, None);
+        assert_eq!(v.passes, Some(true));
+        assert!(v.summary[0].starts_with("PASSES"));
+        // An unknown answer is not a pass.
+        let unknown = vec![row("m1", 0.2, 0.01, None, 0.2, 0.004)];
+        assert_eq!(Verdict::new(&unknown, None, 6.0, None).passes, None);
+        // No bridge: nothing to pass or fail.
+        assert_eq!(Verdict::new(&[], None, 6.0, None).passes, None);
+    }
+
+    #[test]
+    fn a_required_damping_beyond_the_data_is_flagged() {
+        // 0.5 m / 6 m = 0.083 > 0.065.
+        let rows = vec![row("m1", 0.08, 0.01, Some(0.6), 0.5, 0.02)];
+        let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]));
+        assert!(v.modes[0].damping_required_extrapolated);
+        assert!(v.summary[1].contains("extrapolation"), "{:?}", v.summary);
+    }
+
+    #[test]
+    fn a_sweep_states_where_the_data_end() {
+        let counts = Counts {
+            rows: 11,
+            extrapolated: 2,
+            unbounded: 0,
+            viv_scruton: Some([1.9, 150.0]),
+            amax_largest: Some(0.066),
+        };
+        let s = SectionalVerdict::new(&counts, &[1.9, 150.0, 3.3], Some([1.2, 78.0]));
+        assert_eq!(s.scruton_assessed, Some([1.9, 150.0]));
+        let v = Verdict::new(&[], Some(s), 0.075, Some([0.011, 0.0654]));
+        assert_eq!((v.passes, v.extrapolated_rows, v.rows), (None, 2, 11));
+        assert!(
+            v.summary[1].contains("below Sc = 1.2 the peak lies above the data's largest amplitude, above Sc = 78 below their smallest"),
+            "{:?}",
+            v.summary
+        );
+        assert!(
+            v.summary[2].starts_with("2 of 11 sectional rows"),
+            "{:?}",
+            v.summary
+        );
+    }
+}
