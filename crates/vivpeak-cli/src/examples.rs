@@ -109,3 +109,21 @@ pub fn index(done: &[(&Example, PathBuf)]) -> String {
         }],
     )
 }
+
+/// What `vivpeak example` prints when done: each report's verdict in brief and its count of
+/// warnings, then the index to open as a `file://` URL.
+pub fn closing(done: &[(&Example, crate::output::html::Written)], index: &Path) -> String {
+    use crate::output::text::{file_url, verdict_brief};
+    let width = done.iter().map(|(e, _)| e.name.len()).max().unwrap_or(0) + 2;
+    let mut out = String::new();
+    for (ex, w) in done {
+        verdict_brief(
+            &mut out,
+            &format!("{:<width$}", ex.name),
+            &w.verdict,
+            w.warnings.len(),
+        );
+    }
+    out.push_str(&format!("open {}\n", file_url(index)));
+    out
+}

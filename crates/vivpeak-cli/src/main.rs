@@ -13,7 +13,7 @@ use vivpeak_cli::case::Case;
     name = "vivpeak",
     version,
     arg_required_else_help = true,
-    after_help = "Start here: `vivpeak example` runs every bundled example and writes an HTML report to\n./vivpeak-report/ (open index.html). Then write a case file of your own (README.md,\n\"The case file\") and run `vivpeak run CASE.toml` or `vivpeak report CASE.toml --out DIR`."
+    after_help = "Start here: `vivpeak example` runs every bundled example and writes an HTML report to\n./vivpeak-examples/ (open index.html). Then write a case file of your own (README.md,\n\"The case file\") and run `vivpeak run CASE.toml` or `vivpeak report CASE.toml` (written\nto ./vivpeak-report/ unless --out DIR)."
 )]
 struct Cli {
     #[command(subcommand)]
@@ -29,6 +29,10 @@ enum Command {
         /// Print one JSON object instead of tables.
         #[arg(long)]
         json: bool,
+        /// Print every table whole, however wide (by default a table wider than 100 columns
+        /// is split into parts).
+        #[arg(long)]
+        wide: bool,
         /// Print no warnings.
         #[arg(long, short)]
         quiet: bool,
@@ -47,7 +51,7 @@ enum Command {
     /// Run every bundled example and write their reports (the place to start).
     Example {
         /// The directory to write into (created if needed).
-        #[arg(long, short, default_value = "vivpeak-report")]
+        #[arg(long, short, default_value = "vivpeak-examples")]
         out: PathBuf,
         /// Print nothing but errors.
         #[arg(long, short)]
@@ -121,9 +125,34 @@ fn stdout_file() -> Box<dyn Write> {
     Box::new(std::io::stdout())
 }
 
+/// The command line, with a suggestion for a mistyped subcommand that clap's own
+/// similarity misses, such as two letters swapped in a short name (`rnu` for `run`).
+fn parse_cli() -> Cli {
+    use clap::error::{ContextKind, ContextValue, ErrorKind};
+    use clap::CommandFactory;
+    let mut e = match Cli::try_parse() {
+        Ok(cli) => return cli,
+        Err(e) => e,
+    };
+    if e.kind() == ErrorKind::InvalidSubcommand && e.get(ContextKind::SuggestedSubcommand).is_none()
+    {
+        if let Some(ContextValue::String(typed)) = e.get(ContextKind::InvalidSubcommand).cloned() {
+            let cmd = Cli::command();
+            let names: Vec<&str> = cmd.get_subcommands().map(|c| c.get_name()).collect();
+            if let Some(best) = vivpeak_cli::diag::did_you_mean(&typed, names) {
+                e.insert(
+                    ContextKind::SuggestedSubcommand,
+                    ContextValue::String(best.to_string()),
+                );
+            }
+        }
+    }
+    e.exit()
+}
+
 fn main() -> ExitCode {
     threads_from_env();
-    let cli = Cli::parse();
+    let cli = parse_cli();
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
@@ -147,7 +176,13 @@ fn main() -> ExitCode {
 
 fn execute(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        Command::Run { case, json, quiet } => {
+        Command::Run {
+            case,
+            json,
+            wide,
+            quiet,
+        } => {
+            use vivpeak_cli::output::text;
             let case = Case::load(&case)?;
             let models = vivpeak_cli::run::models(&case)?;
             let report = vivpeak_cli::run::run_with(&case, &models)?;
@@ -156,14 +191,22 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                 vivpeak_cli::output::json::write(&mut out, &report)?;
                 out.write_all(b"\n")?;
             } else {
-                out.write_all(vivpeak_cli::output::render(&report).as_bytes())?;
+                let width = (!wide).then_some(vivpeak_cli::table::WIDTH);
+                out.write_all(text::render_body(&report, width).as_bytes())?;
             }
             out.flush()?;
+            // After the rows: the sweep's warnings are known once they are computed.
+            let warnings = report.warnings.all();
             if !quiet {
-                // After the rows: the sweep's warnings are known once they are computed.
-                for w in report.warnings.all() {
-                    eprintln!("warning: {w}");
+                for w in &warnings {
+                    eprint!("{}", text::warning_lines(w));
                 }
+            }
+            if !json {
+                // The verdict last, after the warnings.
+                let verdict = text::render_verdict(&report, Some((warnings.len(), !quiet)));
+                out.write_all(verdict.as_bytes())?;
+                out.flush()?;
             }
             Ok(())
         }
@@ -177,13 +220,9 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             bar.finish_and_clear();
             if !quiet {
                 for w in &written.warnings {
-                    eprintln!("warning: {w}");
+                    eprint!("{}", vivpeak_cli::output::text::warning_lines(w));
                 }
-                println!(
-                    "wrote {} files; open {}",
-                    written.files.len(),
-                    written.html.display()
-                );
+                print!("{}", vivpeak_cli::output::text::report_closing(&written));
             }
             Ok(())
         }
@@ -204,16 +243,14 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                 let case = Case::load(&case_path)?;
                 let written = vivpeak_cli::output::html::write(&case, &out.join(ex.name), |_| {})?;
                 bar.inc(1);
-                done.push((ex, written.html));
+                done.push((ex, written));
             }
             bar.finish_and_clear();
             let index_path = out.join("index.html");
-            vivpeak_cli::output::html::write_atomic(&index_path, index(&done).as_bytes())?;
+            let pages: Vec<_> = done.iter().map(|(ex, w)| (*ex, w.html.clone())).collect();
+            vivpeak_cli::output::html::write_atomic(&index_path, index(&pages).as_bytes())?;
             if !quiet {
-                for (ex, html) in &done {
-                    println!("{:<12} {}", ex.name, html.display());
-                }
-                println!("open {}", index_path.display());
+                print!("{}", vivpeak_cli::examples::closing(&done, &index_path));
             }
             Ok(())
         }
@@ -236,7 +273,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             w.flush()?;
             if !quiet {
                 for m in &report.warnings {
-                    eprintln!("warning: {m}");
+                    eprint!("{}", vivpeak_cli::output::text::warning_lines(m));
                 }
             }
             Ok(())

@@ -228,7 +228,7 @@ impl Serialize for Warnings<'_> {
 #[derive(Debug, Clone)]
 pub struct ReportVerdict<'a> {
     base: Verdict,
-    sweep: Option<(SectionalRows<'a>, Option<[f64; 2]>)>,
+    sweep: Option<SectionalRows<'a>>,
 }
 
 impl ReportVerdict<'_> {
@@ -236,11 +236,10 @@ impl ReportVerdict<'_> {
     pub fn get(&self) -> Verdict {
         match &self.sweep {
             None => self.base.clone(),
-            Some((rows, within)) => self.base.clone().with_sectional(SectionalVerdict::new(
-                &rows.counts(),
-                rows.scruton(),
-                *within,
-            )),
+            Some(rows) => self
+                .base
+                .clone()
+                .with_sectional(SectionalVerdict::new(&rows.counts(), rows.scruton())),
         }
     }
 }
@@ -281,6 +280,10 @@ pub struct Report<'a> {
     /// The verdict: pass or fail, the governing mode and its damping, the rows beyond the
     /// data (after every other key: the sweep's part is known once its rows are written).
     pub verdict: ReportVerdict<'a>,
+    /// The study's title, the sources of its data and its assumptions, for the text and
+    /// the HTML (not in the JSON).
+    #[serde(skip)]
+    pub inputs: crate::output::provenance::Inputs,
 }
 
 /// The data files the envelope points come from, for messages ("family.csv and peaks.csv").
@@ -390,12 +393,11 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
             None,
             section.depth,
             amplitude_range,
+            verdict::scruton_within_data(models, section),
         ),
-        sweep: sectional
-            .clone()
-            .map(|s| (s, verdict::scruton_within_data(models, section))),
+        sweep: sectional.clone(),
     };
-    Ok(Report {
+    let mut report = Report {
         case: case.path.display().to_string(),
         section: [section.width, section.depth],
         envelope,
@@ -412,5 +414,8 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
             sweep: sweep_warnings,
         },
         verdict,
-    })
+        inputs: Default::default(),
+    };
+    report.inputs = crate::output::provenance::inputs(case, &report);
+    Ok(report)
 }

@@ -4,6 +4,7 @@
 
 pub mod html;
 pub mod json;
+pub mod provenance;
 pub mod text;
 
 pub use text::{

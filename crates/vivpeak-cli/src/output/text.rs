@@ -1,13 +1,22 @@
-//! The human-readable rendering of a [`Report`]: aligned tables on stdout, warnings apart.
+//! The human-readable rendering of a [`Report`]: aligned tables on stdout, laid out for a
+//! terminal of [`WIDTH`] columns (a wider table is split into parts, its key columns
+//! repeated; `--wide` prints each table whole), the verdict last; warnings apart, on stderr.
+//!
+//! Damping ratios are printed in per cent, as in the HTML; answers that lie beyond the
+//! envelope's data are marked † and explained under their table.
 
 use crate::run::Report;
-use crate::table::{num, pct, Table};
+use crate::table::{num, pct, wrap, Table, WIDTH};
 use std::fmt::Write;
 use vivpeak::response::Tail;
+use vivpeak::study::verdict::{percent, sig};
 
 /// Largest number of Scruton rows printed in full; longer sweeps are thinned for the terminal
 /// (the JSON always has every row).
 pub const MAX_TABLE_ROWS: usize = 60;
+
+/// The mark of an answer beyond the envelope's data.
+pub const MARK: &str = "†";
 
 /// Column headings of the measured-against-models table.
 pub const COMPARISON_HEADER: [&str; 7] = [
@@ -46,17 +55,88 @@ pub fn amplitude_error(rms: Option<f64>, largest: f64) -> String {
     }
 }
 
-/// Renders `report` as text.
-pub fn render(report: &Report) -> String {
+/// What the envelope's data say of the Sc range (Eq. 11), instead of a value of Eq. 12 at
+/// A = 0 far below the data stated as a finding.
+pub fn data_reach(report: &Report) -> Option<String> {
+    let e = report.envelope.as_ref()?;
+    let [b, d] = report.section;
+    let sc = |h: f64| (h * 2.0 * std::f64::consts::PI * d / b).max(0.0);
+    Some(match e.amplitude_range {
+        Some([lo, hi]) => {
+            let reach = match report.verdict.get().scruton_within_data {
+                Some(w) => format!(", Sc = {} to {} by Eq. 11", sig(w[0], 3), sig(w[1], 3)),
+                None => String::new(),
+            };
+            format!(
+                "its data span A = {} to {}{reach}; outside them the envelope is extrapolated (answers flagged {MARK}): H1*max(0) = {} lies beyond the data, not a finding",
+                sig(lo, 3),
+                sig(hi, 3),
+                sig(e.h1_at_zero, 5)
+            )
+        }
+        None => format!(
+            "H1*max(0) = {}: no VIV above Sc = {} (the envelope's data range is not given: unchecked against data)",
+            sig(e.h1_at_zero, 5),
+            sig(sc(e.h1_at_zero), 5)
+        ),
+    })
+}
+
+/// A paragraph wrapped to the terminal, indented by `indent`.
+fn para(out: &mut String, indent: &str, text: &str) {
+    wrap(out, text, WIDTH, indent, indent);
+}
+
+/// A statement of a list wrapped to the terminal ("  - text", continued under the text).
+fn item(out: &mut String, text: &str) {
+    wrap(out, text, WIDTH, "  - ", "    ");
+}
+
+/// A warning as printed on stderr: "warning: " and the text wrapped to the terminal.
+pub fn warning_lines(w: &str) -> String {
     let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "vivpeak — {}\nsection B = {} m, D = {} m (B/D = {})\n",
-        report.case,
-        num(Some(report.section[0]), 4),
-        num(Some(report.section[1]), 4),
-        num(Some(report.section[0] / report.section[1]), 4)
+    wrap(&mut out, w, WIDTH, "warning: ", "         ");
+    out
+}
+
+/// Renders `report` as text: the body ([`render_body`]) then the verdict
+/// ([`render_verdict`]).
+pub fn render(report: &Report) -> String {
+    let mut out = render_body(report, Some(WIDTH));
+    out.push_str(&render_verdict(report, None));
+    out
+}
+
+/// Everything but the verdict, tables split to fit `width` columns (`None`: whole).
+pub fn render_body(report: &Report, width: Option<usize>) -> String {
+    let mut out = String::new();
+    let inputs = &report.inputs;
+    para(&mut out, "", &format!("vivpeak — {}", inputs.title));
+    para(
+        &mut out,
+        "",
+        &format!(
+            "case {}; section B = {} m, D = {} m (B/D = {})",
+            report.case,
+            num(Some(report.section[0]), 4),
+            num(Some(report.section[1]), 4),
+            num(Some(report.section[0] / report.section[1]), 4)
+        ),
     );
+    if let Some(d) = &inputs.description {
+        para(&mut out, "", d);
+    }
+    out.push('\n');
+    if !inputs.sources.is_empty() || !inputs.assumptions.is_empty() {
+        let _ = writeln!(out, "Inputs and assumptions");
+        for s in &inputs.sources {
+            item(&mut out, &s.line());
+        }
+        for a in &inputs.assumptions {
+            item(&mut out, a);
+        }
+        out.push('\n');
+    }
     if let Some(e) = &report.envelope {
         let how = match (e.origin, e.criterion) {
             ("fit", Some("AICc")) => format!(
@@ -82,9 +162,10 @@ pub fn render(report: &Report) -> String {
             } else {
                 how
             };
-            let _ = writeln!(
-                out,
-                "Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})"
+            para(
+                &mut out,
+                "",
+                &format!("Envelope H1*max(A) = P0 + Σ P_i exp(−A/c_i)   (Eq. 12, {how})"),
             );
             let mut t = Table::new(["term", "P", "c"]);
             t.row(vec!["0".into(), num(Some(p0), 6), "".into()]);
@@ -95,55 +176,56 @@ pub fn render(report: &Report) -> String {
                     num(Some(term.c), 6),
                 ]);
             }
-            t.render(&mut out);
+            t.render_width(&mut out, width);
         } else {
-            let _ = writeln!(
-                out,
-                "Envelope H1*max(A): the upper boundary of the {} data points, interpolated monotonically (fit = \"none\": no Eq. 12; held below the data, undefined above it)",
-                report.points.len()
+            para(
+                &mut out,
+                "",
+                &format!(
+                    "Envelope H1*max(A): the upper boundary of the {} data points, interpolated monotonically (fit = \"none\": no Eq. 12; held below the data, undefined above it)",
+                    report.points.len()
+                ),
             );
         }
-        let _ = writeln!(
-            out,
-            "  H1*max(0) = {}: no VIV above Sc = {}",
-            num(Some(e.h1_at_zero), 5),
-            num(
-                Some(
-                    e.h1_at_zero * 2.0 * std::f64::consts::PI * report.section[1]
-                        / report.section[0]
-                ),
-                5
-            )
-        );
+        if let Some(reach) = data_reach(report) {
+            para(&mut out, "  ", &reach);
+        }
         if let (Some(rmse), Some(ra), Some(rel)) =
             (e.rmse, e.amplitude_range, e.max_relative_amplitude)
         {
-            let _ = writeln!(
-                out,
-                "  RMS residual in H1* {}; RMS amplitude error {}; data amplitudes A = {} to {}",
-                num(Some(rmse), 4),
-                amplitude_error(e.rms_amplitude, rel),
-                num(Some(ra[0]), 4),
-                num(Some(ra[1]), 4)
+            para(
+                &mut out,
+                "  ",
+                &format!(
+                    "RMS residual in H1* {}; RMS amplitude error {}; data amplitudes A = {} to {}",
+                    num(Some(rmse), 4),
+                    amplitude_error(e.rms_amplitude, rel),
+                    num(Some(ra[0]), 4),
+                    num(Some(ra[1]), 4)
+                ),
             );
         }
         out.push('\n');
     }
     if let Some(v) = &report.vdp {
-        let _ = writeln!(
-            out,
-            "Van der Pol H1*(A) = h0 (1 − ε A²/4): h0 = {}, ε = {}{}\n",
-            num(Some(v.h0), 6),
-            num(Some(v.epsilon), 6),
-            v.rmse
-                .map_or(" (given in the case file)".into(), |r| format!(
-                    " (fitted to the same points; RMS residual in H1* {})",
-                    num(Some(r), 4)
-                ))
+        para(
+            &mut out,
+            "",
+            &format!(
+                "Van der Pol H1*(A) = h0 (1 − ε A²/4): h0 = {}, ε = {}{}",
+                num(Some(v.h0), 6),
+                num(Some(v.epsilon), 6),
+                v.rmse
+                    .map_or(" (given in the case file)".into(), |r| format!(
+                        " (fitted to the same points; RMS residual in H1* {})",
+                        num(Some(r), 4)
+                    ))
+            ),
         );
+        out.push('\n');
     }
     if let Some(rows) = &report.identified {
-        render_identified(report, rows, &mut out);
+        render_identified(report, rows, &mut out, width);
     }
     if let Some(rows) = &report.comparison {
         let _ = writeln!(out, "Measured peak amplitudes against the models");
@@ -151,7 +233,7 @@ pub fn render(report: &Report) -> String {
         for r in rows {
             t.row(comparison_cells(r));
         }
-        t.render(&mut out);
+        t.render_width(&mut out, width);
         let worst = |f: fn(&vivpeak::study::Comparison) -> Option<f64>| {
             let errs: Vec<f64> = rows.iter().filter_map(f).collect();
             (!errs.is_empty()).then(|| {
@@ -179,83 +261,121 @@ pub fn render(report: &Report) -> String {
         out.push('\n');
     }
     if let Some(sweep) = &report.sectional {
-        // The rows are streamed: the table keeps the ones it shows, and learns which
-        // columns it needs from all of them.
-        let n = sweep.len();
-        let step = n.div_ceil(MAX_TABLE_ROWS).max(1);
-        let parts = sweep.map_chunks(|first, rows| {
-            let mut shown = Vec::new();
-            let (mut has_df, mut has_band) = (false, false);
-            for (j, r) in rows.iter().enumerate() {
-                has_df |= r.amax_df.is_some() || r.lock_in.is_some();
-                has_band |= r.amax_low.is_some() || r.amax_high.is_some();
-                let at = first + j;
-                if at % step == 0 || at + 1 == n {
-                    shown.push(r.clone());
-                }
+        render_sweep(report, sweep, &mut out, width);
+    }
+    out.push_str(&render_modes_width(report, width));
+    out
+}
+
+/// The sweep's table (thinned to [`MAX_TABLE_ROWS`]) and its lock-in curves.
+fn render_sweep(
+    report: &Report,
+    sweep: &crate::run::SectionalRows,
+    out: &mut String,
+    width: Option<usize>,
+) {
+    // The rows are streamed: the table keeps the ones it shows, and learns which
+    // columns it needs from all of them.
+    let n = sweep.len();
+    let step = n.div_ceil(MAX_TABLE_ROWS).max(1);
+    let parts = sweep.map_chunks(|first, rows| {
+        let mut shown = Vec::new();
+        let (mut has_df, mut has_band) = (false, false);
+        for (j, r) in rows.iter().enumerate() {
+            has_df |= r.amax_df.is_some() || r.lock_in.is_some();
+            has_band |= r.amax_low.is_some() || r.amax_high.is_some();
+            let at = first + j;
+            if at % step == 0 || at + 1 == n {
+                shown.push(r.clone());
             }
-            (shown, has_df, has_band)
-        });
-        let (mut shown, mut has_df, mut has_band) = (Vec::new(), false, false);
-        for (s, df, band) in parts {
-            shown.extend(s);
-            has_df |= df;
-            has_band |= band;
         }
-        let _ = writeln!(
-            out,
-            "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))"
-        );
-        let mut head = vec!["Sc", "level", "A envelope"];
+        (shown, has_df, has_band)
+    });
+    let (mut shown, mut has_df, mut has_band) = (Vec::new(), false, false);
+    for (s, df, band) in parts {
+        shown.extend(s);
+        has_df |= df;
+        has_band |= band;
+    }
+    para(
+        out,
+        "",
+        "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))",
+    );
+    let mut head = vec!["Sc", "", "level", "A envelope"];
+    if has_df {
+        head.extend(["A DF", "Ur at peak"]);
+    }
+    if has_band {
+        head.extend(["90 % low", "90 % high"]);
+    }
+    head.extend(["A van der Pol", "note"]);
+    let mut t = Table::new(head).keep(2);
+    let mut marked = 0;
+    for r in &shown {
+        let mut cells = vec![
+            num(Some(r.scruton), 4),
+            if r.extrapolated {
+                marked += 1;
+                MARK.to_string()
+            } else {
+                String::new()
+            },
+            num(Some(r.level), 4),
+            num(r.amax, 4),
+        ];
         if has_df {
-            head.extend(["A DF", "Ur at peak"]);
+            cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
         }
         if has_band {
-            head.extend(["90 % low", "90 % high"]);
+            cells.extend([num(r.amax_low, 4), num(r.amax_high, 4)]);
         }
-        head.extend(["A van der Pol", "note"]);
-        let mut t = Table::new(head);
-        for r in &shown {
-            let mut cells = vec![
-                num(Some(r.scruton), 4),
-                num(Some(r.level), 4),
-                num(r.amax, 4),
-            ];
-            if has_df {
-                cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
-            }
-            if has_band {
-                cells.extend([num(r.amax_low, 4), num(r.amax_high, 4)]);
-            }
-            let note = match (r.tail, r.extrapolated) {
-                (Tail::Unbounded, _) => "unbounded growth",
-                (Tail::AboveRange { .. }, _) => "above data",
-                (_, true) => "extrapolated",
-                _ if r.amax == Some(0.0) => "no VIV",
-                _ => "",
-            };
-            cells.extend([num(r.amax_vdp, 4), note.to_string()]);
-            t.row(cells);
-        }
-        t.render(&mut out);
-        if step > 1 {
-            let _ = writeln!(
-                out,
-                "  (every {step}th of {} rows shown; --json gives them all)",
-                n
-            );
-        }
-        out.push('\n');
-        if has_df && n <= MAX_LOCK_IN_COLUMNS {
-            render_lock_in(&shown, &mut out);
-        }
+        let note = match r.tail {
+            Tail::Unbounded => "unbounded growth",
+            Tail::AboveRange { .. } => "above the data",
+            _ if r.amax == Some(0.0) => "no VIV",
+            _ => "",
+        };
+        cells.extend([num(r.amax_vdp, 4), note.to_string()]);
+        t.row(cells);
     }
-    out.push_str(&render_modes(report));
-    out
+    t.render_width(out, width);
+    if marked > 0 {
+        para(out, "  ", &footnote(report));
+    }
+    if step > 1 {
+        let _ = writeln!(
+            out,
+            "  (every {step}th of {} rows shown; --json gives them all)",
+            n
+        );
+    }
+    out.push('\n');
+    if has_df && n <= MAX_LOCK_IN_COLUMNS {
+        render_lock_in(&shown, out, width);
+    }
+}
+
+/// The footnote of the mark: what the data span and what the mark says.
+pub fn footnote(report: &Report) -> String {
+    let range = report
+        .envelope
+        .as_ref()
+        .and_then(|e| e.amplitude_range)
+        .map(|[lo, hi]| format!(" (A = {} to {})", sig(lo, 3), sig(hi, 3)))
+        .unwrap_or_default();
+    format!(
+        "{MARK} the envelope model's answer lies beyond its data{range}: an extrapolation of Eq. 12, not known from the data"
+    )
 }
 
 /// Renders the `[bridge]` rows of `report` (one table per mode), or nothing without them.
 pub fn render_modes(report: &Report) -> String {
+    render_modes_width(report, Some(WIDTH))
+}
+
+/// [`render_modes`] with tables split to fit `width` columns (`None`: whole).
+pub fn render_modes_width(report: &Report, width: Option<usize>) -> String {
     let mut out = String::new();
     let Some(rows) = &report.modes else {
         return out;
@@ -266,111 +386,196 @@ pub fn render_modes(report: &Report) -> String {
             names.push(&r.name);
         }
     }
+    let foot = footnote(report);
+    let verdict = report.verdict.get();
     // Each mode's table is formatted on its own thread (hundreds of rows of numbers each),
     // then joined in case order.
     use rayon::prelude::*;
-    let tables: Vec<String> = names.par_iter().map(|n| render_mode(n, rows)).collect();
+    let tables: Vec<String> = names
+        .par_iter()
+        .map(|n| {
+            let v = verdict.modes.iter().find(|m| m.name == *n);
+            render_mode(n, rows, v, &foot, width)
+        })
+        .collect();
     for t in tables {
         out.push_str(&t);
     }
     out
 }
 
+/// Where a mode's allowable amplitude comes from, after its value ("by JTG/T …",
+/// "(given: allowable)").
+pub fn allowable_by(rule: &str) -> String {
+    if rule.starts_with("JTG") {
+        format!("by {rule}")
+    } else {
+        format!("(given: {rule})")
+    }
+}
+
+/// A mode's verdict in words ("FAILS for ξ0 ≤ 1 %", "passes from ξ0 = 0.4 %").
+pub fn mode_outcome(v: &vivpeak::study::ModeVerdict) -> String {
+    match (v.passes, v.fails_up_to, v.passes_from) {
+        (Some(true), _, _) => "passes at every ξ0 assessed".to_string(),
+        (Some(false), Some(f), Some(p)) => {
+            format!("FAILS for ξ0 ≤ {}, passes from {}", percent(f), percent(p))
+        }
+        (Some(false), Some(f), None) => format!("FAILS for ξ0 ≤ {}", percent(f)),
+        _ => "not known at some ξ0".to_string(),
+    }
+}
+
 /// The text table of the mode called `name`.
-fn render_mode(name: &str, rows: &[vivpeak::study::ModeRow]) -> String {
+fn render_mode(
+    name: &str,
+    rows: &[vivpeak::study::ModeRow],
+    verdict: Option<&vivpeak::study::ModeVerdict>,
+    foot: &str,
+    width: Option<usize>,
+) -> String {
     let mut out = String::new();
-    {
-        let mode: Vec<&vivpeak::study::ModeRow> = rows.iter().filter(|r| r.name == name).collect();
-        let m = mode[0];
-        let _ = writeln!(
-            out,
-            "Mode \"{name}\": ω = {} rad/s (f = {} Hz), m_eq = {} kg/m, shape {} ({} points, λ_vdP = √(∫φ²/∫φ⁴) = {})",
-            num(Some(m.omega), 4),
+    let mode: Vec<&vivpeak::study::ModeRow> = rows.iter().filter(|r| r.name == name).collect();
+    let m = mode[0];
+    para(
+        &mut out,
+        "",
+        &format!(
+            "Mode \"{name}\": f = {} Hz (ω = {} rad/s), m_eq = {} kg/m; shape {} ({} points, λ_vdP = √(∫φ²/∫φ⁴) = {})",
             num(Some(m.frequency_hz), 4),
+            num(Some(m.omega), 4),
             num(Some(m.mass), 5),
             m.shape_source,
             m.shape_points,
             num(Some(m.lambda_vdp_closed_form), 5)
-        );
-        let has_df = mode.iter().any(|r| r.amax_df.is_some());
-        let mut head = vec!["ξ0", "Sc", "A flex", "A rigid", "λ"];
+        ),
+    );
+    let lock = m
+        .u_lock_in
+        .map(|[a, b]| {
+            format!(
+                "; lock-in U ≈ {} to {} m/s",
+                num(Some(a), 4),
+                num(Some(b), 4)
+            )
+        })
+        .unwrap_or_default();
+    let needs = m
+        .damping_required
+        .map(|x| format!("; needs ξ0 ≥ {}", percent(x)))
+        .unwrap_or_default();
+    let outcome = verdict
+        .map(|v| format!(": {}", mode_outcome(v)))
+        .unwrap_or_default();
+    para(
+        &mut out,
+        "  ",
+        &format!(
+            "allowable {} m {}{needs}{lock}{outcome}",
+            num(Some(m.allowable_m), 4),
+            allowable_by(m.allowable_rule)
+        ),
+    );
+    let has_df = mode.iter().any(|r| r.amax_df.is_some());
+    let mut head = vec!["ξ0 [%]", "", "Sc", "A flex", "A rigid", "λ"];
+    if has_df {
+        head.extend(["A DF", "λ DF", "env/DF"]);
+    }
+    head.extend([
+        "A vdP",
+        "λ vdP",
+        "y [m]",
+        "acc [m/s²]",
+        "U peak [m/s]",
+        "check",
+    ]);
+    let mut t = Table::new(head).keep(2);
+    let mut marked = 0;
+    for r in &mode {
+        t.cell(&sig(100.0 * r.damping, 3));
+        if r.extrapolated {
+            marked += 1;
+            t.cell(MARK);
+        } else {
+            t.cell("");
+        }
+        for v in [Some(r.scruton), r.amax, r.amax_rigid, r.lambda] {
+            t.num(v, 4);
+        }
         if has_df {
-            head.extend(["A DF", "λ DF", "env/DF"]);
-        }
-        head.extend([
-            "A vdP",
-            "λ vdP",
-            "y (m)",
-            "acc (m/s²)",
-            "U peak",
-            "allow (m)",
-            "pass",
-            "ξ needed",
-        ]);
-        let mut t = Table::new(head);
-        for r in &mode {
-            for v in [
-                Some(r.damping),
-                Some(r.scruton),
-                r.amax,
-                r.amax_rigid,
-                r.lambda,
-            ] {
-                t.num(v, 4);
+            t.num(r.amax_df, 4);
+            t.num(r.lambda_df, 4);
+            match (r.amax, r.amax_df) {
+                (Some(a), Some(b)) if b > 0.0 => t.cell(&pct(Some(a / b - 1.0))),
+                _ => t.cell("—"),
             }
-            if has_df {
-                t.num(r.amax_df, 4);
-                t.num(r.lambda_df, 4);
-                match (r.amax, r.amax_df) {
-                    (Some(a), Some(b)) if b > 0.0 => t.cell(&pct(Some(a / b - 1.0))),
-                    _ => t.cell("—"),
-                }
-            }
-            for v in [
-                r.amax_vdp,
-                r.lambda_vdp,
-                r.amax_m,
-                r.acceleration,
-                r.u_peak,
-                Some(r.allowable_m),
-            ] {
-                t.num(v, 4);
-            }
-            t.cell(match r.passes {
-                Some(true) => "yes",
-                Some(false) => "NO",
-                None => "—",
-            });
-            t.num(r.damping_required, 4);
-            t.end_row();
         }
-        t.render(&mut out);
-        let src = match m.u_peak_source {
-            Some("df") => "U peak = Ur of the DF peak × f D",
-            Some(_) => "U peak = f D / St (no family: Strouhal estimate)",
-            None => "no wind speed: give a family or [section] strouhal",
-        };
-        let lock = m
-            .u_lock_in
-            .map(|[a, b]| {
-                format!(
-                    "; lock-in U ≈ {} to {} m/s",
-                    num(Some(a), 4),
-                    num(Some(b), 4)
-                )
-            })
-            .unwrap_or_default();
-        if has_df && mode.iter().any(|r| r.amax_df.is_none()) {
-            let _ = writeln!(
-                out,
-                "  A DF \"—\": the DF peak lies above the family's largest amplitude (not known from the data)"
-            );
+        for v in [r.amax_vdp, r.lambda_vdp, r.amax_m, r.acceleration, r.u_peak] {
+            t.num(v, 4);
         }
-        let _ = writeln!(
-            out,
-            "  A = y/D at the deck's largest deflection; λ = A flexible / A rigid at the same Sc; allowable: {}; {src}{lock}\n",
-            m.allowable_rule
+        t.cell(match r.passes {
+            Some(true) => "pass",
+            Some(false) => "FAIL",
+            None => "—",
+        });
+        t.end_row();
+    }
+    t.render_width(&mut out, width);
+    if marked > 0 {
+        para(&mut out, "  ", foot);
+    }
+    let src = match m.u_peak_source {
+        Some("df") => "U peak = Ur of the DF peak × f D",
+        Some(_) => "U peak = f D / St (no family: Strouhal estimate)",
+        None => "no wind speed: give a family or [section] strouhal",
+    };
+    if has_df && mode.iter().any(|r| r.amax_df.is_none()) {
+        para(
+            &mut out,
+            "  ",
+            "A DF \"—\": the DF peak lies above the family's largest amplitude (not known from the data)",
         );
+    }
+    para(
+        &mut out,
+        "  ",
+        &format!(
+            "A = y/D at the deck's largest deflection; λ = A flexible / A rigid at the same Sc; check: y against the allowable amplitude; {src}"
+        ),
+    );
+    out.push('\n');
+    out
+}
+
+/// The verdict, last: its statements and, when `warnings` says how many there were and
+/// whether they were printed, a line on them.
+pub fn render_verdict(report: &Report, warnings: Option<(usize, bool)>) -> String {
+    let v = report.verdict.get();
+    let mut out = String::new();
+    if v.summary.is_empty() && warnings.is_none_or(|w| w.0 == 0) {
+        return out;
+    }
+    let _ = writeln!(out, "Verdict — {}", report.inputs.title);
+    for s in &v.summary {
+        item(&mut out, s);
+    }
+    match warnings {
+        Some((0, _)) => item(&mut out, "no warnings"),
+        Some((n, true)) => item(
+            &mut out,
+            &format!(
+                "{n} warning{} above (stderr)",
+                if n == 1 { "" } else { "s" }
+            ),
+        ),
+        Some((n, false)) => item(
+            &mut out,
+            &format!(
+                "{n} warning{} not printed (--quiet)",
+                if n == 1 { "" } else { "s" }
+            ),
+        ),
+        None => {}
     }
     out
 }
@@ -380,13 +585,14 @@ pub const MAX_LOCK_IN_COLUMNS: usize = 8;
 
 /// The DF model's lock-in curves: the stable steady amplitudes at every Ur (rows) for each Sc
 /// (columns); two branches where there is hysteresis, separated by "/".
-fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String) {
+fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String, width: Option<usize>) {
     let Some(first) = rows.first().and_then(|r| r.lock_in.as_ref()) else {
         return;
     };
-    let _ = writeln!(
+    para(
         out,
-        "Lock-in curves of the DF model: stable steady amplitudes A at each Ur"
+        "",
+        "Lock-in curves of the DF model: stable steady amplitudes A at each Ur",
     );
     let mut head = vec!["Ur".to_string()];
     head.extend(
@@ -419,7 +625,7 @@ fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String) {
         }
         t.row(cells);
     }
-    t.render(out);
+    t.render_width(out, width);
     out.push('\n');
 }
 
@@ -428,12 +634,12 @@ fn render_identified(
     report: &crate::run::Report,
     rows: &[vivpeak::study::IdentifiedRow],
     out: &mut String,
+    width: Option<usize>,
 ) {
-    use crate::table::{num, Table};
-    use std::fmt::Write;
-    let _ = writeln!(
+    para(
         out,
-        "H1*(A) identified from records (Sec. 4: H1* = 2m[ξ0(A) − ξ_tot(A)]/(ρD²), ξ_tot = −(dA/dt)/(ω0 A))"
+        "",
+        "H1*(A) identified from records (Sec. 4: H1* = 2m[ξ0(A) − ξ_tot(A)]/(ρD²), ξ_tot = −(dA/dt)/(ω0 A))",
     );
     if let Some(recs) = &report.records {
         let mut t = Table::new(["record", "Ur", "kind", "A from", "A to", "settles at"]);
@@ -447,7 +653,7 @@ fn render_identified(
                 num(r.steady_amplitude, 4),
             ]);
         }
-        t.render(out);
+        t.render_width(out, width);
     }
     let mut t = Table::new(["Ur", "A", "H1*", "90 % low", "90 % high", "source"]);
     for r in rows {
@@ -460,6 +666,63 @@ fn render_identified(
             r.source.clone(),
         ]);
     }
-    t.render(out);
+    t.render_width(out, width);
     out.push('\n');
+}
+
+/// `path` as a `file://` URL (absolute; bytes outside the unreserved set and `/`
+/// percent-encoded), for a terminal that opens links.
+pub fn file_url(path: &std::path::Path) -> String {
+    let abs = std::fs::canonicalize(path).unwrap_or_else(|_| {
+        std::env::current_dir()
+            .map(|d| d.join(path))
+            .unwrap_or_else(|_| path.to_path_buf())
+    });
+    let mut url = String::from("file://");
+    for b in abs.to_string_lossy().bytes() {
+        if b.is_ascii_alphanumeric() || b"/-._~".contains(&b) {
+            url.push(b as char);
+        } else {
+            let _ = write!(url, "%{b:02X}");
+        }
+    }
+    url
+}
+
+/// The verdict's first statements in a few lines under `head` (for the closing lines of
+/// `report` and `example`): the outcome and the governing mode, or the sweep's reach.
+pub fn verdict_brief(out: &mut String, head: &str, v: &vivpeak::study::Verdict, warnings: usize) {
+    let pad = " ".repeat(head.chars().count());
+    // The outcome and the governing mode (for a sweep alone, its first statement).
+    let mut lines: Vec<String> = v.summary.iter().take(1).cloned().collect();
+    lines.extend(
+        v.summary
+            .iter()
+            .find(|l| l.starts_with("governing"))
+            .cloned(),
+    );
+    if lines.is_empty() {
+        lines.push("no [bridge] and no [sectional]: nothing to assess".into());
+    }
+    lines.push(match warnings {
+        0 => "no warnings".to_string(),
+        1 => "1 warning: see the report".to_string(),
+        n => format!("{n} warnings: see the report"),
+    });
+    for (i, l) in lines.iter().enumerate() {
+        wrap(out, l, WIDTH, if i == 0 { head } else { &pad }, &pad);
+    }
+}
+
+/// What `vivpeak report` prints when done: the verdict in brief and the page to open.
+pub fn report_closing(w: &crate::output::html::Written) -> String {
+    let mut out = String::new();
+    verdict_brief(&mut out, "", &w.verdict, w.warnings.len());
+    let _ = writeln!(
+        out,
+        "wrote {} files; open {}",
+        w.files.len(),
+        file_url(&w.html)
+    );
+    out
 }

@@ -64,9 +64,6 @@ pub struct SectionalVerdict {
     pub scruton_assessed: Option<[f64; 2]>,
     /// The smallest and largest Sc assessed at which the envelope model has VIV.
     pub scruton_with_viv: Option<[f64; 2]>,
-    /// The Sc range whose envelope peaks lie within the data's amplitudes [lo, hi]:
-    /// [Sc at A = hi, Sc at A = lo] (Eq. 11); outside it the answers are extrapolations.
-    pub scruton_within_data: Option<[f64; 2]>,
     /// The largest envelope peak A of the sweep.
     pub amax_largest: Option<f64>,
 }
@@ -92,6 +89,10 @@ pub struct Verdict {
     pub damping_assessed: Option<[f64; 2]>,
     /// The envelope's data amplitudes [lo, hi] (null when not known).
     pub amplitude_range: Option<[f64; 2]>,
+    /// The Sc range of a rigid section whose envelope peaks lie within the data's
+    /// amplitudes: [Sc at A = hi, Sc at A = lo] (Eq. 11; null when not known). Outside it
+    /// the answers are extrapolations.
+    pub scruton_within_data: Option<[f64; 2]>,
     /// Each mode's verdict, in the order of the modes.
     pub modes: Vec<ModeVerdict>,
     /// The sweep's verdict (null without `[sectional]`).
@@ -142,8 +143,8 @@ pub fn scruton_within_data(models: &Models, section: &Section) -> Option<[f64; 2
 
 impl SectionalVerdict {
     /// The verdict on a sweep with `counts` over the Scruton numbers `scruton` (for their
-    /// range), `within` from [`scruton_within_data`].
-    pub fn new(counts: &Counts, scruton: &[f64], within: Option<[f64; 2]>) -> SectionalVerdict {
+    /// range).
+    pub fn new(counts: &Counts, scruton: &[f64]) -> SectionalVerdict {
         let assessed = scruton.iter().fold(None, |r: Option<[f64; 2]>, &s| {
             Some(r.map_or([s, s], |r| [r[0].min(s), r[1].max(s)]))
         });
@@ -153,7 +154,6 @@ impl SectionalVerdict {
             unbounded_rows: counts.unbounded,
             scruton_assessed: assessed,
             scruton_with_viv: counts.viv_scruton,
-            scruton_within_data: within,
             amax_largest: counts.amax_largest,
         }
     }
@@ -230,12 +230,14 @@ fn mode_verdict(
 impl Verdict {
     /// The verdict of a study: the bridge's mode rows (empty without a bridge), the sweep's
     /// verdict (if any), the section depth D (m, for the required damping's amplitude
-    /// allowable/D) and the envelope's data amplitudes [lo, hi].
+    /// allowable/D), the envelope's data amplitudes [lo, hi] and the Sc range they cover
+    /// ([`scruton_within_data`]).
     pub fn new(
         modes: &[ModeRow],
         sectional: Option<SectionalVerdict>,
         depth: f64,
         amplitude_range: Option<[f64; 2]>,
+        scruton_within_data: Option<[f64; 2]>,
     ) -> Verdict {
         let verdicts: Vec<ModeVerdict> = names(modes)
             .into_iter()
@@ -285,6 +287,7 @@ impl Verdict {
             rows: modes.len() + sectional.as_ref().map_or(0, |s| s.rows),
             damping_assessed,
             amplitude_range,
+            scruton_within_data,
             modes: verdicts,
             sectional,
             summary: Vec::new(),
@@ -316,7 +319,11 @@ impl Verdict {
             out.extend(self.bridge_words(data.as_deref()));
         }
         if let Some(s) = &self.sectional {
-            out.extend(sectional_words(s, data.as_deref()));
+            out.extend(sectional_words(
+                s,
+                data.as_deref(),
+                self.scruton_within_data,
+            ));
         }
         out
     }
@@ -340,9 +347,9 @@ impl Verdict {
             .damping_assessed
             .map(|[a, b]| {
                 if a == b {
-                    format!("ξ0 = {}", percent(a))
+                    percent(a)
                 } else {
-                    format!("ξ0 = {} to {}", percent(a), percent(b))
+                    format!("{} to {}", percent(a), percent(b))
                 }
             })
             .unwrap_or_default();
@@ -356,42 +363,58 @@ impl Verdict {
                 let (who, s) = all(n);
                 let stay = if s.is_empty() { "stay" } else { "stays" };
                 out.push(format!(
-                    "PASSES: {who} {stay} within the allowable amplitude at every damping ratio assessed ({range})"
+                    "PASSES: {who} {stay} within the allowable amplitude at every ξ0 assessed ({range})"
                 ))
             }
             Some(false) => {
-                let always = failing.iter().filter(|m| m.passes_from.is_none()).count();
-                if always == n {
+                let always: Vec<&str> = failing
+                    .iter()
+                    .filter(|m| m.passes_from.is_none())
+                    .map(|m| m.name.as_str())
+                    .collect();
+                if always.len() == n {
                     let top = self.damping_assessed.map_or(String::new(), |r| percent(r[1]));
                     let (who, s) = all(n);
                     out.push(format!(
-                        "FAILS: {who} fail{s} for ξ0 ≤ {top} (every damping ratio assessed, {range})"
+                        "FAILS: {who} fail{s} for ξ0 ≤ {top} (every ξ0 assessed: {range})"
                     ));
                 } else {
-                    let each: Vec<String> = failing
+                    let (who, s) = all(failing.len());
+                    let every = match always.len() {
+                        0 => String::new(),
+                        k => format!("; {k} at every one"),
+                    };
+                    out.push(format!(
+                        "FAILS: {who} exceed{s} the allowable amplitude at some ξ0 assessed ({range}){every}"
+                    ));
+                    let from: Vec<String> = failing
                         .iter()
-                        .map(|m| match (m.fails_up_to, m.passes_from) {
-                            (Some(f), Some(p)) => format!(
-                                "{} fails for ξ0 ≤ {}, passes from {}",
-                                m.name,
-                                percent(f),
-                                percent(p)
-                            ),
-                            (Some(f), None) => {
-                                format!("{} fails for ξ0 ≤ {} (every ξ0 assessed)", m.name, percent(f))
+                        .filter_map(|m| Some((m, m.passes_from?)))
+                        .enumerate()
+                        .map(|(i, (m, p))| {
+                            if i == 0 {
+                                format!("{} passes from ξ0 = {}", m.name, percent(p))
+                            } else {
+                                format!("{} from {}", m.name, percent(p))
                             }
-                            _ => m.name.clone(),
                         })
                         .collect();
-                    let (who, s) = all(failing.len());
-                    out.push(format!(
-                        "FAILS: {who} exceed{s} the allowable amplitude at some damping ratio assessed ({range}): {}",
-                        each.join("; ")
-                    ));
+                    let mut detail = from.join(", ");
+                    if !always.is_empty() {
+                        if !detail.is_empty() {
+                            detail.push_str("; ");
+                        }
+                        detail.push_str(&format!(
+                            "{} fail{} at every ξ0 assessed",
+                            always.join(", "),
+                            if always.len() == 1 { "s" } else { "" }
+                        ));
+                    }
+                    out.push(detail);
                 }
             }
             None => out.push(format!(
-                "NOT KNOWN: some peaks are not known from the models (no envelope, or unbounded growth) at {range}"
+                "NOT KNOWN: some peaks are not known from the models (no envelope, or unbounded growth) at ξ0 = {range}"
             )),
         }
         if let Some(g) = self
@@ -425,7 +448,7 @@ impl Verdict {
             format!("every one of the {rows} mode rows lies within the envelope's data{within}")
         } else {
             format!(
-                "{ext} of {rows} mode rows {} beyond the envelope's data{within}: extrapolations, marked †",
+                "{ext} of {rows} mode rows (marked †) {} beyond the envelope's data{within}: extrapolations",
                 if ext == 1 { "lies" } else { "lie" }
             )
         });
@@ -433,7 +456,11 @@ impl Verdict {
     }
 }
 
-fn sectional_words(s: &SectionalVerdict, data: Option<&str>) -> Vec<String> {
+fn sectional_words(
+    s: &SectionalVerdict,
+    data: Option<&str>,
+    within: Option<[f64; 2]>,
+) -> Vec<String> {
     let mut out = Vec::new();
     let range = |r: [f64; 2]| {
         if r[0] == r[1] {
@@ -462,7 +489,7 @@ fn sectional_words(s: &SectionalVerdict, data: Option<&str>) -> Vec<String> {
             s.rows
         ),
     });
-    if let (Some(w), Some(d)) = (s.scruton_within_data, data) {
+    if let (Some(w), Some(d)) = (within, data) {
         let below = if w[0] > 0.0 {
             format!(
                 "below Sc = {} the peak lies above the data's largest amplitude, ",
@@ -484,7 +511,7 @@ fn sectional_words(s: &SectionalVerdict, data: Option<&str>) -> Vec<String> {
         )
     } else {
         format!(
-            "{} of {} sectional rows {} beyond the envelope's data: extrapolations, marked †",
+            "{} of {} sectional rows (marked †) {} beyond the envelope's data: extrapolations",
             s.extrapolated_rows,
             s.rows,
             if s.extrapolated_rows == 1 {
@@ -572,7 +599,7 @@ mod tests {
             row("b", 0.45, 0.005, Some(0.4), 0.0889, 0.0239),
             row("b", 0.45, 0.01, Some(0.2), 0.0889, 0.0239),
         ];
-        let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]));
+        let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]), None);
         assert_eq!(v.passes, Some(false));
         assert_eq!(v.governing_mode.as_deref(), Some("b"));
         assert_eq!(v.damping_required, Some(0.0239));
@@ -592,18 +619,20 @@ mod tests {
         );
         // 0.0889/6 = 0.0148 lies within [0.011, 0.065].
         assert!(!b.damping_required_extrapolated);
+        assert_eq!(
+            v.summary[..2],
+            [
+                "FAILS: both modes exceed the allowable amplitude at some ξ0 assessed (0.2 % to 1 %); 1 at every one",
+                "a passes from ξ0 = 0.5 %; b fails at every ξ0 assessed"
+            ]
+        );
         assert!(
-            v.summary[0].starts_with("FAILS: both modes exceed"),
+            v.summary[2].contains("governing: b (0.45 Hz), needs ξ0 ≥ 2.39 %"),
             "{:?}",
             v.summary
         );
         assert!(
-            v.summary[1].contains("governing: b (0.45 Hz), needs ξ0 ≥ 2.39 %"),
-            "{:?}",
-            v.summary
-        );
-        assert!(
-            v.summary[2].starts_with("2 of 6 mode rows lie beyond"),
+            v.summary[3].starts_with("2 of 6 mode rows (marked †) lie beyond"),
             "{:?}",
             v.summary
         );
@@ -615,27 +644,27 @@ mod tests {
             row("m1", 0.2, 0.001, Some(0.5), 0.2, 0.012),
             row("m1", 0.2, 0.01, Some(0.22), 0.2, 0.012),
         ];
-        let v = Verdict::new(&fail, None, 6.0, None);
+        let v = Verdict::new(&fail, None, 6.0, None, None);
         assert_eq!(
             v.summary[0],
-            "FAILS: the mode fails for ξ0 ≤ 1 % (every damping ratio assessed, ξ0 = 0.1 % to 1 %)"
+            "FAILS: the mode fails for ξ0 ≤ 1 % (every ξ0 assessed: 0.1 % to 1 %)"
         );
         let pass = vec![row("m1", 0.2, 0.01, Some(0.1), 0.2, 0.004)];
-        let v = Verdict::new(&pass, None, 6.0, None);
+        let v = Verdict::new(&pass, None, 6.0, None, None);
         assert_eq!(v.passes, Some(true));
         assert!(v.summary[0].starts_with("PASSES"));
         // An unknown answer is not a pass.
         let unknown = vec![row("m1", 0.2, 0.01, None, 0.2, 0.004)];
-        assert_eq!(Verdict::new(&unknown, None, 6.0, None).passes, None);
+        assert_eq!(Verdict::new(&unknown, None, 6.0, None, None).passes, None);
         // No bridge: nothing to pass or fail.
-        assert_eq!(Verdict::new(&[], None, 6.0, None).passes, None);
+        assert_eq!(Verdict::new(&[], None, 6.0, None, None).passes, None);
     }
 
     #[test]
     fn a_required_damping_beyond_the_data_is_flagged() {
         // 0.5 m / 6 m = 0.083 > 0.065.
         let rows = vec![row("m1", 0.08, 0.01, Some(0.6), 0.5, 0.02)];
-        let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]));
+        let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]), None);
         assert!(v.modes[0].damping_required_extrapolated);
         assert!(v.summary[1].contains("extrapolation"), "{:?}", v.summary);
     }
@@ -649,9 +678,15 @@ mod tests {
             viv_scruton: Some([1.9, 150.0]),
             amax_largest: Some(0.066),
         };
-        let s = SectionalVerdict::new(&counts, &[1.9, 150.0, 3.3], Some([1.2, 78.0]));
+        let s = SectionalVerdict::new(&counts, &[1.9, 150.0, 3.3]);
         assert_eq!(s.scruton_assessed, Some([1.9, 150.0]));
-        let v = Verdict::new(&[], Some(s), 0.075, Some([0.011, 0.0654]));
+        let v = Verdict::new(
+            &[],
+            Some(s),
+            0.075,
+            Some([0.011, 0.0654]),
+            Some([1.2, 78.0]),
+        );
         assert_eq!((v.passes, v.extrapolated_rows, v.rows), (None, 2, 11));
         assert!(
             v.summary[1].contains("below Sc = 1.2 the peak lies above the data's largest amplitude, above Sc = 78 below their smallest"),

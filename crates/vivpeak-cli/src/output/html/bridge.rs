@@ -3,7 +3,10 @@
 //! for each mode and model (paper Figs. 13 and 14), the aerodynamic damping (Fig. 15), the
 //! shapes (Figs. 11 and 12), and the designer's table.
 
-use super::figure::{Figure, Series, Style};
+use super::figure::{
+    mode_colour, split_inside, Colour, Entry, Figure, Series, Shade, Style, Swatch, DF, ENVELOPE,
+    VAN_DER_POL,
+};
 use vivpeak::study::ModeRow;
 
 /// A number of a mode row.
@@ -20,45 +23,159 @@ fn mode_names(rows: &[ModeRow]) -> Vec<String> {
     names
 }
 
-/// (ξ0 in %, `field`) for the rows of one mode.
-fn curve(rows: &[ModeRow], mode: &str, field: Field) -> Vec<(f64, f64)> {
+/// (ξ0 in %, `field`, extrapolated) for the rows of one mode.
+fn curve(rows: &[ModeRow], mode: &str, field: Field) -> Vec<(f64, f64, bool)> {
     rows.iter()
         .filter(|r| r.name == mode)
-        .filter_map(|r| Some((100.0 * r.damping, field(r)?)))
+        .filter_map(|r| Some((100.0 * r.damping, field(r)?, r.extrapolated)))
         .collect()
 }
 
+/// The key to the line styles of the bridge figures (colour = mode, style = model).
+fn style_key(extrapolated: bool, allowable: bool) -> Vec<Entry> {
+    let grey = Colour::Rgb(60, 60, 60);
+    let mut out = vec![Entry {
+        text: "envelope model".into(),
+        swatch: Swatch::Series(grey, Style::Line),
+    }];
+    if extrapolated {
+        out.push(Entry {
+            text: "envelope beyond its data (extrapolated)".into(),
+            swatch: Swatch::Series(grey, Style::Dashed),
+        });
+    }
+    out.push(Entry {
+        text: "DF model".into(),
+        swatch: Swatch::Series(grey, Style::LineMarkers),
+    });
+    out.push(Entry {
+        text: "van der Pol".into(),
+        swatch: Swatch::Series(grey, Style::Markers),
+    });
+    if allowable {
+        out.push(Entry {
+            text: "allowable amplitude".into(),
+            swatch: Swatch::Series(grey, Style::Dotted),
+        });
+    }
+    out
+}
+
+/// The series of one mode and quantity: the envelope model (solid, dashed where
+/// extrapolated), the DF model and van der Pol, scaled by `scale`, in colour `c`.
+fn mode_series(
+    rows: &[ModeRow],
+    mode: &str,
+    fields: [Field; 3],
+    scale: f64,
+    c: Colour,
+) -> Vec<Series> {
+    let mut out = Vec::new();
+    let env = curve(rows, mode, fields[0]);
+    let pts: Vec<(f64, f64)> = env.iter().map(|p| (p.0, p.1 * scale)).collect();
+    let (inside, beyond) = split_inside(&pts, |q| env.iter().any(|p| p.0 == q.0 && !p.2));
+    if !inside.is_empty() {
+        out.push(
+            Series::with_breaks(format!("{mode}, envelope"), inside, Style::Line)
+                .coloured(c)
+                .unlisted(),
+        );
+    }
+    if !beyond.is_empty() {
+        out.push(
+            Series::with_breaks(
+                format!("{mode}, envelope beyond its data"),
+                beyond,
+                Style::Dashed,
+            )
+            .coloured(c)
+            .unlisted(),
+        );
+    }
+    for (field, label, style) in [
+        (fields[1], "DF", Style::LineMarkers),
+        (fields[2], "van der Pol", Style::Markers),
+    ] {
+        let pts: Vec<(f64, f64)> = curve(rows, mode, field)
+            .into_iter()
+            .map(|p| (p.0, p.1 * scale))
+            .collect();
+        if !pts.is_empty() {
+            out.push(
+                Series::new(format!("{mode}, {label}"), pts, style)
+                    .coloured(c)
+                    .unlisted(),
+            );
+        }
+    }
+    out
+}
+
+/// The legend entry of a mode: its colour, name and frequency.
+fn mode_entry(rows: &[ModeRow], mode: &str, c: Colour) -> Entry {
+    let f = rows
+        .iter()
+        .find(|r| r.name == mode)
+        .map_or(0.0, |r| r.frequency_hz);
+    Entry {
+        text: format!("{mode} ({} Hz)", vivpeak::study::verdict::sig(f, 3)),
+        swatch: Swatch::Series(c, Style::Line),
+    }
+}
+
 /// Peak amplitude (m) against the damping ratio for every mode: envelope model, DF model
-/// and van der Pol where the rows have them.
-pub fn peak_figure(rows: &[ModeRow], depth: f64) -> Option<Figure> {
+/// and van der Pol where the rows have them, each mode's allowable amplitude, the y axis
+/// from 0, and the amplitudes within the envelope's data (`range`, A = y/D) shaded.
+pub fn peak_figure(rows: &[ModeRow], depth: f64, range: Option<[f64; 2]>) -> Option<Figure> {
     if rows.is_empty() {
         return None;
     }
+    let (x0, x1) = rows
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), r| {
+            (a.min(100.0 * r.damping), b.max(100.0 * r.damping))
+        });
     let mut series = Vec::new();
+    let mut legend = Vec::new();
     for (k, m) in mode_names(rows).into_iter().enumerate() {
-        let fields: [(Field, &str, Style); 3] = [
-            (|r| r.amax, "envelope", Style::Line),
-            (|r| r.amax_df, "DF", Style::Dashed),
-            (|r| r.amax_vdp, "van der Pol", Style::Markers),
-        ];
-        for (key, label, style) in fields {
-            let pts: Vec<(f64, f64)> = curve(rows, &m, key)
-                .into_iter()
-                .map(|(x, a)| (x, a * depth))
-                .collect();
-            if !pts.is_empty() {
-                series.push(Series::new(format!("{m}, {label}"), pts, style).in_colour(k));
-            }
+        let c = mode_colour(k);
+        series.extend(mode_series(
+            rows,
+            &m,
+            [|r| r.amax, |r| r.amax_df, |r| r.amax_vdp],
+            depth,
+            c,
+        ));
+        if let Some(r) = rows.iter().find(|r| r.name == m) {
+            series.push(
+                Series::new(
+                    format!("{m}, allowable"),
+                    vec![(x0, r.allowable_m), (x1, r.allowable_m)],
+                    Style::Dotted,
+                )
+                .coloured(c)
+                .unlisted(),
+            );
         }
+        legend.push(mode_entry(rows, &m, c));
     }
+    legend.extend(style_key(rows.iter().any(|r| r.extrapolated), true));
+    let shades: Vec<Shade> = range
+        .map(|[lo, hi]| Shade::Y(lo * depth, hi * depth))
+        .into_iter()
+        .collect();
     Some(Figure {
         id: "modes-peak".into(),
         title: "Peak amplitude of each vertical mode".into(),
-        caption: "Peak VIV amplitude at the mode's antinode against the mechanical damping ratio, for the envelope model (Eq. 10b with H1*max), the describing-function model (maximum over Ur) and van der Pol (cf. the paper's Figs. 13a and 14a).".into(),
+        caption: "Peak VIV amplitude at the mode's antinode against the mechanical damping ratio, for the envelope model (Eq. 10b with H1*max; dashed where the antinode amplitude lies beyond the envelope's data, whose range is shaded), the describing-function model (maximum over Ur) and van der Pol, with each mode's allowable amplitude dotted in its colour (cf. the paper's Figs. 13a and 14a).".into(),
         x_label: "damping ratio ξ0 [%]".into(),
         y_label: "peak amplitude ymax [m]".into(),
-        x_log: false,
         series,
+        y_from_zero: true,
+        shade_label: (!shades.is_empty()).then(|| "amplitudes within the envelope's data".to_string()),
+        shades,
+        legend,
+        ..Default::default()
     })
 }
 
@@ -68,27 +185,28 @@ pub fn lambda_figure(rows: &[ModeRow]) -> Option<Figure> {
         return None;
     }
     let mut series = Vec::new();
+    let mut legend = Vec::new();
     for (k, m) in mode_names(rows).into_iter().enumerate() {
-        let fields: [(Field, &str, Style); 3] = [
-            (|r| r.lambda, "envelope", Style::Line),
-            (|r| r.lambda_df, "DF", Style::Dashed),
-            (|r| r.lambda_vdp, "van der Pol", Style::Markers),
-        ];
-        for (key, label, style) in fields {
-            let pts = curve(rows, &m, key);
-            if !pts.is_empty() {
-                series.push(Series::new(format!("{m}, {label}"), pts, style).in_colour(k));
-            }
-        }
+        let c = mode_colour(k);
+        series.extend(mode_series(
+            rows,
+            &m,
+            [|r| r.lambda, |r| r.lambda_df, |r| r.lambda_vdp],
+            1.0,
+            c,
+        ));
+        legend.push(mode_entry(rows, &m, c));
     }
+    legend.extend(style_key(rows.iter().any(|r| r.extrapolated), false));
     Some(Figure {
         id: "modes-lambda".into(),
         title: "Mode-shape correction factor".into(),
-        caption: "λ = Amax of the flexible deck over Amax of a rigid deck at the same Scruton number, for each model; van der Pol's is √(∫φ²/∫φ⁴), independent of ξ0 (cf. the paper's Figs. 13b and 14b).".into(),
+        caption: "λ = Amax of the flexible deck over Amax of a rigid deck at the same Scruton number, for each model (the envelope dashed where its answer lies beyond its data); van der Pol's is √(∫φ²/∫φ⁴), independent of ξ0 (cf. the paper's Figs. 13b and 14b).".into(),
         x_label: "damping ratio ξ0 [%]".into(),
         y_label: "correction factor λ [–]".into(),
-        x_log: false,
         series,
+        legend,
+        ..Default::default()
     })
 }
 
@@ -100,17 +218,19 @@ pub fn shapes_figure(bridge: &crate::case::bridge::Bridge) -> Option<Figure> {
     let series = bridge
         .modes
         .iter()
-        .map(|m| {
+        .enumerate()
+        .map(|(k, m)| {
             let (x, phi) = (m.shape.x(), m.shape.phi());
             Series::new(
                 format!(
-                    "{} ({:.3} Hz)",
+                    "{} ({} Hz)",
                     m.name,
-                    m.omega / (2.0 * std::f64::consts::PI)
+                    vivpeak::study::verdict::sig(m.omega / (2.0 * std::f64::consts::PI), 3)
                 ),
                 x.iter().copied().zip(phi.iter().copied()).collect(),
                 Style::Line,
             )
+            .coloured(mode_colour(k))
         })
         .collect();
     Some(Figure {
@@ -119,8 +239,8 @@ pub fn shapes_figure(bridge: &crate::case::bridge::Bridge) -> Option<Figure> {
         caption: "The mode shapes used, normalised to max |φ| = 1 (cf. the paper's Figs. 11 and 12). Shapes from the girder model are first approximations: the paper's finite-element shapes are not published.".into(),
         x_label: "position along the deck x [m]".into(),
         y_label: "mode shape φ [–]".into(),
-        x_log: false,
         series,
+        ..Default::default()
     })
 }
 
@@ -167,12 +287,31 @@ pub fn aero_damping_figure(
             .collect()
     };
     let mut series = Vec::new();
+    let mut shades = Vec::new();
     if let Some((e, _)) = &models.envelope {
-        series.push(Series::new(
-            "envelope model, H1*max",
-            sample(&|a| e.h1(a)),
-            Style::Line,
-        ));
+        let range = e.data_range();
+        let (inside, beyond) = split_inside(&sample(&|a| e.h1(a)), |p| {
+            range.is_none_or(|(l, h)| p.0 >= l && p.0 <= h)
+        });
+        if !inside.is_empty() {
+            series.push(
+                Series::with_breaks("envelope model, H1*max", inside, Style::Line)
+                    .coloured(ENVELOPE),
+            );
+        }
+        if !beyond.is_empty() {
+            series.push(
+                Series::with_breaks(
+                    "envelope beyond its data (extrapolated)",
+                    beyond,
+                    Style::Dashed,
+                )
+                .coloured(ENVELOPE),
+            );
+        }
+        if let Some((l, h)) = range {
+            shades.push(Shade::X(l, h));
+        }
     }
     if let Some(fam) = &models.family {
         // The curves at the Ur of the DF peaks of this mode at its lowest and highest damping.
@@ -187,22 +326,30 @@ pub fn aero_damping_figure(
             (Some(&a), _) => vec![a],
             _ => fam.curves().iter().take(2).map(|c| c.ur()).collect(),
         };
-        for ur in picks {
+        // The model's blue, darker for the second curve.
+        let blues = [DF, Colour::Rgb(16, 60, 110)];
+        for (k, ur) in picks.into_iter().enumerate() {
             if let Some(c) = fam.curves().iter().find(|c| c.ur() == ur) {
-                series.push(Series::new(
-                    format!("DF model, Ur = {ur}"),
-                    sample(&|a| c.h1(a)),
-                    Style::Dashed,
-                ));
+                series.push(
+                    Series::new(
+                        format!("DF model, Ur = {ur}"),
+                        sample(&|a| c.h1(a)),
+                        if k == 0 {
+                            Style::Line
+                        } else {
+                            Style::LineMarkers
+                        },
+                    )
+                    .coloured(blues[k % 2]),
+                );
             }
         }
     }
     if let Some((v, _)) = &models.vdp {
-        series.push(Series::new(
-            "van der Pol model",
-            sample(&|a| v.h1(a)),
-            Style::Thin,
-        ));
+        series.push(
+            Series::new("van der Pol model", sample(&|a| v.h1(a)), Style::Thin)
+                .coloured(VAN_DER_POL),
+        );
     }
     if series.is_empty() {
         return None;
@@ -211,12 +358,14 @@ pub fn aero_damping_figure(
         id: "aero-damping".into(),
         title: format!("Equivalent aerodynamic damping ratio, {mode}"),
         caption: format!(
-            "−ξ_aero = ρD²H1*(A)/(2m) with the equivalent mass of {mode} (m = {mass:.0} kg/m): the negative aerodynamic damping each model feeds in at amplitude A (cf. the paper's Fig. 15)."
+            "−ξ_aero = ρD²H1*(A)/(2m_eq) with the equivalent mass of {mode} (m_eq = {mass:.0} kg/m): the negative aerodynamic damping each model feeds in at amplitude A, the envelope dashed beyond the amplitude range of its data (shaded) (cf. the paper's Fig. 15)."
         ),
         x_label: "amplitude A = y/D [–]".into(),
         y_label: "−ξ_aero [%]".into(),
-        x_log: false,
         series,
+        shade_label: (!shades.is_empty()).then(|| super::sectional::DATA_RANGE.to_string()),
+        shades,
+        ..Default::default()
     })
 }
 

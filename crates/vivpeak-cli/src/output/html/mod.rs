@@ -2,6 +2,7 @@
 //! figure also as SVG and PNG, and the results as CSV and JSON.
 
 pub mod bridge;
+pub mod content;
 pub mod figure;
 pub mod page;
 pub mod records;
@@ -11,6 +12,7 @@ use crate::case::Case;
 use crate::diag::InputError;
 use crate::run::{Models, Report};
 use crate::table::{num, pct};
+pub use content::csv_tables;
 use figure::Figure;
 use page::{esc, Section};
 use std::fmt::Write;
@@ -25,6 +27,10 @@ pub struct Written {
     pub files: Vec<PathBuf>,
     /// The warnings of the results, in order.
     pub warnings: Vec<String>,
+    /// The verdict of the results.
+    pub verdict: vivpeak::study::Verdict,
+    /// The study's title.
+    pub title: String,
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
@@ -47,11 +53,15 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
 pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
     let rows = report.modes.as_deref().unwrap_or_default();
     [
-        sectional::h1_figure(models),
+        sectional::h1_figure(models, sectional::amplitude_used(report)),
         sectional::peak_figure(case, models, report),
         sectional::lock_in_figure(report),
         sectional::identified_figure(report, models),
-        bridge::peak_figure(rows, case.section.depth),
+        bridge::peak_figure(
+            rows,
+            case.section.depth,
+            report.envelope.as_ref().and_then(|e| e.amplitude_range),
+        ),
         bridge::lambda_figure(rows),
         bridge::aero_damping_figure(case, models, rows),
         case.bridge.as_ref().and_then(bridge::shapes_figure),
@@ -117,12 +127,14 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         write_atomic(&p, csv.as_bytes())?;
         files.push(p);
     }
-    let mut all_sections = sections(&report, &blocks);
-    let files_section = all_sections.pop();
+    let mut all_sections = content::sections(case, &report, &blocks);
     all_sections.extend(extra_sections);
-    all_sections.extend(files_section);
-    let title = format!("vivpeak report — {}", case.path.display());
-    let page = page::page(&title, &intro(case, &report), &all_sections);
+    all_sections.push(content::files_section(dir, &files));
+    let page = page::page(
+        &report.inputs.title,
+        &content::head(case, &report),
+        &all_sections,
+    );
     let html_path = dir.join("report.html");
     write_atomic(&html_path, page.as_bytes())?;
     files.push(html_path.clone());
@@ -131,6 +143,8 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         html: html_path,
         files,
         warnings: report.warnings.all(),
+        verdict: report.verdict.get(),
+        title: report.inputs.title.clone(),
     })
 }
 
@@ -204,204 +218,4 @@ fn simulation(case: &Case, dir: &Path) -> Result<(Figure, Section, Vec<PathBuf>)
         },
         vec![series, json_path],
     ))
-}
-
-fn intro(case: &Case, report: &Report) -> String {
-    let mut s = format!(
-        "<p>Case <code>{}</code>: section B = {} m, D = {} m (B/D = {}), air density {} kg/m³. Amplitudes are A = y/D; H1* is D-based; Sc = 4πmξ0/(ρBD).</p>",
-        esc(&case.path.display().to_string()),
-        num(Some(case.section.width), 4),
-        num(Some(case.section.depth), 4),
-        num(Some(case.section.width / case.section.depth), 4),
-        num(Some(case.air.density), 4)
-    );
-    for w in &report.warnings.all() {
-        let _ = write!(s, "<div class=\"warn\">{}</div>", esc(w));
-    }
-    s
-}
-
-fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
-    let mut out = Vec::new();
-    let mut models = String::new();
-    if report.envelope.as_ref().is_some_and(|e| e.p0.is_none()) {
-        let _ = write!(
-            models,
-            "<p>Envelope H1*max(A): the upper boundary of the {} data points, interpolated monotonically (fit = \"none\": no Eq. 12; held below the data, undefined above it).</p>",
-            report.points.len()
-        );
-    }
-    if let Some((e, p0)) = report.envelope.as_ref().and_then(|e| e.p0.map(|p| (e, p))) {
-        let mut rows = vec![vec!["P0".to_string(), num(Some(p0), 6), String::new()]];
-        for (i, t) in e.terms.iter().enumerate() {
-            rows.push(vec![
-                format!("term {}", i + 1),
-                num(Some(t.p), 6),
-                num(Some(t.c), 6),
-            ]);
-        }
-        let _ = write!(
-            models,
-            "<p>Envelope H1*max(A) = P0 + Σ P<sub>i</sub> exp(−A/c<sub>i</sub>) (Eq. 12), {}.</p>{}",
-            if e.origin == "fit" { format!("fitted to {} points", report.points.len()) } else { "given in the case file".into() },
-            page::table(&["", "P", "c"], &rows)
-        );
-        if let (Some(r), Some(ra), Some(rel)) =
-            (e.rmse, e.amplitude_range, e.max_relative_amplitude)
-        {
-            let _ = write!(
-                models,
-                "<p>RMS residual in H1* {}; RMS error of the predicted amplitudes {}; data amplitudes {} to {}.</p>",
-                num(Some(r), 4),
-                esc(&crate::output::text::amplitude_error(e.rms_amplitude, rel)),
-                num(Some(ra[0]), 4),
-                num(Some(ra[1]), 4)
-            );
-        }
-    }
-    if let Some(v) = &report.vdp {
-        let _ = write!(
-            models,
-            "<p>Van der Pol: H1* = h0 (1 − εA²/4) with h0 = {}, ε = {}.</p>",
-            num(Some(v.h0), 6),
-            num(Some(v.epsilon), 6)
-        );
-    }
-    if !models.is_empty() {
-        out.push(Section {
-            title: "Aerodynamic models".into(),
-            body: models,
-        });
-    }
-    if !figures.is_empty() {
-        out.push(Section {
-            title: "Figures".into(),
-            body: figures.join("\n"),
-        });
-    }
-    if let Some(rows) = &report.comparison {
-        let cells: Vec<Vec<String>> = rows
-            .iter()
-            .map(crate::output::text::comparison_cells)
-            .collect();
-        out.push(Section {
-            title: "Measured peaks against the models".into(),
-            body: page::table(&crate::output::text::COMPARISON_HEADER, &cells),
-        });
-    }
-    let modes = report.modes.as_deref().unwrap_or_default();
-    if !modes.is_empty() {
-        out.push(Section {
-            title: "Bridge modes: the designer's numbers".into(),
-            body: bridge::summary_html(modes),
-        });
-    }
-    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
-        let step = rows
-            .len()
-            .div_ceil(crate::output::text::MAX_TABLE_ROWS)
-            .max(1);
-        let cells: Vec<Vec<String>> = rows
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| i % step == 0 || i + 1 == rows.len())
-            .map(|(_, r)| {
-                vec![
-                    num(Some(r.scruton), 4),
-                    num(Some(r.level), 4),
-                    num(r.amax, 4),
-                    num(r.amax_df, 4),
-                    num(r.ur_peak, 4),
-                    num(r.amax_vdp, 4),
-                    if r.extrapolated {
-                        "extrapolated".into()
-                    } else {
-                        String::new()
-                    },
-                ]
-            })
-            .collect();
-        let mut body = page::table(
-            &[
-                "Sc",
-                "level",
-                "A envelope",
-                "A DF",
-                "Ur at peak",
-                "A van der Pol",
-                "note",
-            ],
-            &cells,
-        );
-        if step > 1 {
-            let _ = write!(body, "<p>Every {step}th of {} rows; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());
-        }
-        out.push(Section {
-            title: "Peak amplitudes of the rigid section".into(),
-            body,
-        });
-    }
-    out.push(Section {
-        title: "Files".into(),
-        body: "<p><a href=\"results.json\">results.json</a> (everything, the JSON of <code>vivpeak run --json</code>), <a href=\"sectional.csv\">sectional.csv</a>, <a href=\"comparison.csv\">comparison.csv</a>, <a href=\"points.csv\">points.csv</a>, and every figure as SVG and PNG in <code>figures/</code>.</p>".into(),
-    });
-    out
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map_or(String::new(), |x| format!("{x}"))
-}
-
-/// The results as CSV tables: (file name, text).
-pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
-    let mut out = Vec::new();
-    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
-        let mut s = String::from("scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n");
-        for r in rows.iter() {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{}",
-                r.scruton,
-                r.level,
-                opt(r.amax),
-                opt(r.amax_df),
-                opt(r.ur_peak),
-                opt(r.amax_vdp),
-                r.extrapolated,
-                vivpeak::study::tail_name(r.tail)
-            );
-        }
-        out.push(("sectional.csv", s));
-    }
-    if let Some(rows) = &report.comparison {
-        let mut s = String::from("scruton,ur,measured,amax,error,amax_vdp,error_vdp\n");
-        for r in rows {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{}",
-                r.scruton,
-                opt(r.ur),
-                r.measured,
-                opt(r.amax),
-                opt(r.error),
-                opt(r.amax_vdp),
-                opt(r.error_vdp)
-            );
-        }
-        out.push(("comparison.csv", s));
-    }
-    let mut s = String::from("amplitude,h1,source,ur,scruton\n");
-    for p in &report.points {
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{}",
-            p.amplitude,
-            p.h1,
-            p.source,
-            opt(p.ur),
-            opt(p.scruton)
-        );
-    }
-    out.push(("points.csv", s));
-    out
 }

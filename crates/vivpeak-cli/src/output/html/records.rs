@@ -2,7 +2,10 @@
 //! harmonic-balance steady amplitude beside it (the check of Eq. 11 in the time domain; the
 //! look of the paper's Fig. 3b).
 
-use super::figure::{Figure, Series, Style};
+use super::figure::{Colour, Figure, Series, Style, DATA, ENVELOPE};
+
+/// The grey of a displacement record under its envelope.
+const RECORD: Colour = Colour::Rgb(150, 150, 150);
 
 /// Keeps the look of a long oscillating record in about `2 * bins` points: the minimum and the
 /// maximum of every bin, in time order.
@@ -69,19 +72,24 @@ pub fn record_figure(
             "displacement y/D",
             min_max_decimate(t, &yd, 1500),
             Style::Thin,
-        ),
+        )
+        .coloured(RECORD),
         Series::new(
             "instantaneous amplitude A(t)",
             min_max_decimate(t, &a, 500),
             Style::Line,
-        ),
+        )
+        .coloured(DATA),
     ];
     if let (Some(s), Some(&t0), Some(&t1)) = (steady, t.first(), t.last()) {
-        series.push(Series::new(
-            "steady amplitude, Eq. 11",
-            vec![(t0, s), (t1, s)],
-            Style::Dashed,
-        ));
+        series.push(
+            Series::new(
+                "steady amplitude, Eq. 11",
+                vec![(t0, s), (t1, s)],
+                Style::Dashed,
+            )
+            .coloured(ENVELOPE),
+        );
     }
     Figure {
         id: id.into(),
@@ -91,6 +99,7 @@ pub fn record_figure(
         y_label: "y/D and A = y/D [–]".into(),
         x_log: false,
         series,
+        ..Default::default()
     }
 }
 
@@ -128,19 +137,24 @@ pub fn measured_record_figure(
             "displacement y/D",
             min_max_decimate(t, &yd, 1500),
             Style::Thin,
-        ),
+        )
+        .coloured(RECORD),
         Series::new(
             "half-cycle peaks |y|/D",
             peaks.into_iter().step_by(step).collect(),
             Style::Markers,
-        ),
+        )
+        .coloured(DATA),
     ];
     if let (Some(s), Some(&t0), Some(&t1)) = (steady, t.first(), t.last()) {
-        series.push(Series::new(
-            "steady amplitude of the record",
-            vec![(t0, s), (t1, s)],
-            Style::Dashed,
-        ));
+        series.push(
+            Series::new(
+                "steady amplitude of the record",
+                vec![(t0, s), (t1, s)],
+                Style::Dashed,
+            )
+            .coloured(Colour::Rgb(148, 103, 189)),
+        );
     }
     Figure {
         id: id.into(),
@@ -150,6 +164,7 @@ pub fn measured_record_figure(
         y_label: "y/D [–]".into(),
         x_log: false,
         series,
+        ..Default::default()
     }
 }
 

@@ -1,12 +1,16 @@
 //! Figures of the sectional job: the H1* family with its envelope and fits (paper Figs. 2, 6,
 //! 9), peak amplitude against Sc (Figs. 7, 10), lock-in curves (Figs. 3a, 8).
 
-use super::figure::{Figure, Series, Style};
+use super::figure::{
+    mode_colour, sequential, split_inside, Colour, Entry, Figure, Series, Shade, Style, Swatch,
+    DATA, DF, ENVELOPE, VAN_DER_POL,
+};
 use crate::case::Case;
 use crate::run::{Models, Report};
 use vivpeak::aero::AeroDamping;
 use vivpeak::response::rigid::{describing_function, family_solvers};
-use vivpeak::response::SteadySolver;
+use vivpeak::response::{SteadySolver, Tail};
+use vivpeak::study::verdict::sig;
 
 /// Points of `model` on `n` amplitudes across [lo, hi], skipping where it is undefined.
 fn sample(model: &impl AeroDamping, lo: f64, hi: f64, n: usize) -> Vec<(f64, f64)> {
@@ -17,22 +21,37 @@ fn sample(model: &impl AeroDamping, lo: f64, hi: f64, n: usize) -> Vec<(f64, f64
         .collect()
 }
 
-/// The amplitude range to draw: the data's, widened a little.
-fn amplitude_span(models: &Models) -> (f64, f64) {
+/// The data's largest amplitude (the envelope points', else the family's grid).
+fn data_top(models: &Models) -> f64 {
     let hi = models
         .points
         .iter()
         .map(|p| p.amplitude)
         .fold(0.0, f64::max);
-    let hi = if hi > 0.0 {
+    if hi > 0.0 {
         hi
     } else {
         models
             .family
             .as_ref()
             .map_or(0.1, |f| f.amplitude_grid().last().copied().unwrap_or(0.1))
-    };
-    (0.0, hi * 1.15)
+    }
+}
+
+/// The largest amplitude the report's answers use: the sweep's peaks and the modes' (at
+/// their antinodes), for the envelope figure to reach them.
+pub fn amplitude_used(report: &Report) -> f64 {
+    let modes = report
+        .modes
+        .iter()
+        .flatten()
+        .filter_map(|r| r.amax)
+        .fold(0.0, f64::max);
+    let sweep = report
+        .sectional
+        .as_ref()
+        .map_or(0.0, |s| s.counts().amax_largest.unwrap_or(0.0));
+    modes.max(sweep)
 }
 
 /// A legend entry for the envelope model: Eq. 12, or the data's boundary with `fit = "none"`.
@@ -43,35 +62,75 @@ fn envelope_label(eq12: &str, none: &str, e: &vivpeak::aero::EnvelopeModel) -> S
     }
 }
 
-/// H1*(A, K) curves, the envelope points, the Eq. 12 fit and van der Pol.
-pub fn h1_figure(models: &Models) -> Option<Figure> {
+/// The series of an envelope curve `pts`: solid where `inside` (within the data), dashed
+/// beyond (extrapolated), both in the envelope's colour.
+fn envelope_series(
+    name: &str,
+    pts: &[(f64, f64)],
+    inside: impl Fn(&(f64, f64)) -> bool,
+) -> Vec<Series> {
+    let (a, b) = split_inside(pts, inside);
+    let mut out = Vec::new();
+    if !a.is_empty() {
+        out.push(Series::with_breaks(name, a, Style::Line).coloured(ENVELOPE));
+    }
+    if !b.is_empty() {
+        out.push(
+            Series::with_breaks("envelope beyond its data (extrapolated)", b, Style::Dashed)
+                .coloured(ENVELOPE),
+        );
+    }
+    out
+}
+
+/// The label of the envelope's data range as shaded.
+pub const DATA_RANGE: &str = "amplitude range of the envelope's data";
+
+/// H1*(A, K) curves, the envelope points, the Eq. 12 fit and van der Pol, over the data and
+/// on to the largest amplitude `used` by the report's answers.
+pub fn h1_figure(models: &Models, used: f64) -> Option<Figure> {
     if models.points.is_empty() && models.envelope.is_none() && models.family.is_none() {
         return None;
     }
-    let (lo, hi) = amplitude_span(models);
+    let top = data_top(models);
+    let (lo, hi) = (0.0, top.max(used) * 1.1);
     let mut series = Vec::new();
+    let mut legend = Vec::new();
     if let Some(f) = &models.family {
-        // All curves as one series (breaks between curves), so that a 21-curve family does
-        // not turn the legend into a list.
-        let mut pts = Vec::new();
+        // Each curve in the colour of its Ur (dark to light, as a colour bar in the legend).
+        let (u0, u1) = f.ur_range();
+        let t = |ur: f64| if u1 > u0 { (ur - u0) / (u1 - u0) } else { 0.0 };
         for c in f.curves() {
             let (a0, a1) = c.domain();
-            pts.extend(sample(c, a0, a1, 60));
-            pts.push((f64::NAN, f64::NAN));
+            series.push(
+                Series::new(
+                    format!("Ur = {}", c.ur()),
+                    sample(c, a0, a1, 60),
+                    Style::Thin,
+                )
+                .coloured(sequential(t(c.ur())))
+                .unlisted(),
+            );
         }
-        let (u0, u1) = f.ur_range();
-        series.push(Series::with_breaks(
-            format!("H1*(A, K), {} curves, Ur {u0}–{u1}", f.curves().len()),
-            pts,
-            Style::Line,
-        ));
+        legend.push(Entry {
+            text: format!(
+                "H1*(A, K), {} curves: Ur = {} (dark) to {} (light)",
+                f.curves().len(),
+                sig(u0, 3),
+                sig(u1, 3)
+            ),
+            swatch: Swatch::Bar((0..8).map(|k| sequential(k as f64 / 7.0)).collect()),
+        });
     }
     if !models.points.is_empty() {
-        series.push(Series::new(
-            "upper boundary of the data",
-            models.points.iter().map(|p| (p.amplitude, p.h1)).collect(),
-            Style::Markers,
-        ));
+        series.push(
+            Series::new(
+                "upper boundary of the data",
+                models.points.iter().map(|p| (p.amplitude, p.h1)).collect(),
+                Style::Markers,
+            )
+            .coloured(DATA),
+        );
     }
     // Clip the model curves to the range of the data's H1* (Eq. 12 may shoot up below it).
     let ymax = models
@@ -88,32 +147,46 @@ pub fn h1_figure(models: &Models) -> Option<Figure> {
             pts
         }
     };
+    let mut shades = Vec::new();
     if let Some((e, _)) = &models.envelope {
-        series.push(Series::new(
-            envelope_label(
-                "H1*max, Eq. 12",
-                "H1*max, the data's boundary (no Eq. 12)",
-                e,
-            ),
-            clip(sample(e, lo, hi, 400)),
-            Style::Line,
-        ));
+        let range = e.data_range();
+        let pts = clip(sample(e, lo, hi, 500));
+        let name = envelope_label(
+            "H1*max, Eq. 12",
+            "H1*max, the data's boundary (no Eq. 12)",
+            e,
+        );
+        series.extend(envelope_series(&name, &pts, |p| {
+            range.is_none_or(|(l, h)| p.0 >= l && p.0 <= h)
+        }));
+        if let Some((l, h)) = range {
+            shades.push(Shade::X(l, h));
+        }
     }
     if let Some((v, _)) = &models.vdp {
-        series.push(Series::new(
-            "van der Pol, h0(1 − εA²/4)",
-            clip(sample(v, lo, hi, 400)),
-            Style::Dashed,
-        ));
+        series.push(
+            Series::new(
+                "van der Pol, h0(1 − εA²/4)",
+                clip(sample(v, lo, hi, 400)),
+                Style::Thin,
+            )
+            .coloured(VAN_DER_POL),
+        );
     }
     Some(Figure {
         id: "h1-envelope".into(),
         title: "Aerodynamic describing function and its upper envelope".into(),
-        caption: "H1*(A, K) from the data, the upper boundary of all curves, its Eq. 12 fit and the van der Pol polynomial fitted to the same points (cf. the paper's Figs. 2, 6 and 9).".into(),
+        caption: format!(
+            "H1*(A, K) from the data (one curve per Ur, coloured by Ur), the upper boundary of all curves, its Eq. 12 fit and the van der Pol polynomial fitted to the same points (cf. the paper's Figs. 2, 6 and 9). The shaded band is the amplitude range of the envelope's data; the envelope is dashed beyond it, drawn out to the largest amplitude the answers use (A = {}).",
+            sig(used.max(top), 3)
+        ),
         x_label: "amplitude A = y/D [–]".into(),
         y_label: "H1* [–]".into(),
-        x_log: false,
         series,
+        shade_label: (!shades.is_empty()).then(|| DATA_RANGE.to_string()),
+        shades,
+        legend,
+        ..Default::default()
     })
 }
 
@@ -134,12 +207,16 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
     let level = |s: f64| case.section.damping_level(s);
     let mut series = Vec::new();
     if let Some(rows) = &report.comparison {
-        series.push(Series::new(
-            "measured peaks",
-            rows.iter().map(|r| (r.scruton, r.measured)).collect(),
-            Style::Markers,
-        ));
+        series.push(
+            Series::new(
+                "measured peaks",
+                rows.iter().map(|r| (r.scruton, r.measured)).collect(),
+                Style::Markers,
+            )
+            .coloured(DATA),
+        );
     }
+    let mut shades = Vec::new();
     // The solvers were built once already by `run` on the same models, which would have
     // stopped on a non-finite table: here they cannot fail.
     if let Some(s) = models
@@ -147,81 +224,154 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
         .as_ref()
         .and_then(|(e, _)| SteadySolver::new(e).ok())
     {
-        series.push(Series::new(
-            envelope_label(
-                "envelope model (Eq. 12)",
-                "envelope model (the data's boundary, no Eq. 12)",
-                s.model(),
-            ),
-            grid.iter()
-                .map(|&x| (x, s.peak(level(x)).amplitude))
-                .collect(),
-            Style::Line,
-        ));
+        let name = envelope_label(
+            "envelope model (Eq. 12)",
+            "envelope model (the data's boundary, no Eq. 12)",
+            s.model(),
+        );
+        let peaks: Vec<(f64, f64, bool)> = grid
+            .iter()
+            .map(|&x| {
+                let p = s.peak(level(x));
+                (x, p.amplitude, p.extrapolated)
+            })
+            .collect();
+        let pts: Vec<(f64, f64)> = peaks.iter().map(|p| (p.0, p.1)).collect();
+        series.extend(envelope_series(&name, &pts, |q| {
+            peaks.iter().any(|p| p.0 == q.0 && !p.2)
+        }));
+        if let Some((l, h)) = s.model().data_range() {
+            shades.push(Shade::Y(l, h));
+        }
     }
     if let Some(solvers) = models.family.as_ref().and_then(|f| family_solvers(f).ok()) {
-        series.push(Series::new(
-            "describing-function model",
-            grid.iter()
-                .map(|&x| (x, describing_function(&solvers, level(x)).peak.amplitude))
-                .collect(),
-            Style::Line,
-        ));
+        series.push(
+            Series::new(
+                "describing-function model",
+                grid.iter()
+                    .map(|&x| (x, describing_function(&solvers, level(x)).peak.amplitude))
+                    .collect(),
+                Style::Line,
+            )
+            .coloured(DF),
+        );
     }
     if let Some((v, _)) = &models.vdp {
-        series.push(Series::new(
-            "van der Pol model",
-            grid.iter()
-                .filter_map(|&x| v.rigid_amplitude(level(x)).map(|a| (x, a)))
-                .collect(),
-            Style::Dashed,
-        ));
+        series.push(
+            Series::new(
+                "van der Pol model",
+                grid.iter()
+                    .filter_map(|&x| v.rigid_amplitude(level(x)).map(|a| (x, a)))
+                    .collect(),
+                Style::Thin,
+            )
+            .coloured(VAN_DER_POL),
+        );
     }
     Some(Figure {
         id: "peak-vs-scruton".into(),
         title: "Peak amplitude of the rigid section".into(),
-        caption: "Peak amplitude against the Scruton number: measurements, the envelope model (Eq. 12 via Eq. 11), the DF model (maximum over Ur) where a family is given, and van der Pol (cf. the paper's Figs. 7 and 10).".into(),
+        caption: "Peak amplitude against the Scruton number: measurements, the envelope model (Eq. 12 via Eq. 11; dashed where its peak lies beyond the amplitude range of its data, shaded), the DF model (maximum over Ur) where a family is given, and van der Pol (cf. the paper's Figs. 7 and 10).".into(),
         x_label: "Scruton number Sc = 4πmξ0/(ρBD) [–]".into(),
         y_label: "peak amplitude Amax = y/D [–]".into(),
         x_log: true,
         series,
+        y_from_zero: true,
+        shade_label: (!shades.is_empty()).then(|| DATA_RANGE.to_string()),
+        shades,
+        ..Default::default()
     })
 }
 
-/// Lock-in curves of the DF model: stable steady amplitudes against Ur at each Sc.
+/// Fewest reduced speeds for a lock-in figure: with fewer, A against Ur is no curve.
+pub const MIN_LOCK_IN_CURVES: usize = 3;
+
+/// Lock-in curves of the DF model: the steady amplitudes against Ur at each Sc, the stable
+/// branch solid (0 where rest is the only stable state) and the unstable one dashed (the
+/// threshold above which a disturbance grows to the upper branch), as the paper's Figs. 3a
+/// and 8. None for a family of fewer than [`MIN_LOCK_IN_CURVES`] reduced speeds.
 pub fn lock_in_figure(report: &Report) -> Option<Figure> {
     let rows = report.sectional.as_ref()?.rows();
     if rows.is_empty()
         || rows.len() > crate::output::text::MAX_LOCK_IN_COLUMNS
         || !rows.iter().any(|r| r.lock_in.is_some())
+        || rows
+            .iter()
+            .filter_map(|r| r.lock_in.as_ref())
+            .all(|l| l.len() < MIN_LOCK_IN_CURVES)
     {
         return None;
     }
-    let series = rows
-        .iter()
-        .map(|r| {
-            let pts = r
-                .lock_in
+    let gap = (f64::NAN, f64::NAN);
+    let mut series = Vec::new();
+    let mut quiet = Vec::new();
+    for (k, r) in rows.iter().enumerate() {
+        let c = mode_colour(k);
+        let (mut stable, mut unstable) = (Vec::new(), Vec::new());
+        let mut viv = false;
+        for l in r.lock_in.iter().flatten() {
+            if matches!(l.tail, Tail::AboveRange { .. } | Tail::Unbounded) {
+                stable.push(gap);
+                unstable.push(gap);
+                continue;
+            }
+            let top = l
+                .states
                 .iter()
-                .flatten()
-                .flat_map(|l| {
-                    l.states
-                        .iter()
-                        .filter(|s| s.stable)
-                        .map(move |s| (l.ur, s.amplitude))
-                })
-                .collect();
-            Series::new(format!("Sc = {:.3}", r.scruton), pts, Style::Markers)
-        })
-        .collect();
+                .filter(|s| s.stable)
+                .map(|s| s.amplitude)
+                .fold(0.0, f64::max);
+            viv |= top > 0.0;
+            stable.push((l.ur, top));
+            match l.states.iter().find(|s| !s.stable) {
+                Some(s) => unstable.push((l.ur, s.amplitude)),
+                None => unstable.push(gap),
+            }
+        }
+        if !viv {
+            quiet.push(sig(r.scruton, 3));
+            continue;
+        }
+        series.push(
+            Series::with_breaks(format!("Sc = {}", sig(r.scruton, 3)), stable, Style::Line)
+                .coloured(c),
+        );
+        if unstable.iter().any(|p| p.0.is_finite()) {
+            series.push(
+                Series::with_breaks("unstable", unstable, Style::Dashed)
+                    .coloured(c)
+                    .unlisted(),
+            );
+        }
+    }
+    if series.is_empty() {
+        return None;
+    }
+    let legend = if series.iter().any(|s| s.style == Style::Dashed) {
+        vec![Entry {
+            text: "unstable branch (threshold), dashed".into(),
+            swatch: Swatch::Series(Colour::Rgb(90, 90, 90), Style::Dashed),
+        }]
+    } else {
+        Vec::new()
+    };
+    let none = if quiet.is_empty() {
+        String::new()
+    } else {
+        format!(" No VIV at any Ur for Sc = {}.", quiet.join(", "))
+    };
     Some(Figure {
         id: "lock-in".into(),
         title: "Lock-in curves of the describing-function model".into(),
-        caption: "Stable steady amplitudes at every reduced speed of the family, for each Scruton number of the case (both branches where there is hysteresis; cf. the paper's Figs. 3a and 8).".into(),
+        caption: format!(
+            "Steady amplitudes at every reduced speed of the family, for each Scruton number of the case: the stable branch solid (0 where rest is the only stable state), the unstable branch dashed — a disturbance above it grows to the upper branch, hence the hysteresis (cf. the paper's Figs. 3a and 8).{none}"
+        ),
         x_label: "reduced wind speed Ur = U/(f0 D) [–]".into(),
         y_label: "steady amplitude A = y/D [–]".into(),
-        x_log: false,
         series,
+        y_from_zero: true,
+        legend,
+        ..Default::default()
     })
 }
 
@@ -233,6 +383,7 @@ pub fn identified_figure(report: &Report, models: &Models) -> Option<Figure> {
     urs.dedup();
     let mut series = Vec::new();
     for (k, ur) in urs.iter().enumerate() {
+        let c = mode_colour(k);
         let pts: Vec<_> = ident.iter().filter(|p| p.ur == *ur).collect();
         let lows: Vec<(f64, f64)> = pts
             .iter()
@@ -244,7 +395,7 @@ pub fn identified_figure(report: &Report, models: &Models) -> Option<Figure> {
             .collect();
         if !lows.is_empty() && lows.len() == highs.len() {
             let mut band =
-                Series::new(format!("90 % band, Ur = {ur}"), lows, Style::Band).in_colour(k);
+                Series::new(format!("90 % band, Ur = {ur}"), lows, Style::Band).coloured(c);
             band.upper = highs;
             series.push(band);
         }
@@ -254,17 +405,16 @@ pub fn identified_figure(report: &Report, models: &Models) -> Option<Figure> {
                 pts.iter().map(|p| (p.amplitude, p.h1)).collect(),
                 Style::Line,
             )
-            .in_colour(k),
+            .coloured(c),
         );
     }
-    let k = urs.len();
     if let Some(band) = &report.envelope_band {
         let mut b = Series::new(
             "90 % band of the Eq. 12 fit",
             band.iter().map(|p| (p.amplitude, p.low)).collect(),
             Style::Band,
         )
-        .in_colour(k);
+        .coloured(ENVELOPE);
         b.upper = band.iter().map(|p| (p.amplitude, p.high)).collect();
         series.push(b);
     }
@@ -275,7 +425,7 @@ pub fn identified_figure(report: &Report, models: &Models) -> Option<Figure> {
             .fold(f64::INFINITY, f64::min);
         let hi = ident.iter().map(|p| p.amplitude).fold(0.0, f64::max);
         series.push(
-            Series::new("H1*max, Eq. 12", sample(e, lo, hi, 200), Style::Dashed).in_colour(k),
+            Series::new("H1*max, Eq. 12", sample(e, lo, hi, 200), Style::Line).coloured(ENVELOPE),
         );
     }
     Some(Figure {
@@ -284,7 +434,7 @@ pub fn identified_figure(report: &Report, models: &Models) -> Option<Figure> {
         caption: "H1*(A) at each reduced speed from the decay and grow records (combined with steady amplitudes where given), their 90 % bootstrap bands, and the band of the Eq. 12 envelope fitted to them (cf. the paper's Figs. 4 and 9).".into(),
         x_label: "amplitude A = y/D [–]".into(),
         y_label: "H1* [–]".into(),
-        x_log: false,
         series,
+        ..Default::default()
     })
 }
