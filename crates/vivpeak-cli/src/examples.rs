@@ -43,13 +43,13 @@ pub const EXAMPLES: &[Example] = &[
     Example {
         name: "cable-stayed",
         about: "the paper's cable-stayed bridge (Table 2): five vertical modes, envelope, DF and van der Pol models, designer's numbers (girder-model shapes and a synthetic family: approximations)",
-        files: &[file!("cable-stayed", "case.toml"), file!("cable-stayed", "SOURCE.md")],
+        files: &[file!("cable-stayed", "case.toml"), file!("cable-stayed", "table2.csv"), file!("cable-stayed", "SOURCE.md")],
         runs: true,
     },
     Example {
         name: "suspension",
         about: "the paper's suspension bridge (Table 3), the same way",
-        files: &[file!("suspension", "case.toml"), file!("suspension", "SOURCE.md")],
+        files: &[file!("suspension", "case.toml"), file!("suspension", "table3.csv"), file!("suspension", "SOURCE.md")],
         runs: true,
     },
     Example {
@@ -68,9 +68,9 @@ pub const EXAMPLES: &[Example] = &[
     },
     Example {
         name: "synthetic-b4",
-        about: "a synthetic H1*(A, K) family of the B/D = 4 section whose upper boundary is the Marra envelope (data for the bridge examples)",
-        files: &[file!("synthetic-b4", "family.csv"), file!("synthetic-b4", "SOURCE.md"), file!("synthetic-b4", "make_family.py")],
-        runs: false,
+        about: "a SYNTHETIC H1*(A, K) family of the B/D = 4 section whose upper boundary is the Marra envelope (the bridge examples' family): the DF model's lock-in curves against the envelope model on the rigid section",
+        files: &[file!("synthetic-b4", "case.toml"), file!("synthetic-b4", "family.csv"), file!("synthetic-b4", "SOURCE.md"), file!("synthetic-b4", "make_family.py")],
+        runs: true,
     },
 ];
 

@@ -385,7 +385,7 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
     };
     let amplitude_range = models
         .envelope_model()
-        .and_then(|e| vivpeak::aero::AeroDamping::data_range(e))
+        .and_then(vivpeak::aero::AeroDamping::data_range)
         .map(|(lo, hi)| [lo, hi]);
     let verdict = ReportVerdict {
         base: Verdict::new(

@@ -302,7 +302,13 @@ fn render_sweep(
         "",
         "Peak amplitude A = y/D of the rigid section (Eq. 11: H1*max(A) = Sc·B/(2πD))",
     );
-    let mut head = vec!["Sc", "", "level", "A envelope"];
+    // The mark's column only when some row has the mark.
+    let marked = shown.iter().filter(|r| r.extrapolated).count();
+    let mut head = vec!["Sc"];
+    if marked > 0 {
+        head.push("");
+    }
+    head.extend(["level", "A envelope"]);
     if has_df {
         head.extend(["A DF", "Ur at peak"]);
     }
@@ -310,20 +316,13 @@ fn render_sweep(
         head.extend(["90 % low", "90 % high"]);
     }
     head.extend(["A van der Pol", "note"]);
-    let mut t = Table::new(head).keep(2);
-    let mut marked = 0;
+    let mut t = Table::new(head).keep(if marked > 0 { 2 } else { 1 });
     for r in &shown {
-        let mut cells = vec![
-            num(Some(r.scruton), 4),
-            if r.extrapolated {
-                marked += 1;
-                MARK.to_string()
-            } else {
-                String::new()
-            },
-            num(Some(r.level), 4),
-            num(r.amax, 4),
-        ];
+        let mut cells = vec![num(Some(r.scruton), 4)];
+        if marked > 0 {
+            cells.push(if r.extrapolated { MARK } else { "" }.to_string());
+        }
+        cells.extend([num(Some(r.level), 4), num(r.amax, 4)]);
         if has_df {
             cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
         }
@@ -477,7 +476,12 @@ fn render_mode(
         ),
     );
     let has_df = mode.iter().any(|r| r.amax_df.is_some());
-    let mut head = vec!["ξ0 [%]", "", "Sc", "A flex", "A rigid", "λ"];
+    let marked = mode.iter().filter(|r| r.extrapolated).count();
+    let mut head = vec!["ξ0 [%]"];
+    if marked > 0 {
+        head.push("");
+    }
+    head.extend(["Sc", "A flex", "A rigid", "λ"]);
     if has_df {
         head.extend(["A DF", "λ DF", "env/DF"]);
     }
@@ -489,15 +493,11 @@ fn render_mode(
         "U peak [m/s]",
         "check",
     ]);
-    let mut t = Table::new(head).keep(2);
-    let mut marked = 0;
+    let mut t = Table::new(head).keep(if marked > 0 { 2 } else { 1 });
     for r in &mode {
         t.cell(&sig(100.0 * r.damping, 3));
-        if r.extrapolated {
-            marked += 1;
-            t.cell(MARK);
-        } else {
-            t.cell("");
+        if marked > 0 {
+            t.cell(if r.extrapolated { MARK } else { "" });
         }
         for v in [Some(r.scruton), r.amax, r.amax_rigid, r.lambda] {
             t.num(v, 4);

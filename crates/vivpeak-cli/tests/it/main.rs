@@ -11,3 +11,4 @@ mod simulate_kernel;
 mod simulate_mode;
 mod snapshot;
 mod util;
+mod verdict;

@@ -173,7 +173,7 @@ fn records_with_noise_and_buffeting_are_reproducible_from_the_seed() {
         let r = vivpeak(dir.path(), &["simulate", "case.toml", "--out", "s.csv"]);
         assert_eq!(r.code, 0, "{}", r.stderr);
         assert!(
-            r.stderr
+            crate::util::joined(&r.stderr)
                 .contains("algebraic amplitude beside the record ignores them"),
             "{}",
             r.stderr

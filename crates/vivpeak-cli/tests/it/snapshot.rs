@@ -7,12 +7,13 @@
 use serde_json::Value;
 use std::path::Path;
 
-const EXAMPLES: [&str; 5] = [
+const EXAMPLES: [&str; 6] = [
     "cable-stayed",
     "identification",
     "marra2015",
     "simulate",
     "suspension",
+    "synthetic-b4",
 ];
 
 /// The differences between `want` and `got` at `path`, at most a few.

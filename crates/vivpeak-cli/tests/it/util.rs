@@ -60,6 +60,23 @@ pub fn run_in(dir: &Path, args: &[&str]) -> Output {
     }
 }
 
+/// The warnings of a run's stderr one a line: the terminal output wraps each at 100
+/// columns, its continuation lines indented.
+pub fn joined(stderr: &str) -> String {
+    let mut out = String::new();
+    for line in stderr.lines() {
+        if line.starts_with("         ") && !out.is_empty() {
+            out.pop();
+            out.push(' ');
+            out.push_str(line.trim_start());
+        } else {
+            out.push_str(line);
+        }
+        out.push('\n');
+    }
+    out
+}
+
 /// Runs the binary in `dir`: (success, stdout, stderr).
 pub fn vivpeak(dir: &Path, args: &[&str]) -> (bool, String, String) {
     let out = run_in(dir, args);

@@ -448,8 +448,13 @@ impl Verdict {
             format!("every one of the {rows} mode rows lies within the envelope's data{within}")
         } else {
             format!(
-                "{ext} of {rows} mode rows (marked †) {} beyond the envelope's data{within}: extrapolations",
-                if ext == 1 { "lies" } else { "lie" }
+                "{ext} of {rows} mode rows (marked †) {} beyond the envelope's data{within}: {}",
+                if ext == 1 { "lies" } else { "lie" },
+                if ext == 1 {
+                    "an extrapolation"
+                } else {
+                    "extrapolations"
+                }
             )
         });
         out
@@ -511,13 +516,18 @@ fn sectional_words(
         )
     } else {
         format!(
-            "{} of {} sectional rows (marked †) {} beyond the envelope's data: extrapolations",
+            "{} of {} sectional rows (marked †) {} beyond the envelope's data: {}",
             s.extrapolated_rows,
             s.rows,
             if s.extrapolated_rows == 1 {
                 "lies"
             } else {
                 "lie"
+            },
+            if s.extrapolated_rows == 1 {
+                "an extrapolation"
+            } else {
+                "extrapolations"
             }
         )
     });

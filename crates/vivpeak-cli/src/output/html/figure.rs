@@ -188,13 +188,13 @@ impl Series {
     }
 }
 
+/// The points of a line, NaN points between its pieces.
+pub type Line = Vec<(f64, f64)>;
+
 /// `points` split where `inside` changes: (the pieces inside, the pieces outside), each as
 /// a series with breaks (NaN points between pieces); neighbouring pieces share the point
 /// where they meet, so that the line is unbroken.
-pub fn split_inside(
-    points: &[(f64, f64)],
-    inside: impl Fn(&(f64, f64)) -> bool,
-) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+pub fn split_inside(points: &[(f64, f64)], inside: impl Fn(&(f64, f64)) -> bool) -> (Line, Line) {
     let (mut a, mut b) = (Vec::new(), Vec::new());
     let gap = (f64::NAN, f64::NAN);
     let mut prev: Option<(f64, f64, bool)> = None;

@@ -44,7 +44,7 @@ pub struct Section {
     pub body: String,
 }
 
-/// One cell of a [`Table`]: HTML, with a class.
+/// One cell of a [`rich_table`]: HTML, with a class.
 #[derive(Debug, Clone, Default)]
 pub struct Cell {
     /// The cell's HTML.
@@ -69,7 +69,7 @@ impl Cell {
     }
 }
 
-/// A row of a [`Table`], with a class ("extrapolated").
+/// A row of a [`rich_table`], with a class ("extrapolated").
 #[derive(Debug, Clone, Default)]
 pub struct Row {
     /// Its cells.
@@ -185,9 +185,9 @@ pub fn page(title: &str, head: &str, sections: &[Section]) -> String {
             s.body
         );
     }
-    let _ = write!(
+    let _ = writeln!(
         out,
-        "<p><small>Made by {} — Zhang, Xu &amp; Yu's simplified model for the peak vertical VIV amplitude of bridge decks.</small></p></body></html>\n",
+        "<p><small>Made by {} — Zhang, Xu &amp; Yu's simplified model for the peak vertical VIV amplitude of bridge decks.</small></p></body></html>",
         esc(&crate::output::provenance::version())
     );
     out

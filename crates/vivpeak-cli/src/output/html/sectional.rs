@@ -245,13 +245,18 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
         }
     }
     if let Some(solvers) = models.family.as_ref().and_then(|f| family_solvers(f).ok()) {
+        // Markers at every 8th Sc of the grid, as the paper draws its DF answers: the envelope
+        // model's line stays visible where the two agree.
         series.push(
             Series::new(
                 "describing-function model",
                 grid.iter()
-                    .map(|&x| (x, describing_function(&solvers, level(x)).peak.amplitude))
+                    .step_by(8)
+                    .map(|&x| (x, describing_function(&solvers, level(x)).peak))
+                    .filter(|(_, p)| p.tail == Tail::Settles)
+                    .map(|(x, p)| (x, p.amplitude))
                     .collect(),
-                Style::Line,
+                Style::Markers,
             )
             .coloured(DF),
         );
