@@ -85,16 +85,28 @@ pub fn unpack(ex: &Example, dir: &Path) -> Result<PathBuf, InputError> {
     Ok(d.join(ex.files[0].0))
 }
 
-/// The index page linking the example reports.
-pub fn index(done: &[(&Example, PathBuf)]) -> String {
+/// The index page linking the example reports, each with its verdict's first statement.
+pub fn index(done: &[(&Example, crate::output::html::Written)]) -> String {
     let mut body = String::from("<ul>");
-    for (ex, html_path) in done {
+    for (ex, written) in done {
         let rel = format!("{}/report.html", ex.name);
-        let _ = html_path;
+        let verdict = written
+            .verdict
+            .summary
+            .first()
+            .map(|s| {
+                let class = match written.verdict.passes {
+                    Some(true) => "pass",
+                    Some(false) => "fail",
+                    None => "unknown",
+                };
+                format!("<br /><span class=\"{class}\">{}</span>", html::markup(s))
+            })
+            .unwrap_or_default();
         body.push_str(&format!(
-            "<li><a href=\"{}\">{}</a>: {} (inputs in <code>inputs/{}/</code>)</li>",
+            "<li><a href=\"{}\">{}</a>: {} (inputs in <code>inputs/{}/</code>){verdict}</li>",
             html::esc(&rel),
-            html::esc(ex.name),
+            html::esc(&written.title),
             html::esc(ex.about),
             html::esc(ex.name)
         ));

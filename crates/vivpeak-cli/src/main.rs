@@ -247,8 +247,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             }
             bar.finish_and_clear();
             let index_path = out.join("index.html");
-            let pages: Vec<_> = done.iter().map(|(ex, w)| (*ex, w.html.clone())).collect();
-            vivpeak_cli::output::html::write_atomic(&index_path, index(&pages).as_bytes())?;
+            vivpeak_cli::output::html::write_atomic(&index_path, index(&done).as_bytes())?;
             if !quiet {
                 print!("{}", vivpeak_cli::examples::closing(&done, &index_path));
             }

@@ -669,8 +669,10 @@ impl Figure {
                         chart
                             .draw_series(LineSeries::new(piece.clone(), c.stroke_width(1)))
                             .map_err(e)?;
+                        // At most about a dozen markers on a densely sampled curve.
+                        let step = piece.len().div_ceil(12).max(1);
                         chart
-                            .draw_series(piece.into_iter().map(move |p| {
+                            .draw_series(piece.into_iter().step_by(step).map(move |p| {
                                 EmptyElement::at(p) + Rectangle::new([(-3, -3), (3, 3)], c.filled())
                             }))
                             .map_err(e)?;

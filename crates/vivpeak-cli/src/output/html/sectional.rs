@@ -132,16 +132,23 @@ pub fn h1_figure(models: &Models, used: f64) -> Option<Figure> {
             .coloured(DATA),
         );
     }
-    // Clip the model curves to the range of the data's H1* (Eq. 12 may shoot up below it).
+    // Clip the model curves to the range of the data's H1* widened by half of it (Eq. 12
+    // may shoot up below the data, van der Pol down far above them).
     let ymax = models
         .points
         .iter()
         .map(|p| p.h1)
         .fold(f64::NEG_INFINITY, f64::max);
+    let ymin = models
+        .points
+        .iter()
+        .map(|p| p.h1)
+        .fold(f64::INFINITY, f64::min);
     let clip = |pts: Vec<(f64, f64)>| -> Vec<(f64, f64)> {
         if ymax.is_finite() {
+            let margin = 0.5 * (ymax - ymin).abs().max(1.0);
             pts.into_iter()
-                .filter(|p| p.1 <= 1.5 * ymax.abs() + 1.0)
+                .filter(|p| p.1 <= 1.5 * ymax.abs() + 1.0 && p.1 >= ymin - margin)
                 .collect()
         } else {
             pts
@@ -309,13 +316,15 @@ pub fn lock_in_figure(report: &Report) -> Option<Figure> {
     }
     let gap = (f64::NAN, f64::NAN);
     let mut series = Vec::new();
-    let mut quiet = Vec::new();
+    let (mut quiet, mut above, mut gaps) = (Vec::new(), Vec::new(), false);
     for (k, r) in rows.iter().enumerate() {
         let c = mode_colour(k);
         let (mut stable, mut unstable) = (Vec::new(), Vec::new());
-        let mut viv = false;
+        let (mut viv, mut beyond) = (false, false);
         for l in r.lock_in.iter().flatten() {
             if matches!(l.tail, Tail::AboveRange { .. } | Tail::Unbounded) {
+                // Not known from the data (above the family's largest amplitude): a gap.
+                beyond = true;
                 stable.push(gap);
                 unstable.push(gap);
                 continue;
@@ -333,8 +342,13 @@ pub fn lock_in_figure(report: &Report) -> Option<Figure> {
                 None => unstable.push(gap),
             }
         }
+        gaps |= viv && beyond;
         if !viv {
-            quiet.push(sig(r.scruton, 3));
+            if beyond {
+                above.push(sig(r.scruton, 3));
+            } else {
+                quiet.push(sig(r.scruton, 3));
+            }
             continue;
         }
         series.push(
@@ -360,11 +374,19 @@ pub fn lock_in_figure(report: &Report) -> Option<Figure> {
     } else {
         Vec::new()
     };
-    let none = if quiet.is_empty() {
-        String::new()
-    } else {
-        format!(" No VIV at any Ur for Sc = {}.", quiet.join(", "))
-    };
+    let mut none = String::new();
+    if !quiet.is_empty() {
+        none.push_str(&format!(" No VIV at any Ur for Sc = {}.", quiet.join(", ")));
+    }
+    if !above.is_empty() {
+        none.push_str(&format!(
+            " For Sc = {} the steady amplitude lies above the family's largest amplitude wherever there is VIV: not known from the data, not drawn.",
+            above.join(", ")
+        ));
+    }
+    if gaps {
+        none.push_str(" Gaps in a curve: amplitudes above the family's data.");
+    }
     Some(Figure {
         id: "lock-in".into(),
         title: "Lock-in curves of the describing-function model".into(),
