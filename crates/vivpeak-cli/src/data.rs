@@ -1,9 +1,9 @@
 //! CSV inputs: numeric tables with named columns, read with errors that name the file, the
 //! line and the column.
 
-use crate::diag::{did_you_mean, InputError};
+use crate::diag::{did_you_mean, file_kind, io_cause, InputError};
 use std::collections::HashMap;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// A numeric table read from CSV: columns by name, and the file line of every row.
 #[derive(Debug, Clone)]
@@ -51,15 +51,68 @@ impl Table {
     }
 }
 
-/// Reads a UTF-8 text file, with a clear error for a missing file or bytes that are not UTF-8.
-pub fn read_text(path: &Path, what: &str) -> Result<String, InputError> {
-    let bytes = std::fs::read(path).map_err(|e| {
-        let why = match e.kind() {
-            std::io::ErrorKind::NotFound => "no such file".to_string(),
-            _ => e.to_string(),
-        };
-        InputError(format!("{}: cannot read {what}: {why}", path.display()))
-    })?;
+/// Largest case file read (10 MiB): a case is a page of keys; anything larger is a mistake.
+pub const MAX_CASE_BYTES: u64 = 10 << 20;
+/// Largest data file read (1 GiB): a CSV of 10^7 rows is far below it.
+pub const MAX_DATA_BYTES: u64 = 1 << 30;
+
+thread_local! {
+    /// The files read by [`read_text`] while [`collect_reads`] runs on this thread.
+    static READS: std::cell::RefCell<Option<Vec<PathBuf>>> = const { std::cell::RefCell::new(None) };
+}
+
+/// Runs `f` and returns what it returned with every file [`read_text`] read meanwhile on
+/// this thread: the inputs of a case, found where they are read, so that none is missed.
+pub fn collect_reads<T>(f: impl FnOnce() -> T) -> (T, Vec<PathBuf>) {
+    let before = READS.with(|r| r.replace(Some(Vec::new())));
+    let out = f();
+    let read = READS.with(|r| r.replace(before)).unwrap_or_default();
+    (out, read)
+}
+
+fn mib(n: u64) -> String {
+    format!("{:.1} MiB", n as f64 / (1u64 << 20) as f64)
+}
+
+/// Reads a UTF-8 text file of at most `limit` bytes, with a clear error for a missing file,
+/// anything that is not a regular file (a FIFO would block, a device never end), a file over
+/// the limit, and bytes that are not UTF-8.
+pub fn read_text(path: &Path, what: &str, limit: u64) -> Result<String, InputError> {
+    use std::io::Read;
+    let fail = |why: String| InputError(format!("{}: cannot read {what}: {why}", path.display()));
+    // Checked before opening: opening a FIFO blocks until a writer comes.
+    let m = std::fs::metadata(path).map_err(|e| fail(io_cause(&e)))?;
+    if !m.is_file() {
+        return Err(fail(format!("it is {}, not a regular file", file_kind(&m))));
+    }
+    let file = std::fs::File::open(path).map_err(|e| fail(io_cause(&e)))?;
+    let m = file.metadata().map_err(|e| fail(io_cause(&e)))?;
+    let too_big = |n: u64| {
+        fail(format!(
+            "it is {}, more than the {} a {what} may be",
+            mib(n),
+            mib(limit)
+        ))
+    };
+    if !m.is_file() {
+        return Err(fail(format!("it is {}, not a regular file", file_kind(&m))));
+    }
+    if m.len() > limit {
+        return Err(too_big(m.len()));
+    }
+    let mut bytes = Vec::with_capacity(m.len() as usize);
+    // Bounded even if the file grows while it is read.
+    file.take(limit + 1)
+        .read_to_end(&mut bytes)
+        .map_err(|e| fail(io_cause(&e)))?;
+    if bytes.len() as u64 > limit {
+        return Err(too_big(bytes.len() as u64));
+    }
+    READS.with(|r| {
+        if let Some(r) = r.borrow_mut().as_mut() {
+            r.push(path.to_path_buf());
+        }
+    });
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
         let line = e.as_bytes()[..at].iter().filter(|&&b| b == b'\n').count() + 1;
@@ -79,7 +132,7 @@ pub fn read_table(
     required: &[&str],
     optional: &[&str],
 ) -> Result<Table, InputError> {
-    let text = read_text(path, what)?;
+    let text = read_text(path, what, MAX_DATA_BYTES)?;
     if text.trim().is_empty() {
         return Err(InputError(format!(
             "{}: {what} is empty; expected a header line `{}` and data rows",

@@ -21,6 +21,54 @@ pub fn is_internal(message: &str) -> bool {
     message.contains("internal error: ")
 }
 
+/// The cause of an I/O error as a message ends: "no space left on device", "permission
+/// denied", … (the system's words, lower case, without the error number).
+pub fn io_cause(e: &std::io::Error) -> String {
+    use std::io::ErrorKind as K;
+    match e.kind() {
+        K::StorageFull => "no space left on device".into(),
+        K::NotFound => "no such file or folder".into(),
+        K::PermissionDenied => "permission denied".into(),
+        K::ReadOnlyFilesystem => "read-only file system".into(),
+        K::IsADirectory => "it is a folder".into(),
+        K::QuotaExceeded => "disk quota exceeded".into(),
+        _ => {
+            let s = e.to_string();
+            let s = s.split(" (os error").next().unwrap_or(&s).to_string();
+            let mut c = s.chars();
+            match c.next() {
+                Some(f) => f.to_lowercase().chain(c).collect(),
+                None => s,
+            }
+        }
+    }
+}
+
+/// What kind of thing `m` is, for messages: "a device", "a FIFO", "a folder", …
+pub fn file_kind(m: &std::fs::Metadata) -> &'static str {
+    let t = m.file_type();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_block_device() || t.is_char_device() {
+            return "a device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a folder"
+    } else if t.is_file() {
+        "a file"
+    } else {
+        "not a regular file"
+    }
+}
+
 /// A source text with its path, to turn byte spans into line numbers.
 #[derive(Debug, Clone)]
 pub struct Source<'a> {

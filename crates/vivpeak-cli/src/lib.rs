@@ -6,6 +6,7 @@ pub mod case;
 pub mod data;
 pub mod diag;
 pub mod examples;
+pub mod files;
 pub mod output;
 pub mod run;
 pub mod simulate;

@@ -121,8 +121,24 @@ fn stdout_file() -> Box<dyn Write> {
     Box::new(std::io::stdout())
 }
 
+/// An error writing standard output, named as such ("standard output: cannot write: no
+/// space left on device"); a closed pipe stays an I/O error, which `main` treats as the
+/// reader having had enough.
+fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        e.into()
+    } else {
+        anyhow::anyhow!(
+            "standard output: cannot write: {}",
+            vivpeak_cli::diag::io_cause(&e)
+        )
+    }
+}
+
 fn main() -> ExitCode {
     threads_from_env();
+    // Temporary files and report folders are removed if the run is interrupted.
+    vivpeak_cli::files::install_cleanup();
     let cli = Cli::parse();
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -153,12 +169,14 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             let report = vivpeak_cli::run::run_with(&case, &models)?;
             let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout_file());
             if json {
-                vivpeak_cli::output::json::write(&mut out, &report)?;
-                out.write_all(b"\n")?;
+                vivpeak_cli::output::json::write(&mut out, &report)
+                    .and_then(|()| out.write_all(b"\n"))
+                    .map_err(stdout_error)?;
             } else {
-                out.write_all(vivpeak_cli::output::render(&report).as_bytes())?;
+                out.write_all(vivpeak_cli::output::render(&report).as_bytes())
+                    .map_err(stdout_error)?;
             }
-            out.flush()?;
+            out.flush().map_err(stdout_error)?;
             if !quiet {
                 // After the rows: the sweep's warnings are known once they are computed.
                 for w in report.warnings.all() {
@@ -228,12 +246,15 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             let stdout = std::io::stdout();
             let mut w = std::io::BufWriter::new(stdout.lock());
             if json {
-                serde_json::to_writer(&mut w, &report)?;
-                w.write_all(b"\n")?;
+                serde_json::to_writer(&mut w, &report)
+                    .map_err(std::io::Error::from)
+                    .and_then(|()| w.write_all(b"\n"))
+                    .map_err(stdout_error)?;
             } else {
-                w.write_all(vivpeak_cli::simulate::render(&report).as_bytes())?;
+                w.write_all(vivpeak_cli::simulate::render(&report).as_bytes())
+                    .map_err(stdout_error)?;
             }
-            w.flush()?;
+            w.flush().map_err(stdout_error)?;
             if !quiet {
                 for m in &report.warnings {
                     eprintln!("warning: {m}");

@@ -9,7 +9,7 @@ pub mod signal;
 pub mod simulate;
 pub mod simulate_mode;
 
-use crate::data::{read_table, read_text, Table};
+use crate::data::{collect_reads, read_table, read_text, Table, MAX_CASE_BYTES};
 use crate::diag::{finite, positive, InputError, Source};
 use serde::Deserialize;
 use std::ops::Range;
@@ -123,6 +123,8 @@ pub struct Case {
     pub simulate: Option<simulate::SimulateSpec>,
     /// `[bridge]`: the modes of a flexible deck.
     pub bridge: Option<bridge::Bridge>,
+    /// Every file the case reads, itself first: no output may replace one of them.
+    pub inputs: Vec<PathBuf>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -131,12 +133,20 @@ pub const MAX_SWEEP: usize = 10_000_000;
 impl Case {
     /// Reads and validates the case file at `path`, and every data file it names.
     pub fn load(path: &Path) -> Result<Case, InputError> {
-        let text = read_text(path, "case file")?;
+        let text = read_text(path, "case file", MAX_CASE_BYTES)?;
         Self::parse(path, &text)
     }
 
-    /// Validates case-file text `text` that was read from `path`.
+    /// Validates case-file text `text` that was read from `path`, reading the data files
+    /// it names.
     pub fn parse(path: &Path, text: &str) -> Result<Case, InputError> {
+        let (case, read) = collect_reads(|| Self::parse_keys(path, text));
+        let mut case = case?;
+        case.inputs = std::iter::once(path.to_path_buf()).chain(read).collect();
+        Ok(case)
+    }
+
+    fn parse_keys(path: &Path, text: &str) -> Result<Case, InputError> {
         let src = Source { path, text };
         // Through serde_path_to_error, so that a value of the wrong type is named by its key
         // path (`section.width`), not only by its line.
@@ -236,6 +246,7 @@ impl Case {
             warnings,
             simulate,
             bridge,
+            inputs: Vec::new(),
         })
     }
 }

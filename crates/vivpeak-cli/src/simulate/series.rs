@@ -1,38 +1,35 @@
 //! The series file `t,y,v` (s, m, m/s) of `vivpeak simulate --out`.
 
 use crate::diag::InputError;
+use crate::files::{self, Inputs, TempFile};
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// A series file being written: rows go to a temporary file beside the target, renamed
-/// over it only when the whole record is done.
+/// over it only when the whole record is done (and removed otherwise, also on SIGINT and
+/// SIGTERM). The target must be a regular file or absent, and not a file the case reads.
 pub(super) struct SeriesWriter {
-    tmp: PathBuf,
-    target: PathBuf,
-    out: std::io::BufWriter<std::fs::File>,
+    out: std::io::BufWriter<TempFile>,
     rows: u64,
     error: Option<std::io::Error>,
 }
 
+impl Write for TempFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file().write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file().flush()
+    }
+}
+
 impl SeriesWriter {
-    pub(super) fn create(target: &Path) -> Result<Self, InputError> {
-        let name = target
-            .file_name()
-            .ok_or_else(|| InputError(format!("{}: not a file name", target.display())))?;
-        let dir = target.parent().filter(|p| !p.as_os_str().is_empty());
-        let tmp_name = format!(".{}.tmp{}", name.to_string_lossy(), std::process::id());
-        let tmp = dir.map_or_else(|| PathBuf::from(&tmp_name), |d| d.join(&tmp_name));
-        let file = std::fs::File::create(&tmp).map_err(|e| {
-            InputError(format!(
-                "{}: cannot write the series: {e}",
-                target.display()
-            ))
-        })?;
-        let mut out = std::io::BufWriter::with_capacity(1 << 16, file);
+    pub(super) fn create(target: &Path, inputs: &Inputs) -> Result<Self, InputError> {
+        let target = files::target(target, inputs)?;
+        let tmp = TempFile::create(&target)?;
+        let mut out = std::io::BufWriter::with_capacity(1 << 16, tmp);
         let error = out.write_all(b"t,y,v\n").err();
         Ok(Self {
-            tmp,
-            target: target.to_path_buf(),
             out,
             rows: 0,
             error,
@@ -48,24 +45,21 @@ impl SeriesWriter {
     }
 
     pub(super) fn finish(mut self) -> Result<u64, InputError> {
-        let fail = |e: std::io::Error, tmp: &Path, target: &Path| {
-            let _ = std::fs::remove_file(tmp);
-            InputError(format!(
-                "{}: cannot write the series: {e}",
-                target.display()
-            ))
-        };
+        let fail = |e: std::io::Error, tmp: &TempFile| files::write_error(tmp.target(), &e);
         if let Some(e) = self.error.take() {
-            return Err(fail(e, &self.tmp, &self.target));
+            return Err(fail(e, self.out.get_ref()));
         }
-        if let Err(e) = self.out.flush().and_then(|_| self.out.get_ref().sync_all()) {
-            return Err(fail(e, &self.tmp, &self.target));
+        if let Err(e) = self.out.flush() {
+            return Err(fail(e, self.out.get_ref()));
         }
-        std::fs::rename(&self.tmp, &self.target).map_err(|e| fail(e, &self.tmp, &self.target))?;
+        let tmp = self
+            .out
+            .into_inner()
+            .map_err(|e| InputError(format!("cannot write the series: {}", e.error())))?;
+        tmp.persist()?;
         Ok(self.rows)
     }
 
-    pub(super) fn abandon(self) {
-        let _ = std::fs::remove_file(&self.tmp);
-    }
+    /// Drops the unfinished file (its temporary is removed).
+    pub(super) fn abandon(self) {}
 }

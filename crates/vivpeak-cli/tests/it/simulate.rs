@@ -443,7 +443,11 @@ fn a_run_that_fails_leaves_no_series_behind() {
         &["simulate", "case.toml", "--out", "no/such/dir/s.csv"],
     );
     assert_eq!(r.code, 2);
-    assert!(r.stderr.contains("cannot write the series"), "{}", r.stderr);
+    assert!(
+        r.stderr.contains("cannot write: there is no folder no/such/dir"),
+        "{}",
+        r.stderr
+    );
 }
 
 #[test]

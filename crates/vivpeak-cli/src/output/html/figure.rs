@@ -6,7 +6,7 @@ use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::ops::Range;
-use std::path::Path;
+use image::ImageEncoder;
 use std::sync::Once;
 
 /// How a series is drawn.
@@ -176,16 +176,20 @@ impl Figure {
         Ok(out)
     }
 
-    /// Writes the figure as a PNG file at `path` (via a temporary file and a rename, so that a
-    /// failure never leaves half an image).
-    pub fn png(&self, path: &Path) -> Result<(), String> {
-        let tmp = path.with_extension("partial.png");
+    /// The figure as PNG bytes (drawn in memory: the file is then written whole, with the
+    /// messages of every other output file, e.g. "no space left on device").
+    pub fn png(&self) -> Result<Vec<u8>, String> {
+        let mut rgb = vec![0u8; (WIDTH * HEIGHT * 3) as usize];
         {
-            let root = BitMapBackend::new(&tmp, (WIDTH, HEIGHT)).into_drawing_area();
+            let root = BitMapBackend::with_buffer(&mut rgb, (WIDTH, HEIGHT)).into_drawing_area();
             self.draw(&root)?;
             root.present().map_err(|e| e.to_string())?;
         }
-        std::fs::rename(&tmp, path).map_err(|e| format!("{}: {e}", path.display()))
+        let mut png = Vec::new();
+        image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(&rgb, WIDTH, HEIGHT, image::ColorType::Rgb8)
+            .map_err(|e| format!("cannot encode the PNG: {e}"))?;
+        Ok(png)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {

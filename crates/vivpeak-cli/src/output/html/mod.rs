@@ -11,6 +11,7 @@ use crate::case::Case;
 use crate::diag::InputError;
 use crate::run::{Models, Report};
 use crate::table::{num, pct};
+use crate::files::{Inputs, StagedDir};
 use figure::Figure;
 use page::{esc, Section};
 use std::fmt::Write;
@@ -27,21 +28,7 @@ pub struct Written {
     pub warnings: Vec<String>,
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
-/// that a failure never leaves a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.partial"));
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            InputError(format!("{}: cannot write: {e}", path.display()))
-        })
-}
+pub use crate::files::write_atomic;
 
 /// The figures of a case, in the order the report shows them.
 pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
@@ -63,7 +50,30 @@ pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
 
 /// Writes the report of `case` into `dir` (created if needed). `tick` is called after each
 /// step, for a progress bar.
-pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Written, InputError> {
+///
+/// The report is a transaction: it is written into a fresh folder beside `dir`, which then
+/// takes the place of `dir` whole ([`StagedDir`]), so that `dir` holds the old report or the
+/// new one, never a mix, and no stale file of the old one. `dir` must be new, empty or an
+/// earlier report, and hold no file the case reads.
+pub fn write(case: &Case, dir: &Path, tick: impl FnMut(&str)) -> Result<Written, InputError> {
+    let inputs = Inputs::new(case.inputs.iter().map(PathBuf::as_path));
+    let staged = StagedDir::begin(dir, &inputs)?;
+    let written = write_into(case, staged.path(), tick)?;
+    let staging = staged.path().to_path_buf();
+    staged.commit()?;
+    let moved = |p: PathBuf| match p.strip_prefix(&staging) {
+        Ok(rel) => dir.join(rel),
+        Err(_) => p,
+    };
+    Ok(Written {
+        html: moved(written.html),
+        files: written.files.into_iter().map(moved).collect(),
+        warnings: written.warnings,
+    })
+}
+
+/// Writes the report of `case` into the fresh folder `dir`.
+fn write_into(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Written, InputError> {
     let models = crate::run::models(case)?;
     let report = crate::run::run_with(case, &models)?;
     tick("computed");
@@ -141,7 +151,7 @@ fn emit(fig: &Figure, fig_dir: &Path, files: &mut Vec<PathBuf>) -> Result<String
     let svg_path = fig_dir.join(format!("{}.svg", fig.id));
     write_atomic(&svg_path, svg.as_bytes())?;
     let png_path = fig_dir.join(format!("{}.png", fig.id));
-    fig.png(&png_path).map_err(fail)?;
+    write_atomic(&png_path, &fig.png().map_err(fail)?)?;
     files.extend([svg_path, png_path]);
     Ok(page::figure(fig, &svg))
 }
