@@ -107,13 +107,7 @@ impl Inputs {
         Inputs(
             paths
                 .into_iter()
-                .map(|p| {
-                    (
-                        p.to_path_buf(),
-                        file_id(p),
-                        std::fs::canonicalize(p).ok(),
-                    )
-                })
+                .map(|p| (p.to_path_buf(), file_id(p), std::fs::canonicalize(p).ok()))
                 .collect(),
         )
     }
@@ -140,7 +134,8 @@ impl Inputs {
 /// itself, or the target of the symbolic link it is. Refused: anything there that is not a
 /// regular file (device, FIFO, socket, folder), a dangling link, and a file the case reads.
 pub fn target(path: &Path, inputs: &Inputs) -> Result<PathBuf, InputError> {
-    let refuse = |why: String| InputError(format!("{}: will not write here: {why}", path.display()));
+    let refuse =
+        |why: String| InputError(format!("{}: will not write here: {why}", path.display()));
     let resolved = match std::fs::symlink_metadata(path) {
         Err(_) => path.to_path_buf(),
         Ok(m) if m.file_type().is_symlink() => std::fs::canonicalize(path).map_err(|_| {
@@ -274,7 +269,12 @@ impl StagedDir {
     /// [`REPORT_MARKER`]), and must hold none of `inputs`. Its parent folders are created.
     /// Refuses while another process writes a report into the same folder.
     pub fn begin(dir: &Path, inputs: &Inputs) -> Result<Self, InputError> {
-        let refuse = |why: String| InputError(format!("{}: will not write a report here: {why}", dir.display()));
+        let refuse = |why: String| {
+            InputError(format!(
+                "{}: will not write a report here: {why}",
+                dir.display()
+            ))
+        };
         let mut target = dir.to_path_buf();
         if let Ok(m) = std::fs::symlink_metadata(dir) {
             if m.file_type().is_symlink() {
@@ -283,15 +283,18 @@ impl StagedDir {
             }
         }
         if target.file_name().is_none() {
-            target = std::fs::canonicalize(&target)
-                .map_err(|e| refuse(io_cause(&e)))?;
+            target = std::fs::canonicalize(&target).map_err(|e| refuse(io_cause(&e)))?;
         }
         let parent = match target.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
         std::fs::create_dir_all(&parent).map_err(|e| {
-            InputError(format!("{}: cannot create: {}", parent.display(), io_cause(&e)))
+            InputError(format!(
+                "{}: cannot create: {}",
+                parent.display(),
+                io_cause(&e)
+            ))
         })?;
         if let Ok(m) = std::fs::metadata(&target) {
             if !m.is_dir() {
@@ -341,7 +344,11 @@ impl StagedDir {
         register(&staging);
         std::fs::create_dir(&staging).map_err(|e| {
             unregister(&staging);
-            InputError(format!("{}: cannot create: {}", staging.display(), io_cause(&e)))
+            InputError(format!(
+                "{}: cannot create: {}",
+                staging.display(),
+                io_cause(&e)
+            ))
         })?;
         let staged = StagedDir {
             staging,
@@ -457,7 +464,10 @@ mod tests {
         let link = dir.path().join("link.csv");
         std::os::unix::fs::symlink(&real, &link).unwrap();
         write_atomic(&link, b"new").unwrap();
-        assert!(std::fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink());
         assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
         // Nothing else is left in the folder.
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
@@ -472,12 +482,19 @@ mod tests {
         let other_name = dir.path().join(".").join("peaks.csv");
         let e = write_checked(&other_name, b"x", &inputs).unwrap_err().0;
         assert!(e.contains("which the case reads"), "{e}");
-        assert_eq!(std::fs::read_to_string(&input).unwrap(), "scruton,amplitude\n");
+        assert_eq!(
+            std::fs::read_to_string(&input).unwrap(),
+            "scruton,amplitude\n"
+        );
     }
 
     #[test]
     fn disk_full_names_the_path_and_the_cause() {
-        let e = write_error(Path::new("out/x.png"), &std::io::Error::from_raw_os_error(28)).0;
+        let e = write_error(
+            Path::new("out/x.png"),
+            &std::io::Error::from_raw_os_error(28),
+        )
+        .0;
         assert_eq!(e, "out/x.png: cannot write: no space left on device");
     }
 
@@ -496,7 +513,10 @@ mod tests {
         std::fs::write(s.path().join("new.csv"), "new").unwrap();
         s.commit().unwrap();
         assert!(out.join("new.csv").is_file());
-        assert!(!out.join("stale.csv").exists(), "stale files of the old report survive");
+        assert!(
+            !out.join("stale.csv").exists(),
+            "stale files of the old report survive"
+        );
         // Only the report and its lock file are left beside it.
         let names: Vec<String> = std::fs::read_dir(dir.path())
             .unwrap()
@@ -509,7 +529,9 @@ mod tests {
     fn a_folder_that_is_not_a_report_is_not_replaced() {
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("notes.txt"), "mine").unwrap();
-        let e = StagedDir::begin(dir.path(), &Inputs::default()).unwrap_err().0;
+        let e = StagedDir::begin(dir.path(), &Inputs::default())
+            .unwrap_err()
+            .0;
         assert!(e.contains("not a vivpeak report"), "{e}");
         let input = dir.path().join("notes.txt");
         std::fs::write(dir.path().join(REPORT_MARKER), "").unwrap();

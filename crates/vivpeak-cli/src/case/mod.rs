@@ -421,13 +421,18 @@ fn load_aero(
 }
 
 /// Rows grouped by a key column, in file order: (key, row indices).
+/// The rows of `t` grouped by the value of column `key`, the groups in the order of their
+/// first row: in linear time (a hash on the value; -0 is +0), for files of 10^6 rows.
 fn groups(t: &Table, key: &str) -> Vec<(f64, Vec<usize>)> {
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut index = std::collections::HashMap::new();
     for (i, &k) in t.column(key).iter().enumerate() {
-        match out.iter_mut().find(|g| g.0 == k) {
-            Some(g) => g.1.push(i),
-            None => out.push((k, vec![i])),
-        }
+        let bits = if k == 0.0 { 0 } else { k.to_bits() };
+        let g = *index.entry(bits).or_insert_with(|| {
+            out.push((k, Vec::new()));
+            out.len() - 1
+        });
+        out[g].1.push(i);
     }
     out
 }

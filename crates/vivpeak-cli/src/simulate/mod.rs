@@ -113,9 +113,7 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
     }
     let every = ((spec.output_interval / spec.dt).round() as u64).max(1);
     let inputs = crate::files::Inputs::new(case.inputs.iter().map(std::path::PathBuf::as_path));
-    let mut writer = out
-        .map(|p| SeriesWriter::create(p, &inputs))
-        .transpose()?;
+    let mut writer = out.map(|p| SeriesWriter::create(p, &inputs)).transpose()?;
     let result = match writer.as_mut() {
         Some(w) => study::run_observed(&problem, every, |t, y, v| w.row(t, y, v)),
         None => study::run(&problem),

@@ -444,7 +444,8 @@ fn a_run_that_fails_leaves_no_series_behind() {
     );
     assert_eq!(r.code, 2);
     assert!(
-        r.stderr.contains("cannot write: there is no folder no/such/dir"),
+        r.stderr
+            .contains("cannot write: there is no folder no/such/dir"),
         "{}",
         r.stderr
     );

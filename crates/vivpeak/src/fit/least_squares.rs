@@ -266,16 +266,38 @@ pub(super) fn best_scales(
     let grid: Vec<f64> = (0..grid_len)
         .map(|i| lo + (hi - lo) * i as f64 / (grid_len - 1) as f64)
         .collect();
+    // The grid only ranks starting points: on a large data set it is searched on an even
+    // subset across the amplitudes (every k-th point in amplitude order), and the polish
+    // below then on the best start alone with every point. 10^6 peaks: the fit 23 s → 2 s;
+    // up to GRID_POINTS points (every data set measured in a tunnel) nothing changes.
+    let (ga, gh) = grid_subset(a, h);
     // Strictly increasing index tuples (c1 < c2 < …: the terms are interchangeable).
     let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
     for idx in increasing_tuples(grid_len, n) {
         let theta: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
         let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-        if let Some((_, rss)) = linear_solve(a, h, &c, rules) {
+        if let Some((_, rss)) = linear_solve(&ga, &gh, &c, rules) {
             starts.push((rss, theta));
         }
     }
     starts.sort_by(|x, y| x.0.total_cmp(&y.0));
+    if ga.len() < a.len() {
+        // The best few polished on the subset, the best of those on every point.
+        let best = starts
+            .into_iter()
+            .take(3)
+            .map(|(_, t)| {
+                let t = polish(&ga, &gh, t, lo, hi, rules);
+                let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
+                let rss = linear_solve(&ga, &gh, &c, rules).map_or(f64::INFINITY, |s| s.1);
+                (t, rss)
+            })
+            .min_by(|x, y| x.1.total_cmp(&y.1))?;
+        let t = polish(a, h, best.0, lo, hi, rules);
+        let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
+        let rss = linear_solve(a, h, &c, rules).map_or(f64::INFINITY, |s| s.1);
+        return Some((c, rss));
+    }
     starts
         .into_iter()
         .take(3)
@@ -286,6 +308,24 @@ pub(super) fn best_scales(
             (c, rss)
         })
         .min_by(|x, y| x.1.total_cmp(&y.1))
+}
+
+/// Most points the grid search of [`best_scales`] works on.
+const GRID_POINTS: usize = 4096;
+
+/// The points the grid search works on: all of them up to [`GRID_POINTS`], else an even
+/// subset in amplitude order (the smallest and the largest amplitude always in it).
+fn grid_subset(a: &[f64], h: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    if a.len() <= GRID_POINTS {
+        return (a.to_vec(), h.to_vec());
+    }
+    let mut order: Vec<usize> = (0..a.len()).collect();
+    order.sort_by(|&i, &j| a[i].total_cmp(&a[j]));
+    let last = order.len() - 1;
+    (0..GRID_POINTS)
+        .map(|k| order[k * last / (GRID_POINTS - 1)])
+        .map(|i| (a[i], h[i]))
+        .unzip()
 }
 
 /// All strictly increasing `n`-tuples of indices below `len`, in lexicographic order.

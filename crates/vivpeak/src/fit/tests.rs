@@ -32,6 +32,28 @@ fn recovers_an_exact_two_term_envelope() {
 }
 
 #[test]
+fn a_large_data_set_is_fitted_as_exactly_through_the_subset_search() {
+    // 20 000 points in shuffled order (more than the grid search works on): the same
+    // envelope as from 15, with every point in the final polish.
+    let truth = Envelope::new(
+        -0.6,
+        vec![Term { p: 70.0, c: 0.006 }, Term { p: 14.0, c: 0.03 }],
+    )
+    .unwrap();
+    let n = 20_000;
+    let a: Vec<f64> = (0..n)
+        .map(|i| 0.005 + 0.07 * ((i * 7919) % n) as f64 / n as f64)
+        .collect();
+    let fit = fit_envelope(&pts(&truth, &a), Terms::Fixed(2)).unwrap();
+    assert!(fit.rms_h1 < 1e-8, "rms {}", fit.rms_h1);
+    let t = fit.envelope.terms();
+    assert_relative_eq!(t[0].c, 0.006, max_relative = 1e-5);
+    assert_relative_eq!(t[1].c, 0.03, max_relative = 1e-5);
+    assert_relative_eq!(t[0].p, 70.0, max_relative = 1e-4);
+    assert_relative_eq!(fit.envelope.p0(), -0.6, max_relative = 1e-4);
+}
+
+#[test]
 fn auto_prefers_one_term_for_one_term_data_and_two_for_two() {
     let one = Envelope::new(-0.2, vec![Term { p: 30.0, c: 0.015 }]).unwrap();
     let a: Vec<f64> = (0..12).map(|i| 0.005 + 0.006 * i as f64).collect();

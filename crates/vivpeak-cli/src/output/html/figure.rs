@@ -2,11 +2,11 @@
 //! the HTML report, PNG for slides). The PNG text uses the DejaVu Sans font bundled in the
 //! binary, so it renders on a bare machine without system fonts.
 
+use image::ImageEncoder;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::ops::Range;
-use image::ImageEncoder;
 use std::sync::Once;
 
 /// How a series is drawn.

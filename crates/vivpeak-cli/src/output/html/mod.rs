@@ -9,9 +9,9 @@ pub mod sectional;
 
 use crate::case::Case;
 use crate::diag::InputError;
+use crate::files::{Inputs, StagedDir};
 use crate::run::{Models, Report};
 use crate::table::{num, pct};
-use crate::files::{Inputs, StagedDir};
 use figure::Figure;
 use page::{esc, Section};
 use std::fmt::Write;
