@@ -141,7 +141,15 @@ pub fn push_num(out: &mut String, v: Option<f64>, digits: usize) {
 
 /// A relative error as a signed percentage.
 pub fn pct(v: Option<f64>) -> String {
-    v.map_or("—".into(), |e| format!("{:+.1} %", 100.0 * e))
+    v.map_or("—".into(), |e| {
+        // A wild value (an unsettled record of a nonsense case) in powers of ten, not 300
+        // digits.
+        if (100.0 * e).abs() >= 1e5 {
+            format!("{:+.2e} %", 100.0 * e)
+        } else {
+            format!("{:+.1} %", 100.0 * e)
+        }
+    })
 }
 
 #[cfg(test)]

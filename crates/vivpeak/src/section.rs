@@ -49,9 +49,25 @@ pub struct Section {
 impl Section {
     /// A section of width `width` and depth `depth` (m), both positive.
     pub fn new(width: f64, depth: f64) -> Result<Self> {
+        let (width, depth) = (positive("width B", width)?, positive("depth D", depth)?);
+        // Every formula takes B·D, B/D and D² (Sc = 4πmξ0/(ρBD), level = Sc·B/(2πD)): each
+        // must be a normal number, or the answers would be inf or 0 from rounding alone.
+        for (what, v) in [
+            ("width × depth", width * depth),
+            ("width / depth", width / depth),
+            ("depth / width", depth / width),
+            ("depth²", depth * depth),
+        ] {
+            if !(v.is_normal() && v < 1e150) {
+                return Err(crate::error::Error::InvalidInput(format!(
+                    "the section B = {width:e} m, D = {depth:e} m: {what} = {v:e} overflows or \
+                     underflows (deck dimensions are metres, e.g. B = 30, D = 3)"
+                )));
+            }
+        }
         Ok(Self {
-            width: positive("width B", width)?,
-            depth: positive("depth D", depth)?,
+            width,
+            depth,
             strouhal: None,
         })
     }

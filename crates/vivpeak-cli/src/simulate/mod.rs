@@ -137,20 +137,20 @@ pub fn run(case: &Case, out: Option<&Path>) -> Result<SimulationReport, InputErr
     let tau = sim.time_constant;
     if let Some(b) = sim.rk4_bias.filter(|b| b.abs() > 1e-3) {
         warnings.push(format!(
-            "RK4's numerical damping biases the steady amplitude by about {:.2} % at dt = {:.3e} s: use a smaller dt",
-            100.0 * b,
+            "RK4's numerical damping biases the steady amplitude by about {} at dt = {:.3e} s: use a smaller dt",
+            crate::table::pct(Some(b.abs())).trim_start_matches('+'),
             s.dt
         ));
     }
-    if !sim.settled {
+    if let Some(why) = vivpeak::simulate::study::unsettled(s, problem.structure.omega, tau) {
         let hint = tau
+            .filter(|_| !why.contains('τ'))
             .map(|t| {
-                format!(" (the settling time constant near the steady amplitude is ≈ {t:.3} s)")
+                format!(" (the settling time constant near the steady amplitude is ≈ {t:.3e} s)")
             })
             .unwrap_or_default();
         warnings.push(format!(
-            "the record has not settled: its mean amplitude changed by {:.3} % over its last 10 %; lengthen duration{hint}",
-            100.0 * s.drift
+            "the record has not settled: {why}; lengthen duration{hint}"
         ));
     }
     let data_range = sim.data_range;

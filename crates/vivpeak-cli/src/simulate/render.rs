@@ -41,7 +41,8 @@ pub struct SimulationJson {
     pub relative_difference: Option<f64>,
     /// Relative change of the mean amplitude between the halves of the last 10 %.
     pub drift: f64,
-    /// |drift| below 1e-3.
+    /// Whether the record settled: |drift| below 1e-3 over at least 5 periods, in a record
+    /// of at least 5 settling time constants.
     pub settled: bool,
     /// Settling time constant 1/(½ω0(ρD²/m)|dH1*/dA|A) at the algebraic amplitude, s.
     pub time_constant: Option<f64>,

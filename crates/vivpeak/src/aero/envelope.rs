@@ -33,6 +33,19 @@ impl Envelope {
             finite("P_i", t.p)?;
             positive("c_i", t.c)?;
         }
+        // H1*max(0) = P0 + ΣP and every evaluation add the P's: the sum of their sizes must
+        // stay a number (P0 = −1e308 with P = 1e308 twice would give H1*max(0) = inf).
+        let size = p0.abs() + terms.iter().map(|t| t.p.abs()).sum::<f64>();
+        if !size.is_finite() {
+            return Err(crate::error::Error::InvalidInput(format!(
+                "Eq. 12 with P0 = {p0:e} and P = {}: |P0| + Σ|P_i| overflows",
+                terms
+                    .iter()
+                    .map(|t| format!("{:e}", t.p))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        }
         let mut env = Self {
             p0,
             terms,

@@ -16,8 +16,11 @@ use nalgebra::{DMatrix, SymmetricEigen};
 pub const DEFAULT_ELEMENTS: usize = 200;
 /// Fewest elements per span.
 pub const MIN_ELEMENTS_PER_SPAN: usize = 4;
-/// Largest number of elements (the dense eigen solve grows as its cube).
-pub const MAX_ELEMENTS: usize = 2000;
+/// Largest number of elements, whatever keys are written: the dense eigen solve grows as
+/// its cube (measured with 50 modes of a three-span girder: 400 elements 0.8 s, 600 3.2 s,
+/// 1 000 15 s). A banded subspace iteration would lift it; 600 elements give the 50th mode
+/// of a three-span girder about 12 elements per half-wave, enough for a preliminary design.
+pub const MAX_ELEMENTS: usize = 600;
 /// Points at which each element's deflection is sampled for the mode shape.
 pub const SAMPLES_PER_ELEMENT: usize = 8;
 
@@ -87,6 +90,13 @@ impl Girder {
             )));
         }
         let n = spans.len();
+        if MIN_ELEMENTS_PER_SPAN * n > MAX_ELEMENTS {
+            return Err(bad(format!(
+                "has {n} spans: at {MIN_ELEMENTS_PER_SPAN} elements each that is more than the \
+                 {MAX_ELEMENTS} elements the model takes (at most {} spans)",
+                MAX_ELEMENTS / MIN_ELEMENTS_PER_SPAN
+            )));
+        }
         let stiffness = per_span("stiffness EI", stiffness, n)?;
         let mass = per_span("mass", mass, n)?;
         if !(tension.is_finite() && tension >= 0.0) {
@@ -196,6 +206,17 @@ impl Girder {
                     m[(dofs[a], dofs[b])] += me[a][b];
                 }
             }
+        }
+        // EI = 1e308 or a huge mass overflow the element matrices (12 EI/l³): say so, rather
+        // than let the eigen solve return nonsense.
+        if k.iter().chain(m.iter()).any(|v| !v.is_finite()) {
+            return Err(bad(format!(
+                "the stiffness or mass matrix overflows (EI = {:e} N m², m = {:e} kg/m on \
+                 elements of {:e} m): check the units (N m², kg/m, m)",
+                self.stiffness.iter().copied().fold(0.0, f64::max),
+                self.mass.iter().copied().fold(0.0, f64::max),
+                elems.iter().map(|e| e.1).fold(f64::INFINITY, f64::min)
+            )));
         }
         let chol = m
             .clone()

@@ -43,6 +43,40 @@ use crate::section::{Air, Section, Structure};
 /// Relative drift of the mean amplitude over the last 10 % ([`Summary::drift`]) below which
 /// a record counts as settled.
 pub const SETTLED_DRIFT: f64 = 1e-3;
+/// Fewest periods of the structure in the last 10 % of a record that counts as settled: a
+/// flat mean over less says nothing (a record of one step has no drift at all).
+pub const SETTLED_PERIODS: f64 = 5.0;
+/// Fewest settling time constants τ a record must last to count as settled: after 5τ the
+/// start's offset from the steady amplitude is down to e⁻⁵ < 1 % (a deck so heavy that τ is
+/// centuries keeps its starting amplitude, with no drift, for any record one can run).
+pub const SETTLED_TIME_CONSTANTS: f64 = 5.0;
+
+/// Why a record does not count as settled, if it does not: its mean amplitude still moves
+/// ([`SETTLED_DRIFT`]), or it is too short to tell ([`SETTLED_PERIODS`],
+/// [`SETTLED_TIME_CONSTANTS`]).
+pub fn unsettled(s: &Summary, omega: f64, time_constant: Option<f64>) -> Option<String> {
+    let periods = 0.1 * s.duration * omega / std::f64::consts::TAU;
+    if !(periods >= SETTLED_PERIODS) {
+        return Some(format!(
+            "its last 10 % spans {periods:.3e} periods of the structure, fewer than the \
+             {SETTLED_PERIODS} needed to tell a steady amplitude"
+        ));
+    }
+    if let Some(t) = time_constant.filter(|t| !(s.duration >= SETTLED_TIME_CONSTANTS * t)) {
+        return Some(format!(
+            "it lasts {:.3e} s, less than {SETTLED_TIME_CONSTANTS} settling time constants \
+             (τ ≈ {t:.3e} s near the steady amplitude)",
+            s.duration
+        ));
+    }
+    if !(s.drift.abs() < SETTLED_DRIFT) {
+        return Some(format!(
+            "its mean amplitude changed by {:.3e} % over its last 10 %",
+            100.0 * s.drift
+        ));
+    }
+    None
+}
 
 /// Tolerances of the Dormand–Prince check: relative 1e-10, absolute this times the depth D.
 pub const CHECK_ABSOLUTE: f64 = 1e-12;
@@ -216,7 +250,9 @@ pub struct Simulation {
     pub relative_difference: Option<f64>,
     /// Settling time constant τ = 1/(½ω0(ρD²/m)|dH1*/dA|A) at the algebraic amplitude, s.
     pub time_constant: Option<f64>,
-    /// Whether |drift| < [`SETTLED_DRIFT`].
+    /// Whether the record settled: |drift| < [`SETTLED_DRIFT`] over at least
+    /// [`SETTLED_PERIODS`] periods, in a record of at least [`SETTLED_TIME_CONSTANTS`] τ
+    /// (see [`unsettled`]).
     pub settled: bool,
     /// Estimated relative bias of the steady amplitude from RK4's own numerical damping
     /// ξ_num = (ω0h)⁵/144 (its amplitude loss per step is (ω0h)⁶/144): −ξ_num·ω0·τ.
@@ -324,7 +360,7 @@ pub fn run_observed(
             .filter(|&a| a > 0.0)
             .map(|a| (s.steady_amplitude - a) / a),
         time_constant: tau,
-        settled: s.drift.abs() < SETTLED_DRIFT,
+        settled: unsettled(&s, omega, tau).is_none(),
         rk4_bias: tau.map(|t| -(omega * s.dt).powi(5) / 144.0 * omega * t),
         check,
         data_range,
