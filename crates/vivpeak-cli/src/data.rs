@@ -1,7 +1,7 @@
 //! CSV inputs: numeric tables with named columns, read with errors that name the file, the
 //! line and the column.
 
-use crate::diag::{did_you_mean, file_kind, io_cause, InputError};
+use crate::diag::{did_you_mean, file_kind, io_cause, shown, InputError};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -146,10 +146,18 @@ pub fn read_table(
         .comment(Some(b'#'))
         .flexible(false)
         .from_reader(text.as_bytes());
-    let header_line = text
+    let Some(header_line) = text
         .lines()
         .position(|l| !l.trim_start().starts_with('#') && !l.trim().is_empty())
-        .map_or(1, |i| i + 1);
+        .map(|i| i + 1)
+    else {
+        return Err(InputError(format!(
+            "{}: {what} has only comments and blank lines; expected a header line `{}` and \
+             data rows",
+            path.display(),
+            required.join(",")
+        )));
+    };
     let headers: Vec<String> = reader
         .headers()
         .map_err(|e| {
@@ -161,6 +169,7 @@ pub fn read_table(
         .iter()
         .map(|h| h.trim().to_lowercase())
         .collect();
+    let headers_shown: Vec<String> = headers.iter().map(|h| shown(h)).collect();
     let known: Vec<&str> = required.iter().chain(optional).copied().collect();
     for h in &headers {
         if !known.contains(&h.as_str()) {
@@ -168,8 +177,9 @@ pub fn read_table(
                 .map(|b| format!(", did you mean `{b}`?"))
                 .unwrap_or_default();
             return Err(InputError(format!(
-                "{}: line {header_line}: unknown column `{h}`{hint} (expected columns: {}{})",
+                "{}: line {header_line}: unknown column `{}`{hint} (expected columns: {}{})",
                 path.display(),
+                shown(h),
                 required.join(","),
                 if optional.is_empty() {
                     String::new()
@@ -182,8 +192,9 @@ pub fn read_table(
     for (i, h) in headers.iter().enumerate() {
         if headers[..i].contains(h) {
             return Err(InputError(format!(
-                "{}: line {header_line}: column `{h}` appears twice",
-                path.display()
+                "{}: line {header_line}: column `{}` appears twice",
+                path.display(),
+                shown(h)
             )));
         }
     }
@@ -192,7 +203,7 @@ pub fn read_table(
             return Err(InputError(format!(
                 "{}: line {header_line}: missing column `{r}` (found: {}; expected: {})",
                 path.display(),
-                headers.join(","),
+                headers_shown.join(","),
                 required.join(",")
             )));
         }
@@ -273,14 +284,16 @@ fn csv_rows(
             let field = std::str::from_utf8(field).unwrap_or_default().trim();
             let v: f64 = field.parse().map_err(|_| {
                 InputError(format!(
-                    "{}: line {line}: column `{h}`: '{field}' is not a number",
-                    path.display()
+                    "{}: line {line}: column `{h}`: '{}' is not a number",
+                    path.display(),
+                    shown(field)
                 ))
             })?;
             if !v.is_finite() {
                 return Err(InputError(format!(
-                    "{}: line {line}: column `{h}`: '{field}' is not a finite number",
-                    path.display()
+                    "{}: line {line}: column `{h}`: '{}' is not a finite number",
+                    path.display(),
+                    shown(field)
                 )));
             }
             column.push(v);

@@ -69,6 +69,24 @@ pub fn file_kind(m: &std::fs::Metadata) -> &'static str {
     }
 }
 
+/// `s` as a message shows it: characters one cannot see (controls such as NUL, zero-width
+/// and other format characters, a no-break space, a byte-order mark) escaped as `\u{..}`,
+/// so that "'0.06545\u{0}' is not a number" says why.
+pub fn shown(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        let invisible = c.is_control()
+            || matches!(c, '\u{a0}' | '\u{ad}' | '\u{2000}'..='\u{200f}' | '\u{2028}'..='\u{202f}'
+                | '\u{205f}'..='\u{206f}' | '\u{feff}');
+        if invisible {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// A source text with its path, to turn byte spans into line numbers.
 #[derive(Debug, Clone)]
 pub struct Source<'a> {
@@ -215,6 +233,13 @@ mod tests {
             "unknown field `dept`, expected one of `width`, `depth`, `strouhal`",
         );
         assert!(m.contains("did you mean `depth`?"), "{m}");
+    }
+
+    #[test]
+    fn invisible_characters_are_shown_escaped() {
+        assert_eq!(shown("0.06545\u{0}"), "0.06545\\u{0}");
+        assert_eq!(shown("1\u{200b}2\u{feff}"), "1\\u{200b}2\\u{feff}");
+        assert_eq!(shown("ξ0 = 0.3 %"), "ξ0 = 0.3 %");
     }
 
     #[test]

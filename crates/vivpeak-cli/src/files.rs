@@ -254,6 +254,25 @@ pub fn write_checked(path: &Path, bytes: &[u8], inputs: &Inputs) -> Result<(), I
     tmp.persist()
 }
 
+/// Writes the file `path` by `write` through a buffer, whole or not at all (as
+/// [`write_checked`]), for outputs too large to hold in memory (a 10^7-row sweep).
+pub fn write_streamed(
+    path: &Path,
+    inputs: &Inputs,
+    write: impl FnOnce(&mut dyn std::io::Write) -> std::io::Result<()>,
+) -> Result<(), InputError> {
+    use std::io::Write;
+    let target = target(path, inputs)?;
+    let mut tmp = TempFile::create(&target)?;
+    {
+        let mut w = std::io::BufWriter::with_capacity(1 << 16, tmp.file());
+        write(&mut w)
+            .and_then(|()| w.flush())
+            .map_err(|e| write_error(&target, &e))?;
+    }
+    tmp.persist()
+}
+
 /// A report folder being written: a fresh folder beside the target, swapped in whole by
 /// [`StagedDir::commit`], removed if dropped before (and on SIGINT/SIGTERM/SIGHUP).
 #[derive(Debug)]

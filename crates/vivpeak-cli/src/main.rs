@@ -84,6 +84,23 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// A spinner on stderr with the step and the time so far, for jobs that may take more than
+/// a second (a 10^7-value sweep, a 600-element girder, a long record): shown only when
+/// stderr is a terminal and not `--quiet`; it turns on its own thread.
+fn spinner(quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}
+
 /// The rayon pool of the run, started first thing so that its threads are up while the
 /// case is read: `RAYON_NUM_THREADS` threads, else `VIVPEAK_THREADS` (the tool's older name
 /// for it, e.g. 1 when many cases run side by side), else one per core. The main thread is
@@ -92,11 +109,22 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
 /// than cores (measured: half the context switches; the bridge case 16.2 → 16.0 ms, the
 /// 10^5-row `--json` sweep 42 → 36 ms).
 fn threads_from_env() {
+    // At most four threads a core: more only add start-up time (100 000 took minutes).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let n = std::env::var("RAYON_NUM_THREADS")
         .or_else(|_| std::env::var("VIVPEAK_THREADS"))
         .ok()
         .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0);
+        .filter(|&n| n > 0)
+        .map(|n| {
+            if n > 4 * cores {
+                eprintln!(
+                    "warning: {n} threads asked for (RAYON_NUM_THREADS / VIVPEAK_THREADS) on {cores} core(s): using {}",
+                    4 * cores
+                );
+            }
+            n.min(4 * cores)
+        });
     let mut pool = rayon::ThreadPoolBuilder::new().use_current_thread();
     if let Some(n) = n {
         pool = pool.num_threads(n);
@@ -164,9 +192,14 @@ fn main() -> ExitCode {
 fn execute(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Run { case, json, quiet } => {
+            let bar = spinner(quiet);
+            bar.set_message("reading the case");
             let case = Case::load(&case)?;
+            bar.set_message("fitting the models");
             let models = vivpeak_cli::run::models(&case)?;
+            bar.set_message("computing");
             let report = vivpeak_cli::run::run_with(&case, &models)?;
+            bar.set_message("writing");
             let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout_file());
             if json {
                 vivpeak_cli::output::json::write(&mut out, &report)
@@ -177,6 +210,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
                     .map_err(stdout_error)?;
             }
             out.flush().map_err(stdout_error)?;
+            bar.finish_and_clear();
             if !quiet {
                 // After the rows: the sweep's warnings are known once they are computed.
                 for w in report.warnings.all() {
@@ -241,8 +275,12 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             out,
             quiet,
         } => {
+            let bar = spinner(quiet);
+            bar.set_message("reading the case");
             let case = Case::load(&case)?;
+            bar.set_message("integrating the record");
             let report = vivpeak_cli::simulate::run(&case, out.as_deref())?;
+            bar.finish_and_clear();
             let stdout = std::io::stdout();
             let mut w = std::io::BufWriter::new(stdout.lock());
             if json {

@@ -143,6 +143,31 @@ impl<'a> SectionalRows<'a> {
         Ok(counts)
     }
 
+    /// At most `max` rows evenly spread over the sweep, the first and the last included,
+    /// with the index of each: all of them when there are no more (and then the kept rows if
+    /// computed). For figures and tables, whose memory must not grow with a 10^7-value
+    /// sweep: only these rows are computed.
+    pub fn thinned(&self, max: usize) -> Vec<(usize, SectionalRow)> {
+        let n = self.len();
+        if n <= max.max(2) {
+            return match self.0.rows.get() {
+                Some(rows) => rows.iter().cloned().enumerate().collect(),
+                None => self
+                    .0
+                    .sweeper
+                    .rows(self.0.scruton)
+                    .into_iter()
+                    .enumerate()
+                    .collect(),
+            };
+        }
+        let max = max.max(2);
+        let mut index: Vec<usize> = (0..max).map(|k| k * (n - 1) / (max - 1)).collect();
+        index.dedup();
+        let sc: Vec<f64> = index.iter().map(|&i| self.0.scruton[i]).collect();
+        index.into_iter().zip(self.0.sweeper.rows(&sc)).collect()
+    }
+
     /// Every row, computed once and kept.
     pub fn rows(&self) -> &[SectionalRow] {
         let st = &self.0;

@@ -42,8 +42,9 @@ pub struct RawSignal {
     seed: Option<Spanned<i64>>,
 }
 
-/// Largest bootstrap count accepted.
-pub const MAX_BOOTSTRAP: i64 = 100_000;
+/// Largest bootstrap count accepted: each replicate re-identifies the record (a 10^6-sample
+/// record: 2 ms a replicate, so 5 000 take about 10 s); bands settle within a few hundred.
+pub const MAX_BOOTSTRAP: i64 = 5_000;
 
 /// `v` if given (a whole number in `range`), else `default`.
 fn count(

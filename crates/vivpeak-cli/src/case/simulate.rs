@@ -14,8 +14,9 @@ use vivpeak::simulate::{Outside, Settings};
 pub const STEPS_PER_PERIOD: f64 = 64.0;
 /// Coarsest step accepted: RK4 needs ω0h ≤ 2.8 for stability and much less for accuracy.
 pub const MIN_STEPS_PER_PERIOD: f64 = 8.0;
-/// Most RK4 steps one `vivpeak simulate` may take.
-pub const MAX_STEPS: f64 = 2e9;
+/// Most RK4 steps one `vivpeak simulate` may take: about 30 s at the measured 6.5 M steps
+/// a second (an hour of a 1 Hz mode at 64 steps a period is 230 400 steps).
+pub const MAX_STEPS: f64 = 2e8;
 /// Most rows of a series file.
 pub const MAX_ROWS: f64 = 2e7;
 

@@ -103,7 +103,12 @@ fn row(buf: &mut Vec<u8>, r: &SectionalRow) {
     buf.push(b'}');
 }
 
-fn field<W: Write>(w: &mut W, first: bool, key: &str, value: &impl Serialize) -> io::Result<()> {
+fn field<W: Write + ?Sized>(
+    w: &mut W,
+    first: bool,
+    key: &str,
+    value: &impl Serialize,
+) -> io::Result<()> {
     w.write_all(if first { b"{\"" } else { b",\"" })?;
     w.write_all(key.as_bytes())?;
     w.write_all(b"\":")?;
@@ -122,7 +127,7 @@ fn encode(rows: &[SectionalRow], mut buf: Vec<u8>) -> Vec<u8> {
 }
 
 /// Writes `report` to `w` as compact JSON (no newline after it).
-pub fn write<W: Write>(w: &mut W, report: &Report) -> io::Result<()> {
+pub fn write<W: Write + ?Sized>(w: &mut W, report: &Report) -> io::Result<()> {
     field(w, true, "case", &report.case)?;
     field(w, false, "section", &report.section)?;
     field(w, false, "envelope", &report.envelope)?;

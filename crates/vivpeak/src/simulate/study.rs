@@ -56,20 +56,22 @@ pub const SETTLED_TIME_CONSTANTS: f64 = 5.0;
 /// [`SETTLED_TIME_CONSTANTS`]).
 pub fn unsettled(s: &Summary, omega: f64, time_constant: Option<f64>) -> Option<String> {
     let periods = 0.1 * s.duration * omega / std::f64::consts::TAU;
-    if !(periods >= SETTLED_PERIODS) {
+    if periods.is_nan() || periods < SETTLED_PERIODS {
         return Some(format!(
             "its last 10 % spans {periods:.3e} periods of the structure, fewer than the \
              {SETTLED_PERIODS} needed to tell a steady amplitude"
         ));
     }
-    if let Some(t) = time_constant.filter(|t| !(s.duration >= SETTLED_TIME_CONSTANTS * t)) {
+    if let Some(t) =
+        time_constant.filter(|t| s.duration.is_nan() || s.duration < SETTLED_TIME_CONSTANTS * t)
+    {
         return Some(format!(
             "it lasts {:.3e} s, less than {SETTLED_TIME_CONSTANTS} settling time constants \
              (τ ≈ {t:.3e} s near the steady amplitude)",
             s.duration
         ));
     }
-    if !(s.drift.abs() < SETTLED_DRIFT) {
+    if s.drift.is_nan() || s.drift.abs() >= SETTLED_DRIFT {
         return Some(format!(
             "its mean amplitude changed by {:.3e} % over its last 10 %",
             100.0 * s.drift

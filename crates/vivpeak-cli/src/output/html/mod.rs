@@ -9,8 +9,8 @@ pub mod sectional;
 
 use crate::case::Case;
 use crate::diag::InputError;
-use crate::files::{Inputs, StagedDir};
-use crate::run::{Models, Report};
+use crate::files::{write_streamed, Inputs, StagedDir};
+use crate::run::{Models, Report, SectionalRows};
 use crate::table::{num, pct};
 use figure::Figure;
 use page::{esc, Section};
@@ -118,10 +118,18 @@ fn write_into(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Wri
         });
         tick(&fig.id);
     }
-    let json = serde_json::to_vec_pretty(&report).map_err(|e| InputError(e.to_string()))?;
+    // Streamed (the bytes of `vivpeak run --json`): a 10^7-row sweep is gigabytes of JSON.
     let json_path = dir.join("results.json");
-    write_atomic(&json_path, &json)?;
+    write_streamed(&json_path, &Inputs::default(), |w| {
+        crate::output::json::write(w, &report)?;
+        w.write_all(b"\n")
+    })?;
     files.push(json_path);
+    if let Some(sweep) = &report.sectional {
+        let p = dir.join("sectional.csv");
+        write_streamed(&p, &Inputs::default(), |w| sectional_csv(sweep, w))?;
+        files.push(p);
+    }
     for (name, csv) in csv_tables(&report) {
         let p = dir.join(name);
         write_atomic(&p, csv.as_bytes())?;
@@ -306,15 +314,12 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
             body: bridge::summary_html(modes),
         });
     }
-    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
-        let step = rows
-            .len()
-            .div_ceil(crate::output::text::MAX_TABLE_ROWS)
-            .max(1);
+    if let Some(sweep) = &report.sectional {
+        let total = sweep.len();
+        let rows = sweep.thinned(crate::output::text::MAX_TABLE_ROWS);
+        let step = total.div_ceil(crate::output::text::MAX_TABLE_ROWS).max(1);
         let cells: Vec<Vec<String>> = rows
             .iter()
-            .enumerate()
-            .filter(|(i, _)| i % step == 0 || i + 1 == rows.len())
             .map(|(_, r)| {
                 vec![
                     num(Some(r.scruton), 4),
@@ -344,7 +349,7 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
             &cells,
         );
         if step > 1 {
-            let _ = write!(body, "<p>Every {step}th of {} rows; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());
+            let _ = write!(body, "<p>{} of {total} rows, evenly spread; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());
         }
         out.push(Section {
             title: "Peak amplitudes of the rigid section".into(),
@@ -362,14 +367,13 @@ fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |x| format!("{x}"))
 }
 
-/// The results as CSV tables: (file name, text).
-pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
-    let mut out = Vec::new();
-    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
-        let mut s = String::from("scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n");
-        for r in rows.iter() {
-            let _ = writeln!(
-                s,
+/// `sectional.csv`: every row of the sweep, streamed chunk by chunk.
+fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    w.write_all(b"scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n")?;
+    sweep.for_each_chunk(|rows| {
+        for r in rows {
+            writeln!(
+                w,
                 "{},{},{},{},{},{},{},{}",
                 r.scruton,
                 r.level,
@@ -379,10 +383,16 @@ pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
                 opt(r.amax_vdp),
                 r.extrapolated,
                 vivpeak::study::tail_name(r.tail)
-            );
+            )?;
         }
-        out.push(("sectional.csv", s));
-    }
+        Ok::<(), std::io::Error>(())
+    })?;
+    Ok(())
+}
+
+/// The results as CSV tables: (file name, text), but for `sectional.csv` ([`sectional_csv`]).
+pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
+    let mut out = Vec::new();
     if let Some(rows) = &report.comparison {
         let mut s = String::from("scruton,ur,measured,amax,error,amax_vdp,error_vdp\n");
         for r in rows {

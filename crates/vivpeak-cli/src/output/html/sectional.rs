@@ -190,11 +190,16 @@ pub fn peak_figure(case: &Case, models: &Models, report: &Report) -> Option<Figu
 
 /// Lock-in curves of the DF model: stable steady amplitudes against Ur at each Sc.
 pub fn lock_in_figure(report: &Report) -> Option<Figure> {
-    let rows = report.sectional.as_ref()?.rows();
-    if rows.is_empty()
-        || rows.len() > crate::output::text::MAX_LOCK_IN_COLUMNS
-        || !rows.iter().any(|r| r.lock_in.is_some())
-    {
+    let sweep = report.sectional.as_ref()?;
+    if sweep.is_empty() || sweep.len() > crate::output::text::MAX_LOCK_IN_COLUMNS {
+        return None;
+    }
+    let rows: Vec<_> = sweep
+        .thinned(crate::output::text::MAX_LOCK_IN_COLUMNS)
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect();
+    if !rows.iter().any(|r| r.lock_in.is_some()) {
         return None;
     }
     let series = rows
