@@ -4,6 +4,7 @@
 
 mod bridge;
 mod cli;
+mod files;
 mod identify;
 mod report;
 mod simulate;

@@ -1,0 +1,452 @@
+//! Files an engineer can trust (issue 13): outputs never replace what is not ours or an
+//! input, a report is written whole or not at all, inputs are read only if they are regular
+//! files of bounded size, and large inputs take seconds.
+
+use crate::util::Dir;
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// A sectional case on the Marra peaks with a sweep of `count` Scruton numbers.
+fn sweep_case(count: usize) -> String {
+    let peaks = crate::util::root().join("examples/marra2015/peaks.csv");
+    format!(
+        "[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\npeaks = \"{}\"\nterms = 2\n\
+         [sectional]\nscruton = {{ from = 0.5, to = 80.0, count = {count} }}\n",
+        peaks.display()
+    )
+}
+
+/// Names in `dir` other than those given.
+fn others(dir: &Path, except: &[&str]) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| !except.contains(&n.as_str()))
+        .collect();
+    v.sort();
+    v
+}
+
+/// Runs `vivpeak args` in `dir`, failing the test if it takes more than `limit`.
+fn run_within(dir: &Path, args: &[&str], limit: Duration) -> (i32, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            use std::io::Read;
+            child
+                .stderr
+                .take()
+                .unwrap()
+                .read_to_string(&mut err)
+                .unwrap();
+            return (status.code().unwrap_or(-1), err);
+        }
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            panic!("vivpeak {args:?} still running after {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+#[test]
+fn a_device_a_fifo_and_a_folder_are_never_replaced() {
+    let d = Dir::new();
+    let sim = std::fs::read_to_string(crate::util::root().join("examples/simulate/case.toml"))
+        .unwrap()
+        .replace(
+            "../marra2015/",
+            &format!(
+                "{}/",
+                crate::util::root().join("examples/marra2015").display()
+            ),
+        );
+    d.write("case.toml", &sim);
+    // A private device node (the same as /dev/null) and a FIFO.
+    let made = Command::new("mknod")
+        .args([d.path("dev").to_str().unwrap(), "c", "1", "3"])
+        .status()
+        .is_ok_and(|s| s.success());
+    assert!(Command::new("mkfifo")
+        .arg(d.path("fifo"))
+        .status()
+        .unwrap()
+        .success());
+    std::fs::create_dir(d.path("folder")).unwrap();
+    let mut targets = vec!["fifo", "folder"];
+    if made {
+        targets.push("dev");
+    } else {
+        eprintln!("note: mknod is not allowed here; the device case is covered by /dev/null");
+        targets.push("/dev/null");
+    }
+    for t in targets {
+        let (code, err) = run_within(
+            d.tmp.path(),
+            &["simulate", "case.toml", "--out", t],
+            Duration::from_secs(60),
+        );
+        assert_eq!(code, 2, "{t}: {err}");
+        assert!(
+            err.contains(&format!("{t}: will not write here: it is a")),
+            "{t}: {err}"
+        );
+    }
+    use std::os::unix::fs::FileTypeExt;
+    assert!(std::fs::metadata(d.path("fifo"))
+        .unwrap()
+        .file_type()
+        .is_fifo());
+    if made {
+        assert!(std::fs::metadata(d.path("dev"))
+            .unwrap()
+            .file_type()
+            .is_char_device());
+    }
+    // No temporary file is left.
+    assert_eq!(
+        others(d.tmp.path(), &["case.toml", "dev", "fifo", "folder"]),
+        Vec::<String>::new()
+    );
+}
+
+#[test]
+fn a_symlinked_output_replaces_its_target_and_stays_a_link() {
+    let d = Dir::new();
+    d.write("case.toml", &sweep_case(5));
+    std::fs::create_dir(d.path("real")).unwrap();
+    std::os::unix::fs::symlink("real", d.path("link")).unwrap();
+    let r = d.run(&["report", "case.toml", "--out", "link", "-q"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(std::fs::symlink_metadata(d.path("link"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    assert!(d.path("real/report.html").is_file());
+}
+
+#[test]
+fn inputs_are_never_overwritten() {
+    let d = Dir::new();
+    d.write("case.toml", &sweep_case(5));
+    let peaks = crate::util::root().join("examples/marra2015/peaks.csv");
+    d.write("peaks.csv", &std::fs::read_to_string(peaks).unwrap());
+    d.write(
+        "case.toml",
+        &sweep_case(5).replace(
+            &crate::util::root()
+                .join("examples/marra2015/peaks.csv")
+                .display()
+                .to_string(),
+            "peaks.csv",
+        ),
+    );
+    // A report into the case's own folder would replace it whole.
+    let r = d.run(&["report", "case.toml", "--out", "."]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("which the case reads"), "{}", r.stderr);
+    let r = d.run(&[
+        "report",
+        "case.toml",
+        "--out",
+        d.tmp.path().to_str().unwrap(),
+    ]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    // A folder of somebody else's files is not replaced either.
+    d.write("notes/mine.txt", "keep me");
+    let r = d.run(&["report", "case.toml", "--out", "notes"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("not a vivpeak report"), "{}", r.stderr);
+    assert_eq!(
+        std::fs::read_to_string(d.path("notes/mine.txt")).unwrap(),
+        "keep me"
+    );
+    assert!(d.path("peaks.csv").is_file() && d.path("case.toml").is_file());
+}
+
+#[test]
+fn a_new_report_leaves_no_file_of_the_old_one() {
+    let d = Dir::new();
+    d.write("case.toml", &sweep_case(5));
+    let r = d.run(&["report", "case.toml", "--out", "r", "-q"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(d.path("r/sectional.csv").is_file());
+    // The same folder, a case without a sweep: its sectional.csv must not survive.
+    let no_sweep = sweep_case(5);
+    let no_sweep = no_sweep.split("[sectional]").next().unwrap();
+    d.write("case2.toml", no_sweep);
+    let r = d.run(&["report", "case2.toml", "--out", "r", "-q"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        !d.path("r/sectional.csv").exists(),
+        "a stale file of the old report survived"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path("r/results.json")).unwrap()).unwrap();
+    assert_eq!(json["case"], "case2.toml");
+    // Beside the report only its lock file.
+    assert_eq!(
+        others(d.tmp.path(), &["case.toml", "case2.toml", "r"]),
+        vec![".r.lock"]
+    );
+}
+
+#[test]
+fn inputs_that_are_not_regular_files_are_refused_at_once() {
+    let d = Dir::new();
+    assert!(Command::new("mkfifo")
+        .arg(d.path("fifo.csv"))
+        .status()
+        .unwrap()
+        .success());
+    d.write(
+        "case.toml",
+        &sweep_case(5).replace(
+            &crate::util::root()
+                .join("examples/marra2015/peaks.csv")
+                .display()
+                .to_string(),
+            "fifo.csv",
+        ),
+    );
+    let (code, err) = run_within(d.tmp.path(), &["run", "case.toml"], Duration::from_secs(30));
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("fifo.csv: cannot read") && err.contains("a FIFO"),
+        "{err}"
+    );
+    for dev in ["/dev/zero", "/dev/urandom"] {
+        let (code, err) = run_within(d.tmp.path(), &["run", dev], Duration::from_secs(30));
+        assert_eq!(code, 2);
+        assert!(err.contains("a device, not a regular file"), "{err}");
+    }
+    // A case file over its size limit (10 MiB) is refused without being read whole.
+    let big = std::fs::File::create(d.path("big.toml")).unwrap();
+    big.set_len(11 << 20).unwrap();
+    let (code, err) = run_within(d.tmp.path(), &["run", "big.toml"], Duration::from_secs(30));
+    assert_eq!(code, 2);
+    assert!(err.contains("11.0 MiB, more than the 10.0 MiB"), "{err}");
+}
+
+#[test]
+fn disk_full_names_the_file_and_leaves_nothing() {
+    let d = Dir::new();
+    d.write("case.toml", &sweep_case(20_000));
+    let r = d.run(&["run", "case.toml", "--json", "-q"]);
+    assert_eq!(r.code, 0);
+    // Standard output on a full device.
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg(format!(
+            "{} run case.toml --json -q > /dev/full",
+            env!("CARGO_BIN_EXE_vivpeak")
+        ))
+        .current_dir(d.tmp.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("standard output: cannot write: no space left on device"),
+        "{err}"
+    );
+    // A report on a small file system that fills up: the path and the cause, and nothing
+    // left behind but the lock file.
+    let mnt = d.path("small");
+    std::fs::create_dir(&mnt).unwrap();
+    let mounted = Command::new("mount")
+        .args([
+            "-t",
+            "tmpfs",
+            "-o",
+            "size=512k",
+            "tmpfs",
+            mnt.to_str().unwrap(),
+        ])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("note: cannot mount a tmpfs here; the disk-full report is not exercised");
+        return;
+    }
+    struct Unmount<'a>(&'a Path);
+    impl Drop for Unmount<'_> {
+        fn drop(&mut self) {
+            let _ = Command::new("umount").arg(self.0).status();
+        }
+    }
+    let _guard = Unmount(&mnt);
+    let r = d.run(&["report", "case.toml", "--out", "small/r", "-q"]);
+    assert_eq!(r.code, 2, "{}", r.stderr);
+    assert!(r.stderr.contains("no space left on device"), "{}", r.stderr);
+    assert!(r.stderr.contains("small/"), "{}", r.stderr);
+    assert_eq!(others(&mnt, &[]), vec![".r.lock"]);
+}
+
+#[test]
+fn an_interrupted_report_leaves_the_old_one_whole_and_no_temporaries() {
+    let d = Dir::new();
+    d.write("small.toml", &sweep_case(5));
+    let r = d.run(&["report", "small.toml", "--out", "r", "-q"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let old = std::fs::read_to_string(d.path("r/results.json")).unwrap();
+    d.write("big.toml", &sweep_case(3_000_000));
+    for signal in ["TERM", "INT"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+            .args(["report", "big.toml", "--out", "r", "-q"])
+            .current_dir(d.tmp.path())
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Wait for its staging folder, then interrupt it.
+        let start = Instant::now();
+        while !others(d.tmp.path(), &[])
+            .iter()
+            .any(|n| n.ends_with(".new"))
+        {
+            assert!(
+                start.elapsed() < Duration::from_secs(60),
+                "no staging folder"
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+        std::thread::sleep(Duration::from_millis(200));
+        assert!(Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap()
+            .success());
+        let status = child.wait().unwrap();
+        assert!(
+            !status.success(),
+            "the big report finished before the signal"
+        );
+        assert_eq!(
+            others(d.tmp.path(), &["small.toml", "big.toml", "r", ".r.lock"]),
+            Vec::<String>::new(),
+            "temporaries left after SIG{signal}"
+        );
+        assert_eq!(
+            std::fs::read_to_string(d.path("r/results.json")).unwrap(),
+            old
+        );
+        assert!(d.path("r/report.html").is_file());
+    }
+}
+
+#[test]
+fn two_reports_into_one_folder_never_mix() {
+    let d = Dir::new();
+    d.write("a.toml", &sweep_case(200_000));
+    d.write("b.toml", &sweep_case(200_001));
+    let spawn = |case: &str| {
+        Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+            .args(["report", case, "--out", "r", "-q"])
+            .current_dir(d.tmp.path())
+            .output()
+    };
+    let (a, b) = std::thread::scope(|s| {
+        let a = s.spawn(|| spawn("a.toml").unwrap());
+        let b = s.spawn(|| spawn("b.toml").unwrap());
+        (a.join().unwrap(), b.join().unwrap())
+    });
+    let ok: Vec<bool> = [&a, &b].iter().map(|o| o.status.success()).collect();
+    assert!(ok.contains(&true), "neither report was written");
+    for o in [&a, &b] {
+        if !o.status.success() {
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                err.contains("another vivpeak is writing a report there"),
+                "{err}"
+            );
+        }
+    }
+    // The folder holds one report, whole: its JSON and its CSV are of the same case.
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.path("r/results.json")).unwrap()).unwrap();
+    let rows = json["sectional"].as_array().unwrap().len();
+    let csv_rows = std::fs::read_to_string(d.path("r/sectional.csv"))
+        .unwrap()
+        .lines()
+        .count()
+        - 1;
+    assert_eq!(rows, csv_rows);
+    assert_eq!(
+        rows,
+        if json["case"] == "a.toml" {
+            200_000
+        } else {
+            200_001
+        }
+    );
+}
+
+#[test]
+fn a_million_peaks_take_seconds() {
+    // 10^6 measured peaks (a long monitoring campaign), noisy about one decaying curve.
+    let d = Dir::new();
+    let mut s = String::from("scruton,amplitude\n");
+    let mut x = 1u64;
+    for _ in 0..1_000_000 {
+        x = x
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let u = (x >> 11) as f64 / (1u64 << 53) as f64;
+        let sc = 1.0 + 39.0 * u;
+        let noise = 1.0 + 0.02 * (((x >> 3) % 1000) as f64 / 500.0 - 1.0);
+        s.push_str(&format!(
+            "{sc:.6},{:.6}\n",
+            0.07 * (-sc / 25.0).exp() * noise
+        ));
+    }
+    d.write("peaks.csv", &s);
+    d.write(
+        "case.toml",
+        "[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\npeaks = \"peaks.csv\"\nterms = 2\n\
+         [sectional]\nscruton = [10.0, 20.0, 30.0]\n",
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .args(["run", "case.toml", "--json", "-q"])
+        .current_dir(d.tmp.path())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    let mut out = String::new();
+    use std::io::Read;
+    child
+        .stdout
+        .take()
+        .unwrap()
+        .read_to_string(&mut out)
+        .unwrap();
+    assert!(child.wait().unwrap().success());
+    assert!(
+        start.elapsed() < Duration::from_secs(120),
+        "{:?}",
+        start.elapsed()
+    );
+    // The peaks follow A = 0.07 e^(−Sc/25) within ±2 %: the fitted envelope (Eq. 12 through
+    // Eq. 11) gives them back within a few per cent.
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for row in v["sectional"].as_array().unwrap() {
+        let sc = row["scruton"].as_f64().unwrap();
+        let a = row["amax"].as_f64().unwrap();
+        let truth = 0.07 * (-sc / 25.0).exp();
+        assert!(
+            (a / truth - 1.0).abs() < 0.03,
+            "Sc = {sc}: {a} against {truth}"
+        );
+    }
+    assert_eq!(v["comparison"].as_array().unwrap().len(), 1_000_000);
+}
