@@ -164,9 +164,15 @@ pub fn summarize(
     // Eq. 12 describes an envelope that falls with amplitude; a fitted extremum inside the
     // data's range says the data (or the number of terms) do not suit it.
     if let Some((lo, hi)) = e.data_range() {
-        let interior: Vec<f64> = e
-            .monotone_breaks()
-            .into_iter()
+        // The breaks are 0, the zeros of dH1*/dA, and the end of the modelled range (where
+        // every term has died away): only the zeros are turns.
+        let breaks = e.monotone_breaks();
+        let turns = breaks
+            .get(1..breaks.len().saturating_sub(1))
+            .unwrap_or_default();
+        let interior: Vec<f64> = turns
+            .iter()
+            .copied()
             .filter(|&a| a > 0.0 && a < hi && a > 0.5 * lo)
             .collect();
         if let Some(a) = interior.first() {

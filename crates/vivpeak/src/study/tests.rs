@@ -109,3 +109,33 @@ fn the_required_damping_brings_the_peak_to_the_limit() {
     let y = at.rows[0].amax_m.unwrap();
     assert!((y - 0.05).abs() < 1e-4 * 0.05, "{y}");
 }
+
+#[test]
+fn a_turn_of_eq12_is_warned_of_only_inside_the_data() {
+    use crate::aero::{Envelope, EnvelopeModel, Term};
+    use crate::fit::Terms;
+    let warned = |e: Envelope| {
+        let mut w = Vec::new();
+        envelope::summarize(&EnvelopeModel::Eq12(e), None, &[], Terms::Fixed(2), &mut w);
+        w.iter().any(|m| m.contains("not monotone"))
+    };
+    let falls = || {
+        Envelope::new(
+            -0.6,
+            vec![Term { p: 25.0, c: 0.01 }, Term { p: 10.0, c: 0.03 }],
+        )
+        .unwrap()
+    };
+    // Monotone everywhere: no warning, however wide the data range (its end of the modelled
+    // range, 40 c_max, is not a turn).
+    assert!(!warned(falls().with_data_range(1e-300, 1e300)));
+    assert!(!warned(falls().with_data_range(0.01, 0.06)));
+    // 10 e^(−A/0.01) − 5 e^(−A/0.03) turns where dH1*/dA = 0: A = 0.03 ln 6 / 2 = 0.0269.
+    let turns = Envelope::new(
+        0.0,
+        vec![Term { p: 10.0, c: 0.01 }, Term { p: -5.0, c: 0.03 }],
+    )
+    .unwrap()
+    .with_data_range(0.01, 0.06);
+    assert!(warned(turns));
+}
