@@ -21,6 +21,72 @@ pub fn is_internal(message: &str) -> bool {
     message.contains("internal error: ")
 }
 
+/// The cause of an I/O error as a message ends: "no space left on device", "permission
+/// denied", … (the system's words, lower case, without the error number).
+pub fn io_cause(e: &std::io::Error) -> String {
+    use std::io::ErrorKind as K;
+    match e.kind() {
+        K::StorageFull => "no space left on device".into(),
+        K::NotFound => "no such file or folder".into(),
+        K::PermissionDenied => "permission denied".into(),
+        K::ReadOnlyFilesystem => "read-only file system".into(),
+        K::IsADirectory => "it is a folder".into(),
+        K::QuotaExceeded => "disk quota exceeded".into(),
+        _ => {
+            let s = e.to_string();
+            let s = s.split(" (os error").next().unwrap_or(&s).to_string();
+            let mut c = s.chars();
+            match c.next() {
+                Some(f) => f.to_lowercase().chain(c).collect(),
+                None => s,
+            }
+        }
+    }
+}
+
+/// What kind of thing `m` is, for messages: "a device", "a FIFO", "a folder", …
+pub fn file_kind(m: &std::fs::Metadata) -> &'static str {
+    let t = m.file_type();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_block_device() || t.is_char_device() {
+            return "a device";
+        }
+        if t.is_fifo() {
+            return "a FIFO";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    if t.is_dir() {
+        "a folder"
+    } else if t.is_file() {
+        "a file"
+    } else {
+        "not a regular file"
+    }
+}
+
+/// `s` as a message shows it: characters one cannot see (controls such as NUL, zero-width
+/// and other format characters, a no-break space, a byte-order mark) escaped as `\u{..}`,
+/// so that "'0.06545\u{0}' is not a number" says why.
+pub fn shown(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        let invisible = c.is_control()
+            || matches!(c, '\u{a0}' | '\u{ad}' | '\u{2000}'..='\u{200f}' | '\u{2028}'..='\u{202f}'
+                | '\u{205f}'..='\u{206f}' | '\u{feff}');
+        if invisible {
+            out.push_str(&format!("\\u{{{:x}}}", c as u32));
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 /// A source text with its path, to turn byte spans into line numbers.
 #[derive(Debug, Clone)]
 pub struct Source<'a> {
@@ -167,6 +233,13 @@ mod tests {
             "unknown field `dept`, expected one of `width`, `depth`, `strouhal`",
         );
         assert!(m.contains("did you mean `depth`?"), "{m}");
+    }
+
+    #[test]
+    fn invisible_characters_are_shown_escaped() {
+        assert_eq!(shown("0.06545\u{0}"), "0.06545\\u{0}");
+        assert_eq!(shown("1\u{200b}2\u{feff}"), "1\\u{200b}2\\u{feff}");
+        assert_eq!(shown("ξ0 = 0.3 %"), "ξ0 = 0.3 %");
     }
 
     #[test]

@@ -88,6 +88,23 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// A spinner on stderr with the step and the time so far, for jobs that may take more than
+/// a second (a 10^7-value sweep, a 600-element girder, a long record): shown only when
+/// stderr is a terminal and not `--quiet`; it turns on its own thread.
+fn spinner(quiet: bool) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if quiet || !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} ({elapsed})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_spinner()),
+    );
+    bar.enable_steady_tick(std::time::Duration::from_millis(120));
+    bar
+}
+
 /// The rayon pool of the run, started first thing so that its threads are up while the
 /// case is read: `RAYON_NUM_THREADS` threads, else `VIVPEAK_THREADS` (the tool's older name
 /// for it, e.g. 1 when many cases run side by side), else one per core. The main thread is
@@ -96,11 +113,22 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
 /// than cores (measured: half the context switches; the bridge case 16.2 → 16.0 ms, the
 /// 10^5-row `--json` sweep 42 → 36 ms).
 fn threads_from_env() {
+    // At most four threads a core: more only add start-up time (100 000 took minutes).
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let n = std::env::var("RAYON_NUM_THREADS")
         .or_else(|_| std::env::var("VIVPEAK_THREADS"))
         .ok()
         .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0);
+        .filter(|&n| n > 0)
+        .map(|n| {
+            if n > 4 * cores {
+                eprintln!(
+                    "warning: {n} threads asked for (RAYON_NUM_THREADS / VIVPEAK_THREADS) on {cores} core(s): using {}",
+                    4 * cores
+                );
+            }
+            n.min(4 * cores)
+        });
     let mut pool = rayon::ThreadPoolBuilder::new().use_current_thread();
     if let Some(n) = n {
         pool = pool.num_threads(n);
@@ -150,8 +178,24 @@ fn parse_cli() -> Cli {
     e.exit()
 }
 
+/// An error writing standard output, named as such ("standard output: cannot write: no
+/// space left on device"); a closed pipe stays an I/O error, which `main` treats as the
+/// reader having had enough.
+fn stdout_error(e: std::io::Error) -> anyhow::Error {
+    if e.kind() == std::io::ErrorKind::BrokenPipe {
+        e.into()
+    } else {
+        anyhow::anyhow!(
+            "standard output: cannot write: {}",
+            vivpeak_cli::diag::io_cause(&e)
+        )
+    }
+}
+
 fn main() -> ExitCode {
     threads_from_env();
+    // Temporary files and report folders are removed if the run is interrupted.
+    vivpeak_cli::files::install_cleanup();
     let cli = parse_cli();
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
@@ -183,18 +227,26 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             quiet,
         } => {
             use vivpeak_cli::output::text;
+            let bar = spinner(quiet);
+            bar.set_message("reading the case");
             let case = Case::load(&case)?;
+            bar.set_message("fitting the models");
             let models = vivpeak_cli::run::models(&case)?;
+            bar.set_message("computing");
             let report = vivpeak_cli::run::run_with(&case, &models)?;
+            bar.set_message("writing");
             let mut out = std::io::BufWriter::with_capacity(1 << 16, stdout_file());
             if json {
-                vivpeak_cli::output::json::write(&mut out, &report)?;
-                out.write_all(b"\n")?;
+                vivpeak_cli::output::json::write(&mut out, &report)
+                    .and_then(|()| out.write_all(b"\n"))
+                    .map_err(stdout_error)?;
             } else {
                 let width = (!wide).then_some(vivpeak_cli::table::WIDTH);
-                out.write_all(text::render_body(&report, width).as_bytes())?;
+                out.write_all(text::render_body(&report, width).as_bytes())
+                    .map_err(stdout_error)?;
             }
-            out.flush()?;
+            out.flush().map_err(stdout_error)?;
+            bar.finish_and_clear();
             // After the rows: the sweep's warnings are known once they are computed.
             let warnings = report.warnings.all();
             if !quiet {
@@ -205,8 +257,8 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             if !json {
                 // The verdict last, after the warnings.
                 let verdict = text::render_verdict(&report, Some((warnings.len(), !quiet)));
-                out.write_all(verdict.as_bytes())?;
-                out.flush()?;
+                out.write_all(verdict.as_bytes()).map_err(stdout_error)?;
+                out.flush().map_err(stdout_error)?;
             }
             Ok(())
         }
@@ -259,17 +311,24 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             out,
             quiet,
         } => {
+            let bar = spinner(quiet);
+            bar.set_message("reading the case");
             let case = Case::load(&case)?;
+            bar.set_message("integrating the record");
             let report = vivpeak_cli::simulate::run(&case, out.as_deref())?;
+            bar.finish_and_clear();
             let stdout = std::io::stdout();
             let mut w = std::io::BufWriter::new(stdout.lock());
             if json {
-                serde_json::to_writer(&mut w, &report)?;
-                w.write_all(b"\n")?;
+                serde_json::to_writer(&mut w, &report)
+                    .map_err(std::io::Error::from)
+                    .and_then(|()| w.write_all(b"\n"))
+                    .map_err(stdout_error)?;
             } else {
-                w.write_all(vivpeak_cli::simulate::render(&report).as_bytes())?;
+                w.write_all(vivpeak_cli::simulate::render(&report).as_bytes())
+                    .map_err(stdout_error)?;
             }
-            w.flush()?;
+            w.flush().map_err(stdout_error)?;
             if !quiet {
                 for m in &report.warnings {
                     eprint!("{}", vivpeak_cli::output::text::warning_lines(m));

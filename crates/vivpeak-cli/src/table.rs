@@ -253,6 +253,11 @@ pub fn push_num(out: &mut String, v: Option<f64>, digits: usize) {
 /// A relative error as a signed percentage.
 pub fn pct(v: Option<f64>) -> String {
     v.map_or("—".into(), |e| {
+        // A wild value (an unsettled record of a nonsense case) in powers of ten, not 300
+        // digits.
+        if (100.0 * e).abs() >= 1e5 {
+            return format!("{:+.2e} %", 100.0 * e);
+        }
         let s = format!("{:+.1} %", 100.0 * e);
         // No signed zero: "+0.0 %" and "-0.0 %" are both "0.0 %".
         if s == "+0.0 %" || s == "-0.0 %" {

@@ -9,7 +9,7 @@ pub mod signal;
 pub mod simulate;
 pub mod simulate_mode;
 
-use crate::data::{read_table, read_text, Table};
+use crate::data::{collect_reads, read_table, read_text, Table, MAX_CASE_BYTES};
 use crate::diag::{finite, positive, InputError, Source};
 use serde::Deserialize;
 use std::ops::Range;
@@ -138,6 +138,8 @@ pub struct Case {
     pub simulate: Option<simulate::SimulateSpec>,
     /// `[bridge]`: the modes of a flexible deck.
     pub bridge: Option<bridge::Bridge>,
+    /// Every file the case reads, itself first: no output may replace one of them.
+    pub inputs: Vec<PathBuf>,
 }
 
 /// Largest Scruton sweep accepted (`count` of a range).
@@ -146,12 +148,20 @@ pub const MAX_SWEEP: usize = 10_000_000;
 impl Case {
     /// Reads and validates the case file at `path`, and every data file it names.
     pub fn load(path: &Path) -> Result<Case, InputError> {
-        let text = read_text(path, "case file")?;
+        let text = read_text(path, "case file", MAX_CASE_BYTES)?;
         Self::parse(path, &text)
     }
 
-    /// Validates case-file text `text` that was read from `path`.
+    /// Validates case-file text `text` that was read from `path`, reading the data files
+    /// it names.
     pub fn parse(path: &Path, text: &str) -> Result<Case, InputError> {
+        let (case, read) = collect_reads(|| Self::parse_keys(path, text));
+        let mut case = case?;
+        case.inputs = std::iter::once(path.to_path_buf()).chain(read).collect();
+        Ok(case)
+    }
+
+    fn parse_keys(path: &Path, text: &str) -> Result<Case, InputError> {
         let src = Source { path, text };
         // Through serde_path_to_error, so that a value of the wrong type is named by its key
         // path (`section.width`), not only by its line.
@@ -256,6 +266,7 @@ impl Case {
             warnings,
             simulate,
             bridge,
+            inputs: Vec::new(),
         })
     }
 }
@@ -430,13 +441,18 @@ fn load_aero(
 }
 
 /// Rows grouped by a key column, in file order: (key, row indices).
+/// The rows of `t` grouped by the value of column `key`, the groups in the order of their
+/// first row: in linear time (a hash on the value; -0 is +0), for files of 10^6 rows.
 fn groups(t: &Table, key: &str) -> Vec<(f64, Vec<usize>)> {
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut index = std::collections::HashMap::new();
     for (i, &k) in t.column(key).iter().enumerate() {
-        match out.iter_mut().find(|g| g.0 == k) {
-            Some(g) => g.1.push(i),
-            None => out.push((k, vec![i])),
-        }
+        let bits = if k == 0.0 { 0 } else { k.to_bits() };
+        let g = *index.entry(bits).or_insert_with(|| {
+            out.push((k, Vec::new()));
+            out.len() - 1
+        });
+        out[g].1.push(i);
     }
     out
 }

@@ -63,7 +63,7 @@ pub fn data_reach(report: &Report) -> Option<String> {
     let sc = |h: f64| (h * 2.0 * std::f64::consts::PI * d / b).max(0.0);
     Some(match e.amplitude_range {
         Some([lo, hi]) => {
-            let reach = match report.verdict.get().scruton_within_data {
+            let reach = match report.verdict.base().scruton_within_data {
                 Some(w) => format!(", Sc = {} to {} by Eq. 11", sig(w[0], 3), sig(w[1], 3)),
                 None => String::new(),
             };
@@ -386,7 +386,7 @@ pub fn render_modes_width(report: &Report, width: Option<usize>) -> String {
         }
     }
     let foot = footnote(report);
-    let verdict = report.verdict.get();
+    let verdict = report.verdict.base();
     // Each mode's table is formatted on its own thread (hundreds of rows of numbers each),
     // then joined in case order.
     use rayon::prelude::*;

@@ -270,10 +270,10 @@ pub fn sections(case: &Case, report: &Report, figures: &[String]) -> Vec<Section
             body: modes_html(report, modes),
         });
     }
-    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
+    if let Some(sweep) = &report.sectional {
         out.push(Section {
             title: "Peak amplitudes of the rigid section".into(),
-            body: sweep_html(report, rows),
+            body: sweep_html(report, sweep),
         });
     }
     if let Some(rows) = &report.comparison {
@@ -411,7 +411,7 @@ fn models_html(report: &Report) -> String {
 /// The designer's table of each mode: one row per damping ratio, extrapolated rows flagged.
 fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
     let depth = report.section[1];
-    let verdict = report.verdict.get();
+    let verdict = report.verdict.base();
     let mut names: Vec<&str> = Vec::new();
     for r in modes {
         if !names.contains(&r.name.as_str()) {
@@ -517,13 +517,16 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
     out
 }
 
-/// The sweep's table (thinned to [`crate::output::text::MAX_TABLE_ROWS`]), extrapolated
-/// rows flagged.
-fn sweep_html(report: &Report, rows: &[vivpeak::study::SectionalRow]) -> String {
-    let step = rows
-        .len()
-        .div_ceil(crate::output::text::MAX_TABLE_ROWS)
-        .max(1);
+/// The sweep's table (thinned to [`crate::output::text::MAX_TABLE_ROWS`] evenly spread
+/// rows, the only ones computed for it), extrapolated rows flagged.
+fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
+    let total = sweep.len();
+    let rows: Vec<vivpeak::study::SectionalRow> = sweep
+        .thinned(crate::output::text::MAX_TABLE_ROWS)
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect();
+    let thinned = rows.len() < total;
     let has_df = rows.iter().any(|r| r.amax_df.is_some());
     let has_band = rows.iter().any(|r| r.amax_low.is_some());
     let mut head = vec!["Sc", "level", "A envelope"];
@@ -537,9 +540,7 @@ fn sweep_html(report: &Report, rows: &[vivpeak::study::SectionalRow]) -> String 
     let mut flagged = 0;
     let cells: Vec<Row> = rows
         .iter()
-        .enumerate()
-        .filter(|(i, _)| i % step == 0 || i + 1 == rows.len())
-        .map(|(_, r)| {
+        .map(|r| {
             let mark = if r.extrapolated {
                 flagged += 1;
                 format!(" {MARK}")
@@ -582,8 +583,8 @@ fn sweep_html(report: &Report, rows: &[vivpeak::study::SectionalRow]) -> String 
             markup(&footnote(report))
         );
     }
-    if step > 1 {
-        let _ = write!(body, "<p>Every {step}th of {} rows; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());
+    if thinned {
+        let _ = write!(body, "<p>{} of {total} rows, evenly spread; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());
     }
     body
 }
@@ -690,29 +691,12 @@ fn modes_csv(rows: &[ModeRow], depth: f64) -> String {
         .unwrap_or_default()
 }
 
-/// The results as CSV tables: (file name, text).
+/// The results as CSV tables: (file name, text), but for `sectional.csv` (streamed by
+/// [`super::write`]).
 pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
     let mut out = Vec::new();
     if let Some(rows) = report.modes.as_deref().filter(|r| !r.is_empty()) {
         out.push(("modes.csv", modes_csv(rows, report.section[1])));
-    }
-    if let Some(rows) = report.sectional.as_ref().map(|s| s.rows()) {
-        let mut s = String::from("scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n");
-        for r in rows.iter() {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{}",
-                r.scruton,
-                r.level,
-                opt(r.amax),
-                opt(r.amax_df),
-                opt(r.ur_peak),
-                opt(r.amax_vdp),
-                r.extrapolated,
-                vivpeak::study::tail_name(r.tail)
-            );
-        }
-        out.push(("sectional.csv", s));
     }
     if let Some(rows) = &report.comparison {
         let mut s = String::from("scruton,ur,measured,amax,error,amax_vdp,error_vdp\n");

@@ -10,7 +10,8 @@ pub mod sectional;
 
 use crate::case::Case;
 use crate::diag::InputError;
-use crate::run::{Models, Report};
+use crate::files::{write_streamed, Inputs, StagedDir};
+use crate::run::{Models, Report, SectionalRows};
 use crate::table::{num, pct};
 pub use content::csv_tables;
 use figure::Figure;
@@ -33,21 +34,7 @@ pub struct Written {
     pub title: String,
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same directory and a rename, so
-/// that a failure never leaves a half-written file.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.partial"));
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            InputError(format!("{}: cannot write: {e}", path.display()))
-        })
-}
+pub use crate::files::write_atomic;
 
 /// The figures of a case, in the order the report shows them.
 pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
@@ -73,7 +60,30 @@ pub fn figures(case: &Case, models: &Models, report: &Report) -> Vec<Figure> {
 
 /// Writes the report of `case` into `dir` (created if needed). `tick` is called after each
 /// step, for a progress bar.
-pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Written, InputError> {
+///
+/// The report is a transaction: it is written into a fresh folder beside `dir`, which then
+/// takes the place of `dir` whole ([`StagedDir`]), so that `dir` holds the old report or the
+/// new one, never a mix, and no stale file of the old one. `dir` must be new, empty or an
+/// earlier report, and hold no file the case reads.
+pub fn write(case: &Case, dir: &Path, tick: impl FnMut(&str)) -> Result<Written, InputError> {
+    let inputs = Inputs::new(case.inputs.iter().map(PathBuf::as_path));
+    let staged = StagedDir::begin(dir, &inputs)?;
+    let written = write_into(case, staged.path(), tick)?;
+    let staging = staged.path().to_path_buf();
+    staged.commit()?;
+    let moved = |p: PathBuf| match p.strip_prefix(&staging) {
+        Ok(rel) => dir.join(rel),
+        Err(_) => p,
+    };
+    Ok(Written {
+        html: moved(written.html),
+        files: written.files.into_iter().map(moved).collect(),
+        ..written
+    })
+}
+
+/// Writes the report of `case` into the fresh folder `dir`.
+fn write_into(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Written, InputError> {
     let models = crate::run::models(case)?;
     let report = crate::run::run_with(case, &models)?;
     tick("computed");
@@ -118,10 +128,18 @@ pub fn write(case: &Case, dir: &Path, mut tick: impl FnMut(&str)) -> Result<Writ
         });
         tick(&fig.id);
     }
-    let json = serde_json::to_vec_pretty(&report).map_err(|e| InputError(e.to_string()))?;
+    // Streamed (the bytes of `vivpeak run --json`): a 10^7-row sweep is gigabytes of JSON.
     let json_path = dir.join("results.json");
-    write_atomic(&json_path, &json)?;
+    write_streamed(&json_path, &Inputs::default(), |w| {
+        crate::output::json::write(w, &report)?;
+        w.write_all(b"\n")
+    })?;
     files.push(json_path);
+    if let Some(sweep) = &report.sectional {
+        let p = dir.join("sectional.csv");
+        write_streamed(&p, &Inputs::default(), |w| sectional_csv(sweep, w))?;
+        files.push(p);
+    }
     for (name, csv) in csv_tables(&report) {
         let p = dir.join(name);
         write_atomic(&p, csv.as_bytes())?;
@@ -155,7 +173,7 @@ fn emit(fig: &Figure, fig_dir: &Path, files: &mut Vec<PathBuf>) -> Result<String
     let svg_path = fig_dir.join(format!("{}.svg", fig.id));
     write_atomic(&svg_path, svg.as_bytes())?;
     let png_path = fig_dir.join(format!("{}.png", fig.id));
-    fig.png(&png_path).map_err(fail)?;
+    write_atomic(&png_path, &fig.png().map_err(fail)?)?;
     files.extend([svg_path, png_path]);
     Ok(page::figure(fig, &svg))
 }
@@ -218,4 +236,31 @@ fn simulation(case: &Case, dir: &Path) -> Result<(Figure, Section, Vec<PathBuf>)
         },
         vec![series, json_path],
     ))
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map_or(String::new(), |x| format!("{x}"))
+}
+
+/// `sectional.csv`: every row of the sweep, streamed chunk by chunk.
+fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::Result<()> {
+    w.write_all(b"scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n")?;
+    sweep.for_each_chunk(|rows| {
+        for r in rows {
+            writeln!(
+                w,
+                "{},{},{},{},{},{},{},{}",
+                r.scruton,
+                r.level,
+                opt(r.amax),
+                opt(r.amax_df),
+                opt(r.ur_peak),
+                opt(r.amax_vdp),
+                r.extrapolated,
+                vivpeak::study::tail_name(r.tail)
+            )?;
+        }
+        Ok::<(), std::io::Error>(())
+    })?;
+    Ok(())
 }

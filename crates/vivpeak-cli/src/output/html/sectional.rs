@@ -47,10 +47,14 @@ pub fn amplitude_used(report: &Report) -> f64 {
         .flatten()
         .filter_map(|r| r.amax)
         .fold(0.0, f64::max);
-    let sweep = report
-        .sectional
-        .as_ref()
-        .map_or(0.0, |s| s.counts().amax_largest.unwrap_or(0.0));
+    // The sweep's largest peak is at one of its ends (the envelope model's peak falls as
+    // Sc grows): the thinned rows hold both, and only they are computed.
+    let sweep = report.sectional.as_ref().map_or(0.0, |s| {
+        s.thinned(crate::output::text::MAX_TABLE_ROWS)
+            .iter()
+            .filter_map(|(_, r)| r.amax)
+            .fold(0.0, f64::max)
+    });
     modes.max(sweep)
 }
 
@@ -303,10 +307,16 @@ pub const MIN_LOCK_IN_CURVES: usize = 3;
 /// threshold above which a disturbance grows to the upper branch), as the paper's Figs. 3a
 /// and 8. None for a family of fewer than [`MIN_LOCK_IN_CURVES`] reduced speeds.
 pub fn lock_in_figure(report: &Report) -> Option<Figure> {
-    let rows = report.sectional.as_ref()?.rows();
-    if rows.is_empty()
-        || rows.len() > crate::output::text::MAX_LOCK_IN_COLUMNS
-        || !rows.iter().any(|r| r.lock_in.is_some())
+    let sweep = report.sectional.as_ref()?;
+    if sweep.is_empty() || sweep.len() > crate::output::text::MAX_LOCK_IN_COLUMNS {
+        return None;
+    }
+    let rows: Vec<_> = sweep
+        .thinned(crate::output::text::MAX_LOCK_IN_COLUMNS)
+        .into_iter()
+        .map(|(_, r)| r)
+        .collect();
+    if !rows.iter().any(|r| r.lock_in.is_some())
         || rows
             .iter()
             .filter_map(|r| r.lock_in.as_ref())
