@@ -199,7 +199,14 @@ pub fn sources(case: &Case, report: &Report) -> Vec<Source> {
         out.push(given("envelope, Eq. 12 ([aero.envelope])", "envelope"));
     }
     if report.vdp.as_ref().is_some_and(|v| v.origin == "case") {
-        out.push(given("van der Pol model ([aero.vdp])", "van der pol"));
+        let vdp = given("van der Pol model ([aero.vdp])", "van der pol");
+        // One line for both models when the note says the same of them.
+        match out.last_mut() {
+            Some(env) if env.nature == Nature::Given && env.note == vdp.note => {
+                env.what = format!("{} and {}", env.what, vdp.what);
+            }
+            _ => out.push(vdp),
+        }
     }
     out
 }

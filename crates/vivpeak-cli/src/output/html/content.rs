@@ -128,8 +128,17 @@ fn mode_summary(v: &Verdict) -> String {
         r.dedup();
         r
     };
+    let note = format!(
+        "Allowable amplitude {}; lock-in U: the wind speeds of the family's reduced speeds (or ±20 % about the Strouhal speed); ξ0 required: the damping ratio that brings the envelope model's peak to the allowable amplitude{}; largest peak: the envelope model's, at the smallest ξ0 assessed; rows {MARK}: rows beyond the envelope's data.",
+        rules.join("; "),
+        if v.modes.iter().any(|m| m.damping_required_extrapolated) {
+            format!(" ({MARK}: from the envelope beyond its data)")
+        } else {
+            String::new()
+        }
+    );
     format!(
-        "{}<p class=\"footnote\">Allowable amplitude {}; lock-in U: the wind speeds of the family's reduced speeds (or ±20 % about the Strouhal speed); ξ0 required: the damping ratio that brings the envelope model's peak to the allowable amplitude{}; largest peak: the envelope model's, at the smallest ξ0 assessed; rows {MARK}: rows beyond the envelope's data.</p>",
+        "{}<p class=\"footnote\">{}</p>",
         rich_table(
             &[
                 "mode",
@@ -144,12 +153,7 @@ fn mode_summary(v: &Verdict) -> String {
             ],
             &rows,
         ),
-        markup(&rules.join("; ")),
-        if v.modes.iter().any(|m| m.damping_required_extrapolated) {
-            format!(" ({MARK}: from the envelope beyond its data)")
-        } else {
-            String::new()
-        }
+        markup(&note)
     )
 }
 
