@@ -291,6 +291,17 @@ fn disk_full_names_the_file_and_leaves_nothing() {
     assert!(r.stderr.contains("no space left on device"), "{}", r.stderr);
     assert!(r.stderr.contains("small/"), "{}", r.stderr);
     assert_eq!(others(&mnt, &[]), vec![".r.lock"]);
+    // The same file system read-only: the cause is named, nothing is written.
+    let remounted = Command::new("mount")
+        .args(["-o", "remount,ro", mnt.to_str().unwrap()])
+        .status()
+        .is_ok_and(|s| s.success());
+    if remounted {
+        let r = d.run(&["report", "case.toml", "--out", "small/r2", "-q"]);
+        assert_eq!(r.code, 2, "{}", r.stderr);
+        assert!(r.stderr.contains("read-only file system"), "{}", r.stderr);
+        assert_eq!(others(&mnt, &[]), vec![".r.lock"]);
+    }
 }
 
 #[test]

@@ -25,6 +25,9 @@ pub enum Style {
     Band,
 }
 
+/// Most points a series of a figure draws.
+pub const MAX_SERIES_POINTS: usize = 4_000;
+
 /// One named data series.
 #[derive(Debug, Clone)]
 pub struct Series {
@@ -42,14 +45,22 @@ pub struct Series {
 }
 
 impl Series {
-    /// A series drawn in `style`.
+    /// A series drawn in `style`; of more than [`MAX_SERIES_POINTS`] points every k-th is
+    /// drawn, and the legend says so (10^6 measured peaks made a 90 MB SVG).
     pub fn new(name: impl Into<String>, points: Vec<(f64, f64)>, style: Style) -> Self {
+        let mut name = name.into();
+        let mut points: Vec<(f64, f64)> = points
+            .into_iter()
+            .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .collect();
+        if points.len() > MAX_SERIES_POINTS {
+            let (n, k) = (points.len(), points.len().div_ceil(MAX_SERIES_POINTS));
+            points = points.into_iter().step_by(k).collect();
+            name = format!("{name} (every {k}th of {n})");
+        }
         Self {
-            name: name.into(),
-            points: points
-                .into_iter()
-                .filter(|(x, y)| x.is_finite() && y.is_finite())
-                .collect(),
+            name,
+            points,
             upper: Vec::new(),
             style,
             colour: None,

@@ -298,13 +298,23 @@ fn sections(report: &Report, figures: &[String]) -> Vec<Section> {
         });
     }
     if let Some(rows) = &report.comparison {
+        // Every row is in comparison.csv; the page shows at most MAX_TABLE_ROWS of them.
+        let step = rows
+            .len()
+            .div_ceil(crate::output::text::MAX_TABLE_ROWS)
+            .max(1);
         let cells: Vec<Vec<String>> = rows
             .iter()
+            .step_by(step)
             .map(crate::output::text::comparison_cells)
             .collect();
+        let mut body = page::table(&crate::output::text::COMPARISON_HEADER, &cells);
+        if step > 1 {
+            let _ = write!(body, "<p>Every {step}th of {} measured peaks; all are in <a href=\"comparison.csv\">comparison.csv</a>.</p>", rows.len());
+        }
         out.push(Section {
             title: "Measured peaks against the models".into(),
-            body: page::table(&crate::output::text::COMPARISON_HEADER, &cells),
+            body,
         });
     }
     let modes = report.modes.as_deref().unwrap_or_default();
