@@ -74,6 +74,40 @@ pub const EXAMPLES: &[Example] = &[
     },
 ];
 
+/// Makes `dir` the folder of the examples: created if needed; an existing one must be empty
+/// or hold earlier examples (their marker, or `index.html` and `inputs/`), so that the
+/// inputs and the index written there never replace a user's own files.
+pub fn claim(dir: &Path) -> Result<(), InputError> {
+    let marker = dir.join(crate::files::REPORT_MARKER);
+    if let Ok(mut entries) = std::fs::read_dir(dir) {
+        let ours =
+            marker.is_file() || (dir.join("index.html").is_file() && dir.join("inputs").is_dir());
+        if entries.next().is_some() && !ours {
+            return Err(InputError(format!(
+                "{}: will not write the examples here: it is a folder with files that are not \
+                 vivpeak's examples; choose a new or empty folder (--out)",
+                dir.display()
+            )));
+        }
+    } else if dir.exists() {
+        return Err(InputError(format!(
+            "{}: will not write the examples here: it is not a folder",
+            dir.display()
+        )));
+    }
+    std::fs::create_dir_all(dir).map_err(|e| {
+        InputError(format!(
+            "{}: cannot create: {}",
+            dir.display(),
+            crate::diag::io_cause(&e)
+        ))
+    })?;
+    write_atomic(
+        &marker,
+        b"The bundled examples, written by `vivpeak example`.\n",
+    )
+}
+
 /// Writes example `ex`'s files into `dir/inputs/<name>/` and returns its case file.
 pub fn unpack(ex: &Example, dir: &Path) -> Result<PathBuf, InputError> {
     let d = dir.join("inputs").join(ex.name);

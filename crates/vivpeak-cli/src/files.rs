@@ -10,7 +10,9 @@
 //! - [`StagedDir`] is a report being written: a fresh folder beside the target, swapped in
 //!   whole when complete (one `renameat2(RENAME_EXCHANGE)` on Linux, so that a reader sees
 //!   the old report or the new one, never a mix); the old one is then removed, stale files
-//!   and all. A lock file beside the target keeps a second writer out, with a clear message.
+//!   and all. A lock file beside the target keeps a second writer out, with a clear message
+//!   (it is removed with the staging folder: the lock gives the message, the private
+//!   staging folders keep two writers from mixing even if one slips past it).
 
 use crate::diag::{file_kind, io_cause, InputError};
 use std::fs::{File, OpenOptions};
@@ -280,7 +282,8 @@ pub struct StagedDir {
     staging: PathBuf,
     target: PathBuf,
     committed: bool,
-    _lock: File,
+    lock: Option<File>,
+    lock_path: PathBuf,
 }
 
 impl StagedDir {
@@ -359,6 +362,7 @@ impl StagedDir {
             }
             Err(std::fs::TryLockError::Error(e)) => return Err(write_error(&lock_path, &e)),
         }
+        register(&lock_path);
         let staging = sibling(&target, "new");
         register(&staging);
         std::fs::create_dir(&staging).map_err(|e| {
@@ -373,7 +377,8 @@ impl StagedDir {
             staging,
             target,
             committed: false,
-            _lock: lock,
+            lock: Some(lock),
+            lock_path,
         };
         let marker = staged.staging.join(REPORT_MARKER);
         std::fs::write(
@@ -428,6 +433,10 @@ impl Drop for StagedDir {
             let _ = std::fs::remove_dir_all(&self.staging);
         }
         unregister(&self.staging);
+        // Removed while still held, then released.
+        let _ = std::fs::remove_file(&self.lock_path);
+        unregister(&self.lock_path);
+        drop(self.lock.take());
     }
 }
 
@@ -536,12 +545,12 @@ mod tests {
             !out.join("stale.csv").exists(),
             "stale files of the old report survive"
         );
-        // Only the report and its lock file are left beside it.
+        // Only the report is left beside it.
         let names: Vec<String> = std::fs::read_dir(dir.path())
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        assert_eq!(names.len(), 2, "{names:?}");
+        assert_eq!(names, vec!["report".to_string()]);
     }
 
     #[test]
@@ -568,8 +577,7 @@ mod tests {
         std::fs::write(s.path().join("a.csv"), "x").unwrap();
         drop(s);
         let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
-        // The lock file only.
-        assert_eq!(names.len(), 1);
+        assert!(names.is_empty());
         assert!(!out.exists());
     }
 }

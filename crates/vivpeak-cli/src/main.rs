@@ -240,7 +240,8 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Command::Example { out, quiet } => {
-            use vivpeak_cli::examples::{index, unpack, EXAMPLES};
+            use vivpeak_cli::examples::{claim, index, unpack, EXAMPLES};
+            claim(&out)?;
             let bar = progress(EXAMPLES.iter().filter(|e| e.runs).count() as u64, quiet);
             let mut done = Vec::new();
             // Unpack everything first: examples refer to each other's data.

@@ -193,10 +193,10 @@ fn a_new_report_leaves_no_file_of_the_old_one() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.path("r/results.json")).unwrap()).unwrap();
     assert_eq!(json["case"], "case2.toml");
-    // Beside the report only its lock file.
+    // Nothing beside the report.
     assert_eq!(
         others(d.tmp.path(), &["case.toml", "case2.toml", "r"]),
-        vec![".r.lock"]
+        Vec::<String>::new()
     );
 }
 
@@ -260,7 +260,7 @@ fn disk_full_names_the_file_and_leaves_nothing() {
         "{err}"
     );
     // A report on a small file system that fills up: the path and the cause, and nothing
-    // left behind but the lock file.
+    // left behind.
     let mnt = d.path("small");
     std::fs::create_dir(&mnt).unwrap();
     let mounted = Command::new("mount")
@@ -290,7 +290,7 @@ fn disk_full_names_the_file_and_leaves_nothing() {
     assert_eq!(r.code, 2, "{}", r.stderr);
     assert!(r.stderr.contains("no space left on device"), "{}", r.stderr);
     assert!(r.stderr.contains("small/"), "{}", r.stderr);
-    assert_eq!(others(&mnt, &[]), vec![".r.lock"]);
+    assert_eq!(others(&mnt, &[]), Vec::<String>::new());
     // The same file system read-only: the cause is named, nothing is written.
     let remounted = Command::new("mount")
         .args(["-o", "remount,ro", mnt.to_str().unwrap()])
@@ -300,7 +300,7 @@ fn disk_full_names_the_file_and_leaves_nothing() {
         let r = d.run(&["report", "case.toml", "--out", "small/r2", "-q"]);
         assert_eq!(r.code, 2, "{}", r.stderr);
         assert!(r.stderr.contains("read-only file system"), "{}", r.stderr);
-        assert_eq!(others(&mnt, &[]), vec![".r.lock"]);
+        assert_eq!(others(&mnt, &[]), Vec::<String>::new());
     }
 }
 
@@ -343,7 +343,7 @@ fn an_interrupted_report_leaves_the_old_one_whole_and_no_temporaries() {
             "the big report finished before the signal"
         );
         assert_eq!(
-            others(d.tmp.path(), &["small.toml", "big.toml", "r", ".r.lock"]),
+            others(d.tmp.path(), &["small.toml", "big.toml", "r"]),
             Vec::<String>::new(),
             "temporaries left after SIG{signal}"
         );
@@ -460,4 +460,17 @@ fn a_million_peaks_take_seconds() {
         );
     }
     assert_eq!(v["comparison"].as_array().unwrap().len(), 1_000_000);
+}
+
+#[test]
+fn the_examples_never_write_into_a_folder_of_other_files() {
+    let d = Dir::new();
+    d.write("home/index.html", "my own page");
+    let r = d.run(&["example", "--out", "home", "-q"]);
+    assert_eq!(r.code, 2);
+    assert!(r.stderr.contains("not vivpeak's examples"), "{}", r.stderr);
+    assert_eq!(
+        std::fs::read_to_string(d.path("home/index.html")).unwrap(),
+        "my own page"
+    );
 }
