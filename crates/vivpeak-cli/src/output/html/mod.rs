@@ -400,7 +400,7 @@ fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::
     Ok(())
 }
 
-/// The results as CSV tables: (file name, text), but for `sectional.csv` ([`sectional_csv`]).
+/// The results as CSV tables: (file name, text), but for `sectional.csv` (streamed apart).
 pub fn csv_tables(report: &Report) -> Vec<(&'static str, String)> {
     let mut out = Vec::new();
     if let Some(rows) = &report.comparison {
