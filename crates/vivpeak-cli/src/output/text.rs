@@ -702,7 +702,7 @@ pub fn verdict_brief(out: &mut String, head: &str, v: &vivpeak::study::Verdict, 
             .cloned(),
     );
     if lines.is_empty() {
-        lines.push("no [bridge] and no [sectional]: nothing to assess".into());
+        lines.push("no verdict: the case has no [bridge] and no [sectional]".into());
     }
     lines.push(match warnings {
         0 => "no warnings".to_string(),
