@@ -88,6 +88,17 @@ fn progress(len: u64, quiet: bool) -> indicatif::ProgressBar {
     bar
 }
 
+/// A warning as printed on stderr: wrapped to 100 columns for a terminal, one line each
+/// for a pipe or a log file (where scripts match them whole).
+fn warning(w: &str) -> String {
+    use std::io::IsTerminal;
+    if std::io::stderr().is_terminal() {
+        vivpeak_cli::output::text::warning_lines(w)
+    } else {
+        format!("warning: {w}\n")
+    }
+}
+
 /// A spinner on stderr with the step and the time so far, for jobs that may take more than
 /// a second (a 10^7-value sweep, a 600-element girder, a long record): shown only when
 /// stderr is a terminal and not `--quiet`; it turns on its own thread.
@@ -251,7 +262,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             let warnings = report.warnings.all();
             if !quiet {
                 for w in &warnings {
-                    eprint!("{}", text::warning_lines(w));
+                    eprint!("{}", warning(w));
                 }
             }
             if !json {
@@ -272,7 +283,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             bar.finish_and_clear();
             if !quiet {
                 for w in &written.warnings {
-                    eprint!("{}", vivpeak_cli::output::text::warning_lines(w));
+                    eprint!("{}", warning(w));
                 }
                 print!("{}", vivpeak_cli::output::text::report_closing(&written));
             }
@@ -332,7 +343,7 @@ fn execute(cli: Cli) -> anyhow::Result<()> {
             w.flush().map_err(stdout_error)?;
             if !quiet {
                 for m in &report.warnings {
-                    eprint!("{}", vivpeak_cli::output::text::warning_lines(m));
+                    eprint!("{}", warning(m));
                 }
             }
             Ok(())

@@ -726,3 +726,17 @@ pub fn report_closing(w: &crate::output::html::Written) -> String {
     );
     out
 }
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn a_long_warning_wraps_within_100_columns_and_loses_no_word() {
+        let w = "the Eq. 12 fit passes below 5 of its 9 points (at most ΔH1* = 0.3735, at A = 0.04642); its predicted amplitude is up to 2.4 % below the data there, so the envelope model is not conservative at those points";
+        let lines = super::warning_lines(w);
+        assert!(lines.lines().count() > 1);
+        assert!(lines.lines().all(|l| l.chars().count() <= super::WIDTH));
+        let words: Vec<&str> = lines.split_whitespace().collect();
+        assert_eq!(words[0], "warning:");
+        assert_eq!(words[1..].join(" "), w);
+    }
+}

@@ -198,10 +198,12 @@ fn run_ends_with_the_verdict_and_every_line_fits_100_columns() {
             "{name}: stdout {} wide",
             widest(&out.stdout)
         );
+        // Warnings to a pipe are one line each (scripts match them whole); to a terminal
+        // they are wrapped at 100 columns (output::text::warning_lines, tested there).
         assert!(
-            widest(&out.stderr) <= 100,
-            "{name}: stderr {} wide",
-            widest(&out.stderr)
+            out.stderr.lines().all(|l| l.starts_with("warning: ")),
+            "{name}: {}",
+            out.stderr
         );
         // The verdict is the last block, its statements those of the JSON.
         let v = run_json(&case);
