@@ -471,7 +471,11 @@ fn check_positive(t: &Table, col: &str, allow_zero: bool) -> Result<(), InputErr
     Ok(())
 }
 
-fn load_family(t: &Table) -> Result<Family, InputError> {
+/// The family of a table with columns `ur,amplitude,h1` (`[aero] family`): one curve per
+/// Ur, in file order, each checked (Ur positive, A zero or positive and strictly
+/// increasing, two points or more), errors naming the line and column. The Python module's
+/// `Family.from_csv` reads files with it too.
+pub fn load_family(t: &Table) -> Result<Family, InputError> {
     check_positive(t, "ur", false)?;
     check_positive(t, "amplitude", true)?;
     let (a, h) = (t.column("amplitude"), t.column("h1"));

@@ -1,0 +1,259 @@
+//! A family of tabulated H1*(A, K) curves, one per reduced speed: its upper boundary (the
+//! envelope points), the envelope fitted to it as the command line fits it, and the
+//! describing-function (DF) model's peak over Ur (paper Sec. 3).
+
+use crate::convert::{self, library_error, value_error, Floats};
+use crate::models::{fit_arg, make_envelope, no_nan, PyEnvelope, TermsArg, RUN, SERIAL};
+use pyo3::prelude::*;
+use rayon::prelude::*;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+use vivpeak::aero::{Curve, Family, UpperEnvelope};
+use vivpeak::response::rigid::{describing_function, family_solvers};
+use vivpeak::response::SteadySolver;
+
+/// A family of H1*(A, K) curves (D-based H1*, A = y/D), one per reduced speed
+/// Ur = U/(f0 D): `Family.from_arrays(ur, amplitude, h1)` or `Family.from_csv(path)`
+/// (columns ur,amplitude,h1). Each curve is interpolated in A by monotone cubic Hermite
+/// interpolation (PCHIP) over its own data and never extrapolated.
+#[pyclass(module = "vivpeak", name = "Family", frozen)]
+pub struct PyFamily {
+    /// The curves.
+    pub family: Family,
+    solvers: OnceLock<Vec<SteadySolver<Curve>>>,
+}
+
+impl PyFamily {
+    fn new(family: Family) -> Self {
+        PyFamily {
+            family,
+            solvers: OnceLock::new(),
+        }
+    }
+
+    fn solvers(&self) -> PyResult<&[SteadySolver<Curve>]> {
+        if let Some(s) = self.solvers.get() {
+            return Ok(s);
+        }
+        let s = family_solvers(&self.family).map_err(|e| library_error("", e))?;
+        Ok(self.solvers.get_or_init(|| s))
+    }
+}
+
+/// The rows of `key` grouped by value, in the order given: (value, row indices).
+fn groups(key: &[f64]) -> Vec<(f64, Vec<usize>)> {
+    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    for (i, &k) in key.iter().enumerate() {
+        match out.iter_mut().find(|g| g.0 == k) {
+            Some(g) => g.1.push(i),
+            None => out.push((k, vec![i])),
+        }
+    }
+    out
+}
+
+#[pymethods]
+impl PyFamily {
+    /// Family.from_arrays(ur, amplitude, h1) -> Family
+    ///
+    /// The curves of three equally long arrays, one row per point: the rows of one Ur
+    /// (reduced speed U/(f0 D), > 0) form one curve, its amplitudes A = y/D (≥ 0) strictly
+    /// increasing, at least two points; h1 is the D-based H1* there. The checks and their
+    /// messages are those of the command line's family file, rows named by index.
+    #[staticmethod]
+    fn from_arrays(
+        ur: &Bound<'_, PyAny>,
+        amplitude: &Bound<'_, PyAny>,
+        h1: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
+        let ur = Floats::vector(ur, "ur")?;
+        let a = Floats::vector(amplitude, "amplitude")?;
+        let h = Floats::vector(h1, "h1")?.finite("h1")?;
+        if ur.len() != a.len() || a.len() != h.len() {
+            return Err(value_error(format!(
+                "ur, amplitude and h1: must be equally long, got {}, {} and {} values",
+                ur.len(),
+                a.len(),
+                h.len()
+            )));
+        }
+        if ur.len() == 0 {
+            return Err(value_error("ur, amplitude and h1: no rows"));
+        }
+        let ur = ur.positive("ur", "Ur values")?;
+        let a = a.non_negative("amplitude")?;
+        let (u, a, h) = (ur.values(), a.values(), h.values());
+        let mut curves = Vec::new();
+        for (urk, rows) in groups(u) {
+            if rows.len() < 2 {
+                return Err(value_error(format!(
+                    "ur[{}]: the curve Ur = {urk} has a single point; a curve needs at least two",
+                    rows[0]
+                )));
+            }
+            for w in rows.windows(2) {
+                if a[w[1]] <= a[w[0]] {
+                    let what = if a[w[1]] == a[w[0]] {
+                        "repeats"
+                    } else {
+                        "is below"
+                    };
+                    return Err(value_error(format!(
+                        "amplitude[{}]: {} {what} the previous amplitude {} of curve Ur = {urk} (amplitude[{}]); amplitudes must be strictly increasing within a curve",
+                        w[1], a[w[1]], a[w[0]], w[0]
+                    )));
+                }
+            }
+            let curve = Curve::new(
+                urk,
+                rows.iter().map(|&i| a[i]).collect(),
+                rows.iter().map(|&i| h[i]).collect(),
+            )
+            .map_err(|e| library_error(&format!("ur[{}]", rows[0]), e))?;
+            curves.push(curve);
+        }
+        let family = Family::new(curves).map_err(|e| library_error("", e))?;
+        Ok(PyFamily::new(family))
+    }
+
+    /// Family.from_csv(path) -> Family
+    ///
+    /// Reads a family file as the command line reads `[aero] family`: CSV with a header
+    /// `ur,amplitude,h1`, `#` comment lines, every value a finite number; errors name the
+    /// file, the line and the column.
+    #[staticmethod]
+    fn from_csv(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let family = py
+            .detach(|| {
+                let table = vivpeak_cli::data::read_table(
+                    &path,
+                    "family file",
+                    &["ur", "amplitude", "h1"],
+                    &[],
+                )?;
+                vivpeak_cli::case::load_family(&table)
+            })
+            .map_err(|e| convert::cli_error(e.0))?;
+        Ok(PyFamily::new(family))
+    }
+
+    /// The reduced speeds Ur of the curves, increasing.
+    #[getter]
+    fn ur(&self, py: Python<'_>) -> Py<PyAny> {
+        convert::array(py, self.family.curves().iter().map(Curve::ur).collect())
+    }
+
+    /// The curves as (ur, amplitude, h1) tuples of a float and two arrays, by increasing Ur.
+    #[getter]
+    fn curves(&self, py: Python<'_>) -> Vec<(f64, Py<PyAny>, Py<PyAny>)> {
+        self.family
+            .curves()
+            .iter()
+            .map(|c| {
+                (
+                    c.ur(),
+                    convert::array(py, c.amplitudes().to_vec()),
+                    convert::array(py, c.values().to_vec()),
+                )
+            })
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.family.curves().len()
+    }
+
+    /// upper_envelope() -> (amplitude, h1, ur)
+    ///
+    /// The upper boundary of the family, H1*max(A) = max over Ur of H1*(A, Ur) (Eq. 9), at
+    /// every amplitude of the union of the curves' grids: three arrays, with the Ur of the
+    /// curve that is highest there. These are the envelope points the command line fits
+    /// Eq. 12 to: `vivpeak.fit_envelope(a, h)` (or `Family.fit_envelope()`).
+    fn upper_envelope(&self, py: Python<'_>) -> (Py<PyAny>, Py<PyAny>, Py<PyAny>) {
+        let pts = self.family.upper_boundary_points();
+        let a = pts.iter().map(|p| p.0).collect();
+        let h = pts.iter().map(|p| p.1).collect();
+        let u = pts.iter().map(|p| p.2).collect();
+        (
+            convert::array(py, a),
+            convert::array(py, h),
+            convert::array(py, u),
+        )
+    }
+
+    /// fit_envelope(terms=2, fit="least-squares") -> Envelope
+    ///
+    /// The envelope of the family as the command line makes it from `[aero] family`: Eq. 12
+    /// fitted to the upper boundary's points (`terms` 1, 2, 3 or "auto"); with
+    /// `fit="one-sided"` nowhere below the family's exact upper boundary within the data's
+    /// range; with `fit="none"` the boundary points joined monotonically.
+    #[pyo3(
+        signature = (terms=TermsArg::Number(2), fit="least-squares"),
+        text_signature = "($self, terms=2, fit='least-squares')"
+    )]
+    fn fit_envelope(&self, py: Python<'_>, terms: TermsArg, fit: &str) -> PyResult<PyEnvelope> {
+        let terms = terms.terms()?;
+        let fit = fit_arg(fit)?;
+        let points = vivpeak::fit::boundary_points(&self.family, false);
+        let upper = UpperEnvelope::new(self.family.clone());
+        let env = make_envelope(py, points, terms, fit, Some(&upper), "the family")?;
+        convert::warn_all(py, &env.summary_with_warnings().1)?;
+        Ok(env)
+    }
+
+    /// peak_amplitude(scruton, width, depth, return_ur=False) -> ndarray
+    ///
+    /// The describing-function (DF) model of the rigid section: at each Scruton number
+    /// Sc = 4π m ξ0/(ρ B D) (B, D in m), the steady amplitudes of every curve at the damping
+    /// level Sc·B/(2πD) (Eq. 11), and the largest stable one over Ur: the DF peak A = y/D
+    /// (0 without VIV at any Ur; where it lies above a curve's data, the top of the data, a
+    /// lower bound). With `return_ur=True`, also the Ur of the peak as a masked array (masked
+    /// where there is no VIV).
+    #[pyo3(signature = (scruton, width, depth, return_ur=false))]
+    fn peak_amplitude(
+        &self,
+        py: Python<'_>,
+        scruton: &Bound<'_, PyAny>,
+        width: f64,
+        depth: f64,
+        return_ur: bool,
+    ) -> PyResult<Py<PyAny>> {
+        let section = convert::section(width, depth)?;
+        let sc = Floats::new(scruton, "scruton")?.positive("scruton", "Scruton numbers")?;
+        let solvers = self.solvers()?;
+        let values = sc.values();
+        let one = |s: f64| {
+            let d = describing_function(solvers, section.damping_level(s));
+            (d.peak.amplitude, d.ur_peak)
+        };
+        let rows: Vec<(f64, Option<f64>)> = py.detach(|| {
+            if values.len() < SERIAL / 16 {
+                values.iter().map(|&s| one(s)).collect()
+            } else {
+                values
+                    .par_iter()
+                    .with_min_len(RUN / 16)
+                    .map(|&s| one(s))
+                    .collect()
+            }
+        });
+        let a: Vec<f64> = rows.iter().map(|r| r.0).collect();
+        no_nan(&a, "a DF peak amplitude")?;
+        let a = sc.shaped(py, a)?;
+        if return_ur {
+            let ur: Vec<Option<f64>> = rows.iter().map(|r| r.1).collect();
+            let ur = convert::masked(py, &ur)?;
+            Ok((a, ur).into_pyobject(py)?.into_any().unbind())
+        } else {
+            Ok(a)
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        let (lo, hi) = self.family.ur_range();
+        format!(
+            "<Family of {} curves, Ur from {lo} to {hi}>",
+            self.family.curves().len()
+        )
+    }
+}
