@@ -14,6 +14,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+try:
+    import tomllib
+except ModuleNotFoundError:  # Python < 3.11
+    import tomli as tomllib
+
 REPO = Path(__file__).resolve().parents[2]
 EXAMPLES = REPO / "examples"
 CASES = sorted(EXAMPLES.glob("*/case.toml"))
@@ -80,3 +85,9 @@ def masked_to_list(a):
 def inf_to_none(a):
     """An array with inf as None (the JSON's null for unbounded growth)."""
     return [None if np.isinf(v) else float(v) for v in np.asarray(a, dtype=float)]
+
+
+def load_toml(path):
+    """A TOML file as a dict."""
+    with open(path, "rb") as f:
+        return tomllib.load(f)

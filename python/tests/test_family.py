@@ -1,0 +1,96 @@
+"""Family: from arrays and CSV, its upper boundary, its fitted envelope and the DF peak
+over Ur, against the command line on the synthetic B/D = 4 family."""
+
+import numpy as np
+import pytest
+
+import vivpeak
+from conftest import EXAMPLES, inf_to_none, masked_to_list
+
+FAMILY = EXAMPLES / "synthetic-b4" / "family.csv"
+SC = [0.5, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0, 200.0]
+
+
+@pytest.fixture(scope="module")
+def family_json(cli, tmp_path_factory):
+    d = tmp_path_factory.mktemp("family")
+    case = d / "case.toml"
+    case.write_text(
+        f'[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = "{FAMILY}"\n'
+        f"[sectional]\nscruton = {SC}\n"
+    )
+    return cli("run", case, "--json")
+
+
+def family_arrays():
+    data = np.loadtxt(FAMILY, delimiter=",", comments="#", skiprows=2)
+    return data[:, 0], data[:, 1], data[:, 2]
+
+
+def test_from_csv_and_from_arrays_give_the_same_curves():
+    a = vivpeak.Family.from_csv(FAMILY)
+    b = vivpeak.Family.from_arrays(*family_arrays())
+    assert len(a) == len(b) == 21
+    assert a.ur.tolist() == b.ur.tolist()
+    for (u1, a1, h1), (u2, a2, h2) in zip(a.curves, b.curves):
+        assert u1 == u2 and a1.tolist() == a2.tolist() and h1.tolist() == h2.tolist()
+
+
+def test_the_upper_boundary_is_the_command_line_points(family_json):
+    a, h, ur = vivpeak.Family.from_csv(FAMILY).upper_envelope()
+    pts = family_json["points"]
+    assert a.tolist() == [p["amplitude"] for p in pts]
+    assert h.tolist() == [p["h1"] for p in pts]
+    assert ur.tolist() == [p["ur"] for p in pts]
+
+
+def test_the_fitted_envelope_is_the_command_line_envelope(family_json):
+    fam = vivpeak.Family.from_csv(FAMILY)
+    env = fam.fit_envelope()
+    assert env.summary == family_json["envelope"]
+    rows = family_json["sectional"]
+    assert inf_to_none(env.peak_amplitude(SC, 0.3, 0.075)) == [r["amax"] for r in rows]
+    # The same points through vivpeak.fit_envelope give the same least-squares fit.
+    a, h, _ = fam.upper_envelope()
+    assert vivpeak.fit_envelope(a, h).terms == env.terms
+
+
+def test_one_sided_fit_is_the_command_line_fit(cli, write_case):
+    case = write_case(
+        f'[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = "{FAMILY}"\nfit = "one-sided"\n'
+    )
+    want = cli("run", case, "--json")["envelope"]
+    assert vivpeak.Family.from_csv(FAMILY).fit_envelope(fit="one-sided").summary == want
+
+
+def test_the_df_peak_over_ur_is_the_command_line_one(family_json):
+    fam = vivpeak.Family.from_csv(FAMILY)
+    rows = family_json["sectional"]
+    a, ur = fam.peak_amplitude(SC, 0.3, 0.075, return_ur=True)
+    assert a.tolist() == [r["amax_df"] for r in rows]
+    assert masked_to_list(ur) == [r["ur_peak"] for r in rows]
+    assert np.ma.is_masked(ur)  # no VIV at Sc = 200
+    assert fam.peak_amplitude(SC, 0.3, 0.075).tolist() == a.tolist()
+    # A long sweep (split over the threads) gives the same rows as a short one.
+    many = np.repeat(SC, 2000)
+    assert fam.peak_amplitude(many, 0.3, 0.075).tolist() == np.repeat(a, 2000).tolist()
+
+
+def test_family_errors_are_the_command_line_messages(cli, write_case, tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("ur,amplitude,h1\n8,0.01,5\n8,0.01,4\n")
+    case = write_case(f'[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = "{bad}"\n')
+    message = cli("run", case, "--json", expect_error=True)
+    with pytest.raises(ValueError) as e:
+        vivpeak.Family.from_csv(bad)
+    assert str(e.value) == message
+    with pytest.raises(ValueError, match=r"amplitude\[1\]: 0.01 repeats the previous amplitude 0.01 of curve Ur = 8"):
+        vivpeak.Family.from_arrays([8, 8], [0.01, 0.01], [5, 4])
+    with pytest.raises(ValueError, match=r"ur\[0\]: the curve Ur = 8 has a single point"):
+        vivpeak.Family.from_arrays([8, 9, 9], [0.01, 0.01, 0.02], [5, 4, 3])
+    with pytest.raises(ValueError, match=r"h1\[1\]: must be a finite number, got NaN"):
+        vivpeak.Family.from_arrays([8, 8], [0.01, 0.02], [5, np.nan])
+    with pytest.raises(ValueError, match=r"ur\[0\]: Ur values must be positive, got -8"):
+        vivpeak.Family.from_arrays([-8, -8], [0.01, 0.02], [5, 4])
+    with pytest.raises(ValueError, match="no such file"):
+        vivpeak.Family.from_csv(tmp_path / "missing.csv")
