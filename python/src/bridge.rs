@@ -25,13 +25,12 @@ fn models_of(model: &Bound<'_, PyAny>) -> PyResult<Models> {
         terms: Terms::Fixed(2),
         identified: None,
     };
-    let items: Vec<Bound<'_, PyAny>> = if model.cast::<PySequence>().is_ok()
-        && !model.is_instance_of::<pyo3::types::PyString>()
-    {
-        model.try_iter()?.collect::<PyResult<_>>()?
-    } else {
-        vec![model.clone()]
-    };
+    let items: Vec<Bound<'_, PyAny>> =
+        if model.cast::<PySequence>().is_ok() && !model.is_instance_of::<pyo3::types::PyString>() {
+            model.try_iter()?.collect::<PyResult<_>>()?
+        } else {
+            vec![model.clone()]
+        };
     let twice = |what: &str| value_error(format!("model: gives {what} twice; give one of each"));
     for item in &items {
         if let Ok(e) = item.cast::<PyEnvelope>() {
@@ -260,7 +259,10 @@ pub fn mode_peak(
             "below_data_excess",
             optional(py, &rows, |r| r.below_data_excess)?,
         )?;
-        if rows.iter().all(|r| r.below_data_rule != "none (no data range)") {
+        if rows
+            .iter()
+            .all(|r| r.below_data_rule != "none (no data range)")
+        {
             d.set_item("amax_hold", amplitudes(py, &rows, |r| r.amax_hold))?;
             d.set_item(
                 "amax_extrapolate",
@@ -363,9 +365,7 @@ pub fn girder_modes(
 ) -> PyResult<Py<PyAny>> {
     let spans_v = Floats::vector(spans, "spans")?;
     if spans_v.len() == 0 {
-        return Err(value_error(
-            "spans: needs at least one span length (m)",
-        ));
+        return Err(value_error("spans: needs at least one span length (m)"));
     }
     if let Some(b) = spans_v
         .values()
@@ -408,8 +408,8 @@ pub fn girder_modes(
     }
     let solved = py
         .detach(move || -> Result<_, PyErrMessage> {
-            let mut g = Girder::new(spans_v, &ei, &m, tension)
-                .map_err(|e| PyErrMessage::input("", e))?;
+            let mut g =
+                Girder::new(spans_v, &ei, &m, tension).map_err(|e| PyErrMessage::input("", e))?;
             if let Some(e) = elements {
                 g = g
                     .with_elements(e as usize)
@@ -442,7 +442,10 @@ pub fn girder_modes(
             })
             .collect::<PyResult<Vec<f64>>>()?;
         let masses = convert::array(py, masses);
-        Ok((omega, x, phi, masses).into_pyobject(py)?.into_any().unbind())
+        Ok((omega, x, phi, masses)
+            .into_pyobject(py)?
+            .into_any()
+            .unbind())
     } else {
         Ok((omega, x, phi).into_pyobject(py)?.into_any().unbind())
     }

@@ -223,7 +223,11 @@ pub fn masked(py: Python<'_>, values: &[Option<f64>]) -> PyResult<Py<PyAny>> {
     let kwargs = PyDict::new(py);
     kwargs.set_item("mask", PyArray1::from_vec(py, mask))?;
     Ok(ma
-        .call_method("masked_array", (PyArray1::from_vec(py, data),), Some(&kwargs))?
+        .call_method(
+            "masked_array",
+            (PyArray1::from_vec(py, data),),
+            Some(&kwargs),
+        )?
         .unbind())
 }
 
@@ -235,7 +239,11 @@ pub fn masked_bool(py: Python<'_>, values: &[Option<bool>]) -> PyResult<Py<PyAny
     let kwargs = PyDict::new(py);
     kwargs.set_item("mask", PyArray1::from_vec(py, mask))?;
     Ok(ma
-        .call_method("masked_array", (PyArray1::from_vec(py, data),), Some(&kwargs))?
+        .call_method(
+            "masked_array",
+            (PyArray1::from_vec(py, data),),
+            Some(&kwargs),
+        )?
         .unbind())
 }
 

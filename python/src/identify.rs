@@ -142,11 +142,9 @@ pub fn identify(
                 "damping: give damping (ξ0) or still_air (a wind-off decay record), not both",
             ))
         }
-        (None, None) => {
-            return Err(value_error(
-                "damping: missing; give damping (the still-air damping ratio ξ0) or still_air=(t, y)",
-            ))
-        }
+        (None, None) => return Err(value_error(
+            "damping: missing; give damping (the still-air damping ratio ξ0) or still_air=(t, y)",
+        )),
     };
     let rec = record(t, y, "")?;
     let setup = Setup {

@@ -303,7 +303,9 @@ pub fn simulate(
         .get_item("simulation")?
         .ok_or_else(|| value_error("internal error: no simulation in the report"))?
         .cast_into::<PyDict>()?;
-    let warnings = report.get_item("warnings")?.unwrap_or_else(|| py.None().into_bound(py));
+    let warnings = report
+        .get_item("warnings")?
+        .unwrap_or_else(|| py.None().into_bound(py));
     out.set_item("warnings", &warnings)?;
     if let Ok(list) = warnings.extract::<Vec<String>>() {
         convert::warn_all(py, &list)?;
@@ -350,7 +352,8 @@ fn run_arguments(
             vivpeak_cli::simulate::MAX_ROWS
         ));
     }
-    let structure = Structure::new(spec.mass, spec.omega, spec.damping).map_err(|e| e.to_string())?;
+    let structure =
+        Structure::new(spec.mass, spec.omega, spec.damping).map_err(|e| e.to_string())?;
     let mut problem = spec.problem(model, structure, &case.air, &case.section);
     problem.check = false;
     let every = ((spec.output_interval / spec.dt).round() as u64).max(1);

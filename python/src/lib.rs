@@ -35,7 +35,9 @@ fn threads_from_env() {
         .filter(|&n| n > 0);
     if let Some(n) = n {
         // Fails only if the pool already exists (another extension built it): then it stays.
-        let _ = rayon::ThreadPoolBuilder::new().num_threads(n).build_global();
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global();
     }
 }
 

@@ -94,7 +94,11 @@ fn sweep<M: AeroDamping + Sync>(
         }
     };
     if scruton.len() < SERIAL {
-        for ((a, x), sc) in a.chunks_mut(RUN).zip(x.chunks_mut(RUN)).zip(scruton.chunks(RUN)) {
+        for ((a, x), sc) in a
+            .chunks_mut(RUN)
+            .zip(x.chunks_mut(RUN))
+            .zip(scruton.chunks(RUN))
+        {
             run(a, x, sc);
         }
     } else {
@@ -208,9 +212,8 @@ fn read_terms(terms: &Bound<'_, PyAny>) -> PyResult<Vec<Term>> {
             };
             (get("p")?, get("c")?)
         } else {
-            item.extract().map_err(|_| {
-                value_error(format!("terms[{i}]: must be a (p, c) pair of numbers"))
-            })?
+            item.extract()
+                .map_err(|_| value_error(format!("terms[{i}]: must be a (p, c) pair of numbers")))?
         };
         let p = finite(&format!("terms[{i}].p"), p)?;
         let c = convert::positive(&format!("terms[{i}].c"), c)?;
@@ -394,19 +397,14 @@ impl PyEnvelope {
             }
             None => {
                 let (lo, hi) = self.model.data_range().unwrap_or((0.0, 0.0));
-                format!(
-                    "<Envelope fit=\"none\": the data's upper boundary over A in [{lo}, {hi}]>"
-                )
+                format!("<Envelope fit=\"none\": the data's upper boundary over A in [{lo}, {hi}]>")
             }
         }
     }
 }
 
 /// The points (A, H1*) of the arguments `amplitude` and `h1`, checked.
-pub fn points(
-    amplitude: &Bound<'_, PyAny>,
-    h1: &Bound<'_, PyAny>,
-) -> PyResult<Vec<EnvelopePoint>> {
+pub fn points(amplitude: &Bound<'_, PyAny>, h1: &Bound<'_, PyAny>) -> PyResult<Vec<EnvelopePoint>> {
     let a = Floats::vector(amplitude, "amplitude")?.non_negative("amplitude")?;
     let h = Floats::vector(h1, "h1")?.finite("h1")?;
     if a.len() != h.len() {

@@ -16,7 +16,7 @@ __version__: str
 ArrayLike = npt.ArrayLike
 Floats = npt.NDArray[np.float64]
 Bools = npt.NDArray[np.bool_]
-Masked = "np.ma.MaskedArray[Any, np.dtype[np.float64]]"
+Masked = np.ma.MaskedArray
 PathLike = Union[str, "os.PathLike[str]"]
 TermsChoice = Union[Literal[1, 2, 3], Literal["auto"], int]
 FitChoice = Literal["least-squares", "one-sided", "none"]
@@ -31,7 +31,7 @@ class Envelope:
     def __init__(
         self,
         p0: float,
-        terms: Sequence[Union[Tuple[float, float], dict]],
+        terms: Sequence[Union[Tuple[float, float], dict[str, float]]],
         amplitude_range: Union[Tuple[float, float], None] = None,
     ) -> None:
         """Eq. 12 given directly: terms as (p, c) pairs (c > 0, units of A = y/D) or
@@ -121,7 +121,7 @@ class Family:
     @overload
     def peak_amplitude(
         self, scruton: ArrayLike, width: float, depth: float, return_ur: Literal[True]
-    ) -> Tuple[Floats, Any]:
+    ) -> Tuple[Floats, Masked]:
         """The DF peak over Ur at each Sc (0 without VIV); optionally its Ur (masked where none)."""
 
 def fit_envelope(
