@@ -40,14 +40,19 @@ impl PyFamily {
     }
 }
 
-/// The rows of `key` grouped by value, in the order given: (value, row indices).
+/// The rows of `key` grouped by value, the groups in the order of their first row: (value,
+/// row indices), in linear time (a hash on the value; -0 is +0), as the command line groups
+/// a family file's rows.
 fn groups(key: &[f64]) -> Vec<(f64, Vec<usize>)> {
     let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut index = std::collections::HashMap::new();
     for (i, &k) in key.iter().enumerate() {
-        match out.iter_mut().find(|g| g.0 == k) {
-            Some(g) => g.1.push(i),
-            None => out.push((k, vec![i])),
-        }
+        let bits = if k == 0.0 { 0 } else { k.to_bits() };
+        let g = *index.entry(bits).or_insert_with(|| {
+            out.push((k, Vec::new()));
+            out.len() - 1
+        });
+        out[g].1.push(i);
     }
     out
 }
