@@ -7,7 +7,8 @@ alternation so that both see the same load.
 
     python python/bench/peak_amplitude.py [path/to/vivpeak] [runs]
 
-The issue's goal: the Python call within 2x the time of the Rust sweep.
+The issue's goal: the Python call within 2x the time of the Rust sweep; the same sweep in
+Rust, in-process: `cargo run --release --manifest-path python/bench/rust_sweep/Cargo.toml`.
 """
 
 import os
