@@ -7,9 +7,7 @@ use pyo3::types::PyDict;
 use vivpeak::identify::{IdentifyError, Kind, Options, Record, Setup};
 use vivpeak::section::Section;
 use vivpeak::study::{identify_records, RecordRef, SignalRecord, StillAirSource};
-
-/// Largest bootstrap count accepted (as the command line).
-const MAX_BOOTSTRAP: i64 = 100_000;
+use vivpeak_cli::case::signal::MAX_BOOTSTRAP;
 
 /// A record error in the words of the command line, the record's file replaced by the
 /// arguments that hold it (`prefix` is "" for `t, y` and "still_air: " for the wind-off

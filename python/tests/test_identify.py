@@ -88,5 +88,7 @@ def test_bad_records_are_refused_with_the_command_line_words():
         vivpeak.identify(t, y, 7.3, 49.5, 0.005, 0.075, kind="up")
     with pytest.raises(ValueError, match="the record is too short"):
         vivpeak.identify(t[:10], y[:10], 7.3, 49.5, 0.005, 0.075)
+    with pytest.raises(ValueError, match=r"bootstrap: must be a whole number from 0 to \d+, got 1000000000"):
+        vivpeak.identify(t, y, 7.3, 49.5, 0.005, 0.075, bootstrap=10**9)
     with pytest.raises(ValueError, match="damping: missing"):
         vivpeak.identify(t, y, 7.3, 49.5, None, 0.075)
