@@ -9,6 +9,7 @@ use rayon::prelude::*;
 use std::sync::OnceLock;
 use vivpeak::aero::{AeroDamping, Envelope as Eq12, EnvelopeModel, Term, VanDerPol as Vdp};
 use vivpeak::fit::{self, EnvelopeFit, EnvelopePoint, Source, Terms};
+use vivpeak::response::rigid::Cursor;
 use vivpeak::response::{Peak, SteadySolver};
 use vivpeak::section::Section;
 
@@ -85,27 +86,35 @@ fn sweep<M: AeroDamping + Sync>(
 ) -> (Vec<f64>, Vec<bool>) {
     let mut a = vec![0.0; scruton.len()];
     let mut x = vec![false; scruton.len()];
-    let run = |a: &mut [f64], x: &mut [bool], sc: &[f64]| {
-        let mut cursor = solver.cursor();
+    let run = |a: &mut [f64], x: &mut [bool], sc: &[f64], cursor: &mut Cursor| {
         for ((a, x), &sc) in a.iter_mut().zip(x.iter_mut()).zip(sc) {
-            let (_, p) = solver.solve_near(section.damping_level(sc), &mut cursor);
+            let (_, p) = solver.solve_near(section.damping_level(sc), cursor);
             *a = amplitude(&p);
             *x = p.extrapolated;
         }
     };
+    // One cursor per run, made here rather than on the threads: each thread making its own
+    // (a few bytes each, in the threads' malloc arenas) made the two threads of this
+    // machine each twice as slow inside a Python process (not in a Rust one; measured, and
+    // gone with MALLOC_ARENA_MAX=1), and the numbers do not depend on the cursor.
+    let mut cursors: Vec<Cursor> = (0..scruton.len().div_ceil(RUN))
+        .map(|_| solver.cursor())
+        .collect();
     if scruton.len() < SERIAL {
-        for ((a, x), sc) in a
+        for (((a, x), sc), c) in a
             .chunks_mut(RUN)
             .zip(x.chunks_mut(RUN))
             .zip(scruton.chunks(RUN))
+            .zip(cursors.iter_mut())
         {
-            run(a, x, sc);
+            run(a, x, sc, c);
         }
     } else {
         a.par_chunks_mut(RUN)
             .zip(x.par_chunks_mut(RUN))
             .zip(scruton.par_chunks(RUN))
-            .for_each(|((a, x), sc)| run(a, x, sc));
+            .zip(cursors.par_iter_mut())
+            .for_each(|(((a, x), sc), c)| run(a, x, sc, c));
     }
     (a, x)
 }
