@@ -474,3 +474,220 @@ fn the_examples_never_write_into_a_folder_of_other_files() {
         "my own page"
     );
 }
+
+/// The simulate example with the Marra peaks found from anywhere, `edit` applied.
+fn simulate_case(edit: impl Fn(String) -> String) -> String {
+    let text = std::fs::read_to_string(crate::util::root().join("examples/simulate/case.toml"))
+        .unwrap()
+        .replace(
+            "../marra2015/",
+            &format!(
+                "{}/",
+                crate::util::root().join("examples/marra2015").display()
+            ),
+        )
+        .replace("check = true", "check = false");
+    edit(text)
+}
+
+#[test]
+fn hostile_numbers_are_bad_input_or_honest_answers() {
+    let d = Dir::new();
+    let env = |p0: &str, p: &str, range: &str| {
+        format!(
+            "[section]\nwidth = 0.3\ndepth = 0.075\n[aero.envelope]\np0 = {p0}\n\
+             terms = [{{ p = {p}, c = 0.01 }}, {{ p = {p}, c = 0.03 }}]\n{range}\
+             [sectional]\nscruton = [1.0]\n"
+        )
+    };
+    let spans = vec!["50.0"; 10_000].join(", ");
+    let girder = |spans: &str, ei: &str| {
+        format!(
+            "[section]\nwidth = 30.0\ndepth = 3.0\n[aero.envelope]\np0 = -0.6\n\
+             terms = [{{ p = 25.0, c = 0.01 }}]\n[bridge]\ndamping = [0.005]\n\
+             [bridge.girder]\nspans = [{spans}]\nstiffness = {ei}\nmass = 2.0e4\nmodes = 2\n"
+        )
+    };
+    let cases: Vec<(String, &str)> = vec![
+        // P0 = −1e308 with P = 1e308 twice: H1*max(0) = inf (was `h1_at_zero: null`).
+        (env("-1e308", "1e308", ""), "|P0| + Σ|P_i| overflows"),
+        (
+            env("-0.6", "25.0", "").replace("width = 0.3", "width = 1e308"),
+            "width × depth = ",
+        ),
+        (girder(&spans, "1e11"), "has 10000 spans"),
+        (
+            girder("100.0, 200.0, 100.0", "1e308"),
+            "the stiffness or mass matrix overflows",
+        ),
+        (
+            girder("100.0", "1e11").replace("modes = 2", "modes = 2\nelements = 2000"),
+            "from 1 to 600",
+        ),
+    ];
+    for (i, (case, want)) in cases.iter().enumerate() {
+        let name = format!("case{i}.toml");
+        d.write(&name, case);
+        let (code, err) = run_within(d.tmp.path(), &["run", &name], Duration::from_secs(60));
+        assert_eq!(code, 2, "{want}: {err}");
+        assert!(err.contains(want), "wanted '{want}' in: {err}");
+    }
+    // An envelope monotone everywhere is not said to turn, however wide its data range.
+    d.write(
+        "range.toml",
+        &env("-0.6", "25.0", "amplitude_range = [1e-300, 1e300]\n"),
+    );
+    let r = d.run(&["run", "range.toml"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(!r.stderr.contains("not monotone"), "{}", r.stderr);
+}
+
+#[test]
+fn a_record_too_short_or_too_heavy_to_settle_is_not_called_settled() {
+    let d = Dir::new();
+    for (edit, why) in [
+        ("duration = 1e-300", "periods of the structure"),
+        ("mass = 1e308", "settling time constants"),
+    ] {
+        let key = edit.split(' ').next().unwrap();
+        d.write(
+            "case.toml",
+            &simulate_case(|t| {
+                t.lines()
+                    .map(|l| {
+                        if l.starts_with(&format!("{key} ")) {
+                            edit
+                        } else {
+                            l
+                        }
+                    })
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            }),
+        );
+        let r = d.run(&["simulate", "case.toml", "--json"]);
+        assert_eq!(r.code, 0, "{edit}: {}", r.stderr);
+        let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+        assert_eq!(v["simulation"]["settled"], false, "{edit}");
+        assert!(r.stderr.contains(why), "{edit}: {}", r.stderr);
+        // No 300-digit percentage anywhere.
+        assert!(r.stderr.lines().all(|l| l.len() < 400), "{}", r.stderr);
+    }
+}
+
+#[test]
+fn an_interrupted_series_leaves_no_temporary_file() {
+    let d = Dir::new();
+    d.write(
+        "case.toml",
+        &simulate_case(|t| {
+            t.replace("duration = 100.0", "duration = 4000.0")
+                .replace("output_interval = 0.005", "output_interval = 0.002")
+        }),
+    );
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .args(["simulate", "case.toml", "--out", "s.csv", "-q"])
+        .current_dir(d.tmp.path())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !others(d.tmp.path(), &["case.toml"])
+        .iter()
+        .any(|n| n.ends_with(".partial"))
+    {
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "no temporary series"
+        );
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(Duration::from_millis(300));
+    assert!(Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    assert!(!child.wait().unwrap().success());
+    assert_eq!(others(d.tmp.path(), &["case.toml"]), Vec::<String>::new());
+}
+
+#[test]
+fn odd_files_and_settings_get_clear_messages() {
+    let d = Dir::new();
+    let case = |file: &str| {
+        sweep_case(5).replace(
+            &crate::util::root()
+                .join("examples/marra2015/peaks.csv")
+                .display()
+                .to_string(),
+            file,
+        )
+    };
+    d.write("comments.csv", "# scruton,amplitude\n# nothing else\n\n");
+    d.write("c1.toml", &case("comments.csv"));
+    let r = d.run(&["run", "c1.toml"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("has only comments and blank lines"),
+        "{}",
+        r.stderr
+    );
+    d.write_bytes(
+        "nul.csv",
+        b"scruton,amplitude\n1.9,0.06545\0\n3.3,0.06\n6.0,0.05\n",
+    );
+    d.write("c2.toml", &case("nul.csv"));
+    let r = d.run(&["run", "c2.toml"]);
+    assert_eq!(r.code, 2);
+    assert!(
+        r.stderr.contains("'0.06545\\u{0}' is not a number"),
+        "{}",
+        r.stderr
+    );
+    // 100 000 threads asked for: capped with a warning, the run as usual.
+    d.write("c3.toml", &sweep_case(5));
+    let out = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .args(["run", "c3.toml", "-q"])
+        .env("VIVPEAK_THREADS", "100000")
+        .current_dir(d.tmp.path())
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("100000 threads asked for"), "{err}");
+}
+
+#[test]
+fn a_family_of_a_hundred_thousand_curves_takes_seconds() {
+    // 10^5 curves on six shared amplitudes (the envelope points are the boundary's there).
+    let d = Dir::new();
+    let mut s = String::from("ur,amplitude,h1\n");
+    for i in 0..100_000 {
+        let ur = 5.0 + i as f64 * 1e-4;
+        let k = 1.0 + 0.1 * (i as f64 * 0.37).sin();
+        for (a, h) in [
+            (0.01, 8.0),
+            (0.02, 5.0),
+            (0.03, 3.2),
+            (0.04, 2.0),
+            (0.05, 1.1),
+            (0.06, 0.5),
+        ] {
+            s.push_str(&format!("{ur:.6},{a},{}\n", h * k));
+        }
+    }
+    d.write("family.csv", &s);
+    d.write(
+        "case.toml",
+        "[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = \"family.csv\"\nterms = 1\n\
+         [sectional]\nscruton = [5.0]\n",
+    );
+    let (code, err) = run_within(
+        d.tmp.path(),
+        &["run", "case.toml", "--json", "-q"],
+        Duration::from_secs(120),
+    );
+    assert_eq!(code, 0, "{err}");
+}
