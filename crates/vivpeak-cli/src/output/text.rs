@@ -230,10 +230,20 @@ pub fn render_body(report: &Report, width: Option<usize>) -> String {
     if let Some(rows) = &report.comparison {
         let _ = writeln!(out, "Measured peak amplitudes against the models");
         let mut t = Table::new(COMPARISON_HEADER);
-        for r in rows {
+        // A monitoring campaign's 10^6 peaks made 66 MB of text: every k-th row here, as in
+        // the sweep's table; the errors below are over every row, and --json has them all.
+        let step = rows.len().div_ceil(MAX_TABLE_ROWS).max(1);
+        for r in rows.iter().step_by(step) {
             t.row(comparison_cells(r));
         }
         t.render_width(&mut out, width);
+        if step > 1 {
+            let _ = writeln!(
+                out,
+                "  (every {step}th of {} measured peaks; all are in --json and the report's comparison.csv)",
+                rows.len()
+            );
+        }
         let worst = |f: fn(&vivpeak::study::Comparison) -> Option<f64>| {
             let errs: Vec<f64> = rows.iter().filter_map(f).collect();
             (!errs.is_empty()).then(|| {

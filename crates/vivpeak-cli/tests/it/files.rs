@@ -460,6 +460,19 @@ fn a_million_peaks_take_seconds() {
         );
     }
     assert_eq!(v["comparison"].as_array().unwrap().len(), 1_000_000);
+    // The text shows every k-th of them and says so (it printed 66 MB).
+    let r = d.run(&["run", "case.toml", "-q"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    assert!(
+        r.stdout.lines().count() < 400,
+        "{} lines",
+        r.stdout.lines().count()
+    );
+    assert!(
+        r.stdout.contains("th of 1000000 measured peaks"),
+        "{}",
+        r.stdout
+    );
 }
 
 #[test]
