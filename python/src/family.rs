@@ -40,23 +40,6 @@ impl PyFamily {
     }
 }
 
-/// The rows of `key` grouped by value, the groups in the order of their first row: (value,
-/// row indices), in linear time (a hash on the value; -0 is +0), as the command line groups
-/// a family file's rows.
-fn groups(key: &[f64]) -> Vec<(f64, Vec<usize>)> {
-    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
-    let mut index = std::collections::HashMap::new();
-    for (i, &k) in key.iter().enumerate() {
-        let bits = if k == 0.0 { 0 } else { k.to_bits() };
-        let g = *index.entry(bits).or_insert_with(|| {
-            out.push((k, Vec::new()));
-            out.len() - 1
-        });
-        out[g].1.push(i);
-    }
-    out
-}
-
 #[pymethods]
 impl PyFamily {
     /// Family.from_arrays(ur, amplitude, h1) -> Family
@@ -89,7 +72,7 @@ impl PyFamily {
         let a = a.non_negative("amplitude")?;
         let (u, a, h) = (ur.values(), a.values(), h.values());
         let mut curves = Vec::new();
-        for (urk, rows) in groups(u) {
+        for (urk, rows) in vivpeak::aero::group_by_value(u) {
             if rows.len() < 2 {
                 return Err(value_error(format!(
                     "ur[{}]: the curve Ur = {urk} has a single point; a curve needs at least two",

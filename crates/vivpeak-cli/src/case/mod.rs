@@ -441,20 +441,9 @@ fn load_aero(
 }
 
 /// Rows grouped by a key column, in file order: (key, row indices).
-/// The rows of `t` grouped by the value of column `key`, the groups in the order of their
-/// first row: in linear time (a hash on the value; -0 is +0), for files of 10^6 rows.
+/// The rows of `t` grouped by the value of column `key` ([`vivpeak::aero::group_by_value`]).
 fn groups(t: &Table, key: &str) -> Vec<(f64, Vec<usize>)> {
-    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
-    let mut index = std::collections::HashMap::new();
-    for (i, &k) in t.column(key).iter().enumerate() {
-        let bits = if k == 0.0 { 0 } else { k.to_bits() };
-        let g = *index.entry(bits).or_insert_with(|| {
-            out.push((k, Vec::new()));
-            out.len() - 1
-        });
-        out[g].1.push(i);
-    }
-    out
+    vivpeak::aero::group_by_value(t.column(key))
 }
 
 fn check_positive(t: &Table, col: &str, allow_zero: bool) -> Result<(), InputError> {

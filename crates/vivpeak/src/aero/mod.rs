@@ -11,7 +11,7 @@ mod vdp;
 
 pub use envelope::{Envelope, Term};
 pub use model::EnvelopeModel;
-pub use tabulated::{Curve, Family, UpperEnvelope};
+pub use tabulated::{group_by_value, Curve, Family, UpperEnvelope};
 pub use vdp::VanDerPol;
 
 /// The aerodynamic describing function H1*(A) (D-based, dimensionless) of one model: the

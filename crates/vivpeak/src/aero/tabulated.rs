@@ -194,6 +194,23 @@ impl AeroDamping for Curve {
     }
 }
 
+/// Rows grouped by the value of `key`, the groups in the order of their first row: (value,
+/// row indices), in linear time (a hash on the value; −0 is +0). A family file or array has
+/// one row per point, the rows of one Ur making one curve.
+pub fn group_by_value(key: &[f64]) -> Vec<(f64, Vec<usize>)> {
+    let mut out: Vec<(f64, Vec<usize>)> = Vec::new();
+    let mut index = std::collections::HashMap::new();
+    for (i, &k) in key.iter().enumerate() {
+        let bits = if k == 0.0 { 0 } else { k.to_bits() };
+        let g = *index.entry(bits).or_insert_with(|| {
+            out.push((k, Vec::new()));
+            out.len() - 1
+        });
+        out[g].1.push(i);
+    }
+    out
+}
+
 /// The largest family accepted: its curves × the distinct amplitudes of all its points. The
 /// upper boundary evaluates every covering curve on every interval of the amplitude grid, so
 /// its work grows as this product (measured: 10^5 curves on three shared amplitudes 0.3 s,
