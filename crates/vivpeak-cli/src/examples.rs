@@ -79,10 +79,10 @@ pub const EXAMPLES: &[Example] = &[
 /// inputs and the index written there never replace a user's own files.
 pub fn claim(dir: &Path) -> Result<(), InputError> {
     let marker = dir.join(crate::files::REPORT_MARKER);
-    if let Ok(mut entries) = std::fs::read_dir(dir) {
-        let ours =
-            marker.is_file() || (dir.join("index.html").is_file() && dir.join("inputs").is_dir());
-        if entries.next().is_some() && !ours {
+    if dir.is_dir() {
+        let ours = crate::files::empty_or_ours(dir, &["index.html", "inputs/"])
+            .map_err(|e| InputError(format!("{}: {}", dir.display(), crate::diag::io_cause(&e))))?;
+        if !ours {
             return Err(InputError(format!(
                 "{}: will not write the examples here: it is a folder with files that are not \
                  vivpeak's examples; choose a new or empty folder (--out)",

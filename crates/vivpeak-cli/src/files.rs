@@ -225,6 +225,15 @@ impl TempFile {
     }
 }
 
+impl std::io::Write for TempFile {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.file.write(buf)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.file.flush()
+    }
+}
+
 impl Drop for TempFile {
     fn drop(&mut self) {
         if !self.persisted {
@@ -247,13 +256,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), InputError> {
 
 /// [`write_atomic`], refusing to replace any of `inputs`.
 pub fn write_checked(path: &Path, bytes: &[u8], inputs: &Inputs) -> Result<(), InputError> {
-    use std::io::Write;
-    let target = target(path, inputs)?;
-    let mut tmp = TempFile::create(&target)?;
-    tmp.file()
-        .write_all(bytes)
-        .map_err(|e| write_error(&target, &e))?;
-    tmp.persist()
+    write_streamed(path, inputs, |w| w.write_all(bytes))
 }
 
 /// Writes the file `path` by `write` through a buffer, whole or not at all (as
@@ -273,6 +276,18 @@ pub fn write_streamed(
             .map_err(|e| write_error(&target, &e))?;
     }
     tmp.persist()
+}
+
+/// Whether the folder `dir` may be written over by vivpeak: it is empty, holds
+/// [`REPORT_MARKER`], or holds every one of `legacy` (what vivpeak wrote there before the
+/// marker existed: files, or folders when the name ends with `/`).
+pub fn empty_or_ours(dir: &Path, legacy: &[&str]) -> std::io::Result<bool> {
+    let empty = std::fs::read_dir(dir)?.next().is_none();
+    let has = |n: &str| match n.strip_suffix('/') {
+        Some(folder) => dir.join(folder).is_dir(),
+        None => dir.join(n).is_file(),
+    };
+    Ok(empty || dir.join(REPORT_MARKER).is_file() || legacy.iter().all(|n| has(n)))
 }
 
 /// A report folder being written: a fresh folder beside the target, swapped in whole by
@@ -330,14 +345,10 @@ impl StagedDir {
                     input.display()
                 )));
             }
-            let empty = std::fs::read_dir(&target)
-                .map_err(|e| refuse(io_cause(&e)))?
-                .next()
-                .is_none();
             // Reports from before the marker hold their page and results.
-            let report = target.join(REPORT_MARKER).is_file()
-                || (target.join("report.html").is_file() && target.join("results.json").is_file());
-            if !empty && !report {
+            let ours = empty_or_ours(&target, &["report.html", "results.json"])
+                .map_err(|e| refuse(io_cause(&e)))?;
+            if !ours {
                 return Err(refuse(format!(
                     "it is a folder with files that are not a vivpeak report (no {REPORT_MARKER} \
                      in it); a report replaces its folder whole, so choose a new or empty folder"

@@ -14,15 +14,6 @@ pub(super) struct SeriesWriter {
     error: Option<std::io::Error>,
 }
 
-impl Write for TempFile {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.file().write(buf)
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.file().flush()
-    }
-}
-
 impl SeriesWriter {
     pub(super) fn create(target: &Path, inputs: &Inputs) -> Result<Self, InputError> {
         let target = files::target(target, inputs)?;
