@@ -281,33 +281,25 @@ pub(super) fn best_scales(
         }
     }
     starts.sort_by(|x, y| x.0.total_cmp(&y.0));
-    if ga.len() < a.len() {
-        // The best few polished on the subset, the best of those on every point.
-        let best = starts
-            .into_iter()
-            .take(3)
-            .map(|(_, t)| {
-                let t = polish(&ga, &gh, t, lo, hi, rules);
-                let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
-                let rss = linear_solve(&ga, &gh, &c, rules).map_or(f64::INFINITY, |s| s.1);
-                (t, rss)
-            })
-            .min_by(|x, y| x.1.total_cmp(&y.1))?;
-        let t = polish(a, h, best.0, lo, hi, rules);
+    // The best few polished on the grid's points; on a subset, the best of those polished
+    // again on every point.
+    let polished = |pa: &[f64], ph: &[f64], t: Vec<f64>| {
+        let t = polish(pa, ph, t, lo, hi, rules);
         let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
-        let rss = linear_solve(a, h, &c, rules).map_or(f64::INFINITY, |s| s.1);
-        return Some((c, rss));
-    }
-    starts
+        let rss = linear_solve(pa, ph, &c, rules).map_or(f64::INFINITY, |s| s.1);
+        (t, c, rss)
+    };
+    let best = starts
         .into_iter()
         .take(3)
-        .map(|(_, t)| {
-            let t = polish(a, h, t, lo, hi, rules);
-            let c: Vec<f64> = t.iter().map(|x| x.exp()).collect();
-            let rss = linear_solve(a, h, &c, rules).map_or(f64::INFINITY, |s| s.1);
-            (c, rss)
-        })
-        .min_by(|x, y| x.1.total_cmp(&y.1))
+        .map(|(_, t)| polished(&ga, &gh, t))
+        .min_by(|x, y| x.2.total_cmp(&y.2))?;
+    let (_, c, rss) = if ga.len() < a.len() {
+        polished(a, h, best.0)
+    } else {
+        best
+    };
+    Some((c, rss))
 }
 
 /// Most points the grid search of [`best_scales`] works on.
