@@ -58,6 +58,37 @@ fn run_within(dir: &Path, args: &[&str], limit: Duration) -> (i32, String) {
     }
 }
 
+/// Starts `vivpeak args` in `dir`, waits (up to 60 s) for a file of its named `*SUFFIX` (the
+/// `what` of a failure's message), lets it run `after` more, sends it SIG`signal` and
+/// returns how it ended.
+fn interrupted(
+    dir: &Path,
+    args: &[&str],
+    (suffix, what): (&str, &str),
+    after: Duration,
+    signal: &str,
+) -> std::process::ExitStatus {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
+        .args(args)
+        .current_dir(dir)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while !others(dir, &[]).iter().any(|n| n.ends_with(suffix)) {
+        assert!(start.elapsed() < Duration::from_secs(60), "no {what}");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::thread::sleep(after);
+    assert!(Command::new("kill")
+        .args([&format!("-{signal}"), &child.id().to_string()])
+        .status()
+        .unwrap()
+        .success());
+    child.wait().unwrap()
+}
+
 #[test]
 fn a_device_a_fifo_and_a_folder_are_never_replaced() {
     let d = Dir::new();
@@ -313,31 +344,13 @@ fn an_interrupted_report_leaves_the_old_one_whole_and_no_temporaries() {
     let old = std::fs::read_to_string(d.path("r/results.json")).unwrap();
     d.write("big.toml", &sweep_case(3_000_000));
     for signal in ["TERM", "INT"] {
-        let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
-            .args(["report", "big.toml", "--out", "r", "-q"])
-            .current_dir(d.tmp.path())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        // Wait for its staging folder, then interrupt it.
-        let start = Instant::now();
-        while !others(d.tmp.path(), &[])
-            .iter()
-            .any(|n| n.ends_with(".new"))
-        {
-            assert!(
-                start.elapsed() < Duration::from_secs(60),
-                "no staging folder"
-            );
-            std::thread::sleep(Duration::from_millis(5));
-        }
-        std::thread::sleep(Duration::from_millis(200));
-        assert!(Command::new("kill")
-            .args([&format!("-{signal}"), &child.id().to_string()])
-            .status()
-            .unwrap()
-            .success());
-        let status = child.wait().unwrap();
+        let status = interrupted(
+            d.tmp.path(),
+            &["report", "big.toml", "--out", "r", "-q"],
+            (".new", "staging folder"),
+            Duration::from_millis(200),
+            signal,
+        );
         assert!(
             !status.success(),
             "the big report finished before the signal"
@@ -598,31 +611,14 @@ fn an_interrupted_series_leaves_no_temporary_file() {
                 .replace("output_interval = 0.005", "output_interval = 0.002")
         }),
     );
-    let mut child = Command::new(env!("CARGO_BIN_EXE_vivpeak"))
-        .args(["simulate", "case.toml", "--out", "s.csv", "-q"])
-        .current_dir(d.tmp.path())
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let start = Instant::now();
-    while !others(d.tmp.path(), &["case.toml"])
-        .iter()
-        .any(|n| n.ends_with(".partial"))
-    {
-        assert!(
-            start.elapsed() < Duration::from_secs(60),
-            "no temporary series"
-        );
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    std::thread::sleep(Duration::from_millis(300));
-    assert!(Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap()
-        .success());
-    assert!(!child.wait().unwrap().success());
+    let status = interrupted(
+        d.tmp.path(),
+        &["simulate", "case.toml", "--out", "s.csv", "-q"],
+        (".partial", "temporary series"),
+        Duration::from_millis(300),
+        "TERM",
+    );
+    assert!(!status.success());
     assert_eq!(others(d.tmp.path(), &["case.toml"]), Vec::<String>::new());
 }
 
