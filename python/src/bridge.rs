@@ -242,7 +242,7 @@ pub fn mode_peak(
         d.set_item("amax_m", amplitudes(py, &rows, |r| r.amax_m))?;
         d.set_item("acceleration", amplitudes(py, &rows, |r| r.acceleration))?;
         let passes: Vec<Option<bool>> = rows.iter().map(|r| r.passes).collect();
-        d.set_item("passes", convert::masked_bool(py, &passes)?)?;
+        d.set_item("passes", convert::masked(py, &passes)?)?;
         d.set_item(
             "damping_required",
             optional(py, &rows, |r| r.damping_required)?,

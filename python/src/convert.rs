@@ -215,25 +215,13 @@ pub fn array(py: Python<'_>, values: Vec<f64>) -> Py<PyAny> {
 }
 
 /// A NumPy masked array of `values`, masked where they are `None` (a quantity that has no
-/// value there, as the command line's `null`): the data under the mask are 0, never NaN.
-pub fn masked(py: Python<'_>, values: &[Option<f64>]) -> PyResult<Py<PyAny>> {
-    let data: Vec<f64> = values.iter().map(|v| v.unwrap_or(0.0)).collect();
-    let mask: Vec<bool> = values.iter().map(Option::is_none).collect();
-    let ma = py.import("numpy.ma")?;
-    let kwargs = PyDict::new(py);
-    kwargs.set_item("mask", PyArray1::from_vec(py, mask))?;
-    Ok(ma
-        .call_method(
-            "masked_array",
-            (PyArray1::from_vec(py, data),),
-            Some(&kwargs),
-        )?
-        .unbind())
-}
-
-/// A masked boolean array (masked where `None`).
-pub fn masked_bool(py: Python<'_>, values: &[Option<bool>]) -> PyResult<Py<PyAny>> {
-    let data: Vec<bool> = values.iter().map(|v| v.unwrap_or(false)).collect();
+/// value there, as the command line's `null`): the data under the mask are the type's
+/// default (0, false), never NaN.
+pub fn masked<T: numpy::Element + Copy + Default>(
+    py: Python<'_>,
+    values: &[Option<T>],
+) -> PyResult<Py<PyAny>> {
+    let data: Vec<T> = values.iter().map(|v| v.unwrap_or_default()).collect();
     let mask: Vec<bool> = values.iter().map(Option::is_none).collect();
     let ma = py.import("numpy.ma")?;
     let kwargs = PyDict::new(py);
