@@ -63,11 +63,39 @@ thread_local! {
 
 /// Runs `f` and returns what it returned with every file [`read_text`] read meanwhile on
 /// this thread: the inputs of a case, found where they are read, so that none is missed.
+///
+/// Only this thread's reads are seen. Work that reads files on other threads must collect
+/// them there and hand them back with [`parallel_reads`] (the shapes of a bridge's modes are
+/// read side by side; their files were missed at random before).
 pub fn collect_reads<T>(f: impl FnOnce() -> T) -> (T, Vec<PathBuf>) {
     let before = READS.with(|r| r.replace(Some(Vec::new())));
     let out = f();
     let read = READS.with(|r| r.replace(before)).unwrap_or_default();
     (out, read)
+}
+
+/// `f(i)` for every `i < n` on the pool's threads, in order, each task's files recorded as
+/// if it had run on this thread (in the order of `i`, whichever thread ran it).
+pub fn parallel_reads<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
+    use rayon::prelude::*;
+    let collecting = READS.with(|r| r.borrow().is_some());
+    let done: Vec<(T, Vec<PathBuf>)> = (0..n)
+        .into_par_iter()
+        .with_max_len(1)
+        .map(|i| collect_reads(|| f(i)))
+        .collect();
+    done.into_iter()
+        .map(|(t, read)| {
+            if collecting {
+                READS.with(|r| {
+                    if let Some(r) = r.borrow_mut().as_mut() {
+                        r.extend(read);
+                    }
+                });
+            }
+            t
+        })
+        .collect()
 }
 
 fn mib(n: u64) -> String {

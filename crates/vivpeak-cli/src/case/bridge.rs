@@ -29,7 +29,6 @@
 use crate::data::read_table;
 use crate::diag::positive;
 use crate::diag::{InputError, Source};
-use rayon::prelude::*;
 use serde::Deserialize;
 use std::f64::consts::PI;
 use std::path::Path;
@@ -161,11 +160,11 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
             // Reading and checking the shapes (CSV files of thousands of points) is spread
             // over the cores; the first error in case order is the one reported, as it
             // would be one mode at a time.
-            (0..list.len())
-                .into_par_iter()
-                .with_max_len(1)
-                .map(|i| load_mode(src, dir, i, &list[i], girder_modes.as_deref()))
-                .collect::<Result<Vec<_>, _>>()?
+            crate::data::parallel_reads(list.len(), |i| {
+                load_mode(src, dir, i, &list[i], girder_modes.as_deref())
+            })
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?
         }
         (_, Some(gm)) => gm
             .iter()

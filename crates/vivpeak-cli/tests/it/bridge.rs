@@ -392,3 +392,34 @@ fn a_shape_coarse_near_its_nodes_is_answered_with_a_warning() {
         );
     }
 }
+
+/// Every mode's shape file is one of the case's inputs (the files an output must never
+/// replace), in case order, however the shapes were spread over the threads that read them.
+/// (They were collected only on the thread that read the case: from this test's thread,
+/// which is not one of the pool's, none of them was.)
+#[test]
+fn every_shape_file_is_an_input_of_the_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut case = format!("{HEAD}\n[bridge]\ndamping = [0.002]\n");
+    for m in 1..=8 {
+        write(dir.path(), &format!("m{m}.csv"), &sine_csv(201, 500.0));
+        case.push_str(&format!(
+            "[[bridge.mode]]\nfrequency = {}\nmass = 30.0e3\nshape = \"m{m}.csv\"\n",
+            0.1 * m as f64
+        ));
+    }
+    write(dir.path(), "case.toml", &case);
+    let path = dir.path().join("case.toml");
+    for _ in 0..5 {
+        let case = vivpeak_cli::case::Case::load(&path).unwrap();
+        let names: Vec<String> = case
+            .inputs
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect();
+        let want: Vec<String> = std::iter::once("case.toml".to_string())
+            .chain((1..=8).map(|m| format!("m{m}.csv")))
+            .collect();
+        assert_eq!(names, want);
+    }
+}
