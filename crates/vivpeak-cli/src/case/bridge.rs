@@ -11,7 +11,7 @@
 //! allowable = 0.2                 # optional, m; or allowable_acceleration (m/s²);
 //!                                 # default JTG/T 3360-01-2018: 0.04/f m (f in Hz)
 //! [[bridge.mode]]
-//! name = "mode 1"
+//! name = "mode 1"                # optional (default "mode N"); distinct, not blank
 //! omega = 1.245                   # rad/s, or frequency (Hz)
 //! mass = 30.70e3                  # equivalent mass per length (kg/m), or modal_mass (kg),
 //!                                 # or a `mass` column in the shape file
@@ -52,7 +52,7 @@ pub struct RawBridge {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawMode {
-    name: Option<String>,
+    name: Option<Spanned<String>>,
     omega: Option<Spanned<f64>>,
     frequency: Option<Spanned<f64>>,
     mass: Option<Spanned<f64>>,
@@ -160,11 +160,13 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
             // Reading and checking the shapes (CSV files of thousands of points) is spread
             // over the cores; the first error in case order is the one reported, as it
             // would be one mode at a time.
-            crate::data::parallel_reads(list.len(), |i| {
+            let modes = crate::data::parallel_reads(list.len(), |i| {
                 load_mode(src, dir, i, &list[i], girder_modes.as_deref())
             })
             .into_iter()
-            .collect::<Result<Vec<_>, _>>()?
+            .collect::<Result<Vec<_>, _>>()?;
+            distinct_names(src, list, &modes)?;
+            modes
         }
         (_, Some(gm)) => gm
             .iter()
@@ -187,6 +189,40 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
         modes,
         below_data,
     })
+}
+
+/// Refuses two modes of the same name: the name heads a mode's table and keys its rows in
+/// the verdict, so two modes of one name were merged into one (the second's rows under the
+/// first's frequency and allowable amplitude, and its required damping lost).
+fn distinct_names(
+    src: &Source,
+    raw: &[Spanned<RawMode>],
+    modes: &[BridgeMode],
+) -> Result<(), InputError> {
+    for (j, m) in modes.iter().enumerate() {
+        if let Some(i) = modes[..j].iter().position(|p| p.name == m.name) {
+            // The name's own line, or the entry's when the name is the default one.
+            let at = |k: usize| {
+                let r = &raw[k];
+                r.get_ref()
+                    .name
+                    .as_ref()
+                    .map_or_else(|| r.span(), |n| n.span())
+            };
+            let span = at(j);
+            let first = src.line_of(at(i).start);
+            return Err(src.error(
+                Some(span),
+                "[[bridge.mode]] name",
+                format!(
+                    "\"{}\" is also the name of mode {} (line {first}); give each mode a name of its own",
+                    m.name,
+                    i + 1
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 type GirderSpec = (Girder, usize, std::ops::Range<usize>);
@@ -270,7 +306,17 @@ fn load_mode(
 ) -> Result<BridgeMode, InputError> {
     let span = Some(m.span());
     let m = m.get_ref();
-    let name = m.name.clone().unwrap_or_else(|| format!("mode {}", i + 1));
+    let name =
+        match &m.name {
+            // The name heads the mode's table and keys its rows in the verdict.
+            Some(n) if n.get_ref().trim().is_empty() => return Err(src.error(
+                Some(n.span()),
+                "[[bridge.mode]] name",
+                "is empty; give each mode a name of its own (or leave the key out for \"mode N\")",
+            )),
+            Some(n) => n.get_ref().clone(),
+            None => format!("mode {}", i + 1),
+        };
     let key = |k: &str| format!("[[bridge.mode]] {name}: {k}");
     let omega = match (&m.omega, &m.frequency) {
         (Some(_), Some(f)) => {

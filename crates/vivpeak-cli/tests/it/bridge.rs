@@ -423,3 +423,75 @@ fn every_shape_file_is_an_input_of_the_case() {
         assert_eq!(names, want);
     }
 }
+
+/// Two modes of one name were assessed as one (the second's rows under the first's
+/// frequency and allowable amplitude, its larger required damping lost); an empty name
+/// keyed nothing. Both are refused at the name's line, and so is an explicit name that
+/// repeats the default one of another entry.
+#[test]
+fn mode_names_are_distinct_and_not_blank() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "m.csv", &sine_csv(101, 500.0));
+    let mode = |name: &str, f: f64| {
+        format!("[[bridge.mode]]\n{name}frequency = {f}\nmass = 30.0e3\nshape = \"m.csv\"\n")
+    };
+    // The line of the `n`-th (from 0) line of `text` that starts with `start`.
+    let line = |text: &str, start: &str, n: usize| {
+        text.lines()
+            .enumerate()
+            .filter(|(_, l)| l.starts_with(start))
+            .nth(n)
+            .unwrap()
+            .0
+            + 1
+    };
+    let cases = [
+        (
+            vec![mode("name = \"m1\"\n", 0.2), mode("name = \"m1\"\n", 0.3)],
+            (
+                "name",
+                1,
+                "\"m1\" is also the name of mode 1",
+                Some(("name", 0)),
+            ),
+        ),
+        (
+            vec![mode("", 0.2), mode("name = \"mode 1\"\n", 0.3)],
+            (
+                "name",
+                0,
+                "\"mode 1\" is also the name of mode 1",
+                Some(("[[bridge.mode]]", 0)),
+            ),
+        ),
+        (
+            vec![mode("name = \"  \"\n", 0.2)],
+            ("name", 0, "is empty", None),
+        ),
+    ];
+    for (modes, (at, n, problem, first)) in cases {
+        let text = format!("{HEAD}\n[bridge]\ndamping = [0.002]\n{}", modes.concat());
+        write(dir.path(), "case.toml", &text);
+        let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+        assert!(!ok, "accepted:\n{text}");
+        let mut want = format!(
+            "line {}: [[bridge.mode]] name: {problem}",
+            line(&text, at, n)
+        );
+        if let Some((s, k)) = first {
+            want.push_str(&format!(" (line {})", line(&text, s, k)));
+        }
+        assert!(err.contains(&want), "{err}\nwanted {want}\nfor\n{text}");
+    }
+    // Renamed, the same modes are two: the verdict governs by the stiffer-damping one.
+    let text = format!(
+        "{HEAD}\n[bridge]\ndamping = [0.002]\n{}{}",
+        mode("name = \"m1\"\n", 0.2),
+        mode("name = \"m2\"\n", 0.3)
+    );
+    write(dir.path(), "case.toml", &text);
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["verdict"]["modes"].as_array().unwrap().len(), 2);
+}

@@ -108,8 +108,9 @@ pub struct Bridge {
 
 impl Bridge {
     /// A bridge of `modes`, assessed at the damping ratios `damping` against `limit`, with
-    /// H1*max held below its data. Refuses no modes, a ratio outside (0, 1), or a mode whose
-    /// frequency or mass is not positive and finite.
+    /// H1*max held below its data. Refuses no modes, a ratio outside (0, 1), a mode whose
+    /// frequency or mass is not positive and finite, and two modes of one name (or an
+    /// empty one).
     pub fn new(modes: Vec<BridgeMode>, damping: Vec<f64>, limit: Limit) -> crate::Result<Bridge> {
         let bad = |m: String| Err(crate::Error::InvalidInput(m));
         if modes.is_empty() {
@@ -124,6 +125,7 @@ impl Bridge {
         {
             return bad(format!("damping ratios must lie between 0 and 1, got {x}"));
         }
+        check_names(&modes).map_err(crate::Error::InvalidInput)?;
         for m in &modes {
             if !(m.omega.is_finite() && m.omega > 0.0 && m.mass.is_finite() && m.mass > 0.0) {
                 return bad(format!(
@@ -145,6 +147,26 @@ impl Bridge {
         self.below_data = below;
         self
     }
+}
+
+/// Every mode's name is its own and not blank: the name keys a mode's rows (in the
+/// verdict, the tables, the Python module's frames), so two modes of one name would be
+/// assessed as one.
+fn check_names(modes: &[BridgeMode]) -> Result<(), String> {
+    for (j, m) in modes.iter().enumerate() {
+        if m.name.trim().is_empty() {
+            return Err(format!("mode {} has an empty name", j + 1));
+        }
+        if let Some(i) = modes[..j].iter().position(|p| p.name == m.name) {
+            return Err(format!(
+                "modes {} and {} are both named \"{}\"; give each mode a name of its own",
+                i + 1,
+                j + 1,
+                m.name
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Every mode of a bridge at every damping ratio.
@@ -280,6 +302,8 @@ impl Bridge {
         section: &Section,
     ) -> crate::Result<BridgeStudy> {
         let bridge = self;
+        // The fields are public: a bridge built without `Bridge::new` is checked here.
+        check_names(&bridge.modes).map_err(crate::Error::InvalidInput)?;
         let env = models.envelope_model();
         let vdp = models.vdp_model();
         let n = bridge.modes.len();

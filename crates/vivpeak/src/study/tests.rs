@@ -66,9 +66,25 @@ fn a_bridge_is_refused_without_modes_or_with_a_damping_ratio_out_of_range() {
     }
     let broken = BridgeMode {
         mass: f64::NAN,
-        ..mode
+        ..mode.clone()
     };
     assert!(Bridge::new(vec![broken], vec![0.01], Limit::Code).is_err());
+    // Two modes of one name would be assessed as one; a blank name keys nothing.
+    let named = |name: &str| BridgeMode {
+        name: name.into(),
+        ..mode.clone()
+    };
+    for modes in [vec![named("a"), named("a")], vec![named(" ")]] {
+        assert!(Bridge::new(modes.clone(), vec![0.01], Limit::Code).is_err());
+        let bridge = Bridge {
+            modes,
+            ..Bridge::new(vec![named("a")], vec![0.01], Limit::Code).unwrap()
+        };
+        let models = Models::build(&AeroData::from_peaks(PEAKS.to_vec()), &section()).unwrap();
+        let air = Air::new(1.225).unwrap();
+        assert!(bridge.assess(&models, &air, &section()).is_err());
+    }
+    assert!(Bridge::new(vec![named("a"), named("b")], vec![0.01], Limit::Code).is_ok());
 }
 
 #[test]
