@@ -9,7 +9,7 @@ use crate::run::Report;
 use crate::table::{num, pct, wrap, Table, WIDTH};
 use std::fmt::Write;
 use vivpeak::response::Tail;
-use vivpeak::study::verdict::{percent, sig};
+use vivpeak::study::verdict::{percent, percent_at_least, sig};
 
 /// Largest number of Scruton rows printed in full; longer sweeps are thinned for the terminal
 /// (the JSON always has every row).
@@ -471,7 +471,7 @@ fn render_mode(
         .unwrap_or_default();
     let needs = m
         .damping_required
-        .map(|x| format!("; needs ξ0 ≥ {}", percent(x)))
+        .map(|x| format!("; needs ξ0 ≥ {}", percent_at_least(x)))
         .unwrap_or_default();
     let outcome = verdict
         .map(|v| format!(": {}", mode_outcome(v)))

@@ -100,14 +100,40 @@ fn the_bridge_verdicts_agree_with_the_papers_tables_the_data_and_a_re_assessment
             .fold(("", 0.0), |b, x| if x.1 > b.1 { x } else { b });
         assert_eq!(verdict["governing_mode"], gov);
         assert_eq!(verdict["damping_required"].as_f64(), Some(req));
-        // Re-assessed at that damping, the governing mode's peak is its allowable amplitude.
+        // Re-assessed at its own required damping, every mode's peak is its allowable
+        // amplitude and passes (rounding had left some an ulp above it: FAIL at the damping
+        // said to be needed); so does the verdict's rounded-up percentage for the governing
+        // mode.
+        let mut need: Vec<(String, f64)> = Vec::new();
+        for r in rows {
+            let n = r["name"].as_str().unwrap().to_string();
+            if !need.iter().any(|(m, _)| *m == n) {
+                need.push((n, r["damping_required"].as_f64().unwrap()));
+            }
+        }
+        let summary = verdict["summary"].as_array().unwrap();
+        let printed = summary
+            .iter()
+            .filter_map(|l| l.as_str()?.split("needs ξ0 ≥ ").nth(1))
+            .map(|t| t.split(' ').next().unwrap().parse::<f64>().unwrap() / 100.0)
+            .next()
+            .unwrap();
+        assert!(
+            printed >= req && printed < req * 1.01,
+            "{printed} for {req}"
+        );
+        let list: Vec<String> = need
+            .iter()
+            .map(|(_, x)| format!("{x:?}"))
+            .chain([format!("{printed:?}")])
+            .collect();
         let case = std::fs::read_to_string(dir.join("case.toml")).unwrap();
         let family = root().join("examples/synthetic-b4/family.csv");
         let at = case
             .lines()
             .map(|l| {
                 if l.starts_with("damping = [") {
-                    format!("damping = [{req}]")
+                    format!("damping = [{}]", list.join(", "))
                 } else if l.starts_with("family = ") {
                     format!("family = {:?}", family.display().to_string())
                 } else {
@@ -121,20 +147,33 @@ fn the_bridge_verdicts_agree_with_the_papers_tables_the_data_and_a_re_assessment
         let again = d.run(&["run", "case.toml", "--json", "--quiet"]);
         assert_eq!(again.code, 0, "{}", again.stderr);
         let again: Value = serde_json::from_str(&again.stdout).unwrap();
-        let row = again["modes"]
-            .as_array()
-            .unwrap()
+        let rows = again["modes"].as_array().unwrap();
+        let row = |mode: &str, xi: f64| {
+            rows.iter()
+                .find(|r| r["name"] == mode && r["damping"].as_f64() == Some(xi))
+                .unwrap()
+        };
+        for (mode, xi) in need
             .iter()
-            .find(|r| r["name"] == gov)
-            .unwrap();
-        let (y, allow) = (
-            row["amax_m"].as_f64().unwrap(),
-            row["allowable_m"].as_f64().unwrap(),
-        );
-        assert!(
-            (y / allow - 1.0).abs() < 1e-3,
-            "{name}: {y} m against {allow} m"
-        );
+            .map(|(m, x)| (m.as_str(), *x))
+            .chain([(gov, printed)])
+        {
+            let r = row(mode, xi);
+            let (y, allow) = (
+                r["amax_m"].as_f64().unwrap(),
+                r["allowable_m"].as_f64().unwrap(),
+            );
+            assert_eq!(
+                r["passes"], true,
+                "{name} {mode} at ξ0 = {xi}: {y} m against {allow} m"
+            );
+            if xi != printed {
+                assert!(
+                    (y / allow - 1.0).abs() < 1e-3,
+                    "{name} {mode}: {y} m against {allow} m"
+                );
+            }
+        }
     }
     // The sentence, word for word where it can be.
     let v = run_json("examples/cable-stayed/case.toml");
@@ -149,7 +188,7 @@ fn the_bridge_verdicts_agree_with_the_papers_tables_the_data_and_a_re_assessment
         "{summary:?}"
     );
     assert!(
-        summary[1].starts_with("governing: mode 5 (0.452 Hz), needs ξ0 ≥ 2.39 %"),
+        summary[1].starts_with("governing: mode 5 (0.452 Hz), needs ξ0 ≥ 2.40 %"),
         "{summary:?}"
     );
 }

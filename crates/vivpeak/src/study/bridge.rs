@@ -417,6 +417,27 @@ impl Bridge {
     }
 }
 
+/// The damping ratio `xi` (from the level at which the peak is the allowable amplitude),
+/// raised by the least relative step that makes `passes(xi)` hold: at `xi` itself the peak
+/// lands on the limit, and rounding (of the level, of 0.04/f) could leave it an ulp above,
+/// so that the damping said to be needed failed when used. The steps double from 1e-15 and
+/// stop at 1e-6, the tables' own accuracy: beyond that `xi` is returned as it is (the peak
+/// then misses the limit by more than rounding, which the rows show).
+fn passing_damping(xi: f64, passes: impl Fn(f64) -> bool) -> f64 {
+    if xi <= 0.0 || passes(xi) {
+        return xi;
+    }
+    let mut step = 1e-15;
+    while step <= 1e-6 {
+        let up = xi * (1.0 + step);
+        if passes(up) {
+            return up;
+        }
+        step *= 2.0;
+    }
+    xi
+}
+
 /// `f(0..n)` on the threads of the rayon pool, handed out in index order as threads come
 /// free (the callers put the largest tasks first: a greedy schedule, which a split of the
 /// index range in halves is not), results in index order.
@@ -519,8 +540,16 @@ fn bridge_mode(
     };
     // A level at or below 0 needs no damping at all: the section's own aerodynamic damping
     // already keeps the peak below the limit (the level is finite here, so max is safe).
-    let damping_required =
-        req_level.map(|h| (h * air.density * d * d / (2.0 * mode.mass)).max(0.0));
+    let damping_required = match (req_level, flex_env.as_ref()) {
+        (Some(h), Some(s)) => Some(passing_damping(
+            (h * air.density * d * d / (2.0 * mode.mass)).max(0.0),
+            |xi| {
+                let level = section.damping_level(scruton(mode.mass, xi, air, section));
+                settled(&s.peak(level)).is_some_and(|a| a * d <= allowable)
+            },
+        )),
+        _ => None,
+    };
     let mut held_share: f64 = 0.0;
     let mut excess_worst: Option<(f64, f64, f64)> = None;
     for &xi in &bridge.damping {

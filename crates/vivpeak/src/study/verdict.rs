@@ -101,13 +101,25 @@ pub struct Verdict {
     pub summary: Vec<String>,
 }
 
-/// `x` with `n` significant digits, trailing zeros dropped ("2.39", "1", "0.011").
+/// `x` with `n` significant digits, trailing zeros dropped ("2.39", "1", "0.011"); in
+/// powers of ten ("3.56e120") outside 1e-6 ≤ |x| < 1e9, where the digits would be a line
+/// of zeros.
 pub fn sig(x: f64, n: usize) -> String {
     if x == 0.0 || !x.is_finite() {
         return if x.is_finite() {
             "0".into()
         } else {
             format!("{x}")
+        };
+    }
+    if !(1e-6..1e9).contains(&x.abs()) {
+        let s = format!("{:.*e}", n.saturating_sub(1), x);
+        // "3.560e120" → "3.56e120"
+        return match s.split_once('e') {
+            Some((m, e)) if m.contains('.') => {
+                format!("{}e{e}", m.trim_end_matches('0').trim_end_matches('.'))
+            }
+            _ => s,
         };
     }
     let mag = x.abs().log10().floor() as i32;
@@ -128,6 +140,28 @@ pub fn sig(x: f64, n: usize) -> String {
 /// A damping ratio in per cent ("2.39 %").
 pub fn percent(x: f64) -> String {
     format!("{} %", sig(100.0 * x, 3))
+}
+
+/// A damping ratio that is needed, in per cent to three digits rounded *up* ("1.19 %" for
+/// 1.1867 %; 2.3910 % is "2.40 %", not "2.39 %"): the printed value, used as the damping,
+/// meets the limit. Beyond 100 % (more than critical damping) it says so.
+pub fn percent_at_least(x: f64) -> String {
+    let v = 100.0 * x;
+    if !(v.is_finite() && v > 0.0) {
+        return percent(x);
+    }
+    if x >= 1.0 {
+        return format!("{} % (more than critical damping)", sig(v, 3));
+    }
+    let mag = v.log10().floor() as i32;
+    let scale = 10f64.powi(2 - mag);
+    let up = (v * scale).ceil() / scale;
+    if !(1e-6..1e9).contains(&up) {
+        return format!("{} %", sig(up, 3));
+    }
+    // Three digits, trailing zeros kept ("2.40 %": 2.39 % would not do).
+    let decimals = (2 - mag).max(0) as usize;
+    format!("{up:.decimals$} %")
 }
 
 /// The Sc range whose envelope peaks lie within the data's amplitudes (Eq. 11:
@@ -427,7 +461,7 @@ impl Verdict {
                     "governing: {} ({} Hz), needs ξ0 ≥ {} (the largest over the modes){}",
                     g.name,
                     sig(g.frequency_hz, 3),
-                    percent(req),
+                    percent_at_least(req),
                     if g.damping_required_extrapolated {
                         "; the allowable amplitude lies beyond the envelope's data: this damping is an extrapolation"
                     } else {
@@ -592,10 +626,24 @@ mod tests {
         assert_eq!(sig(0.0239, 3), "0.0239");
         assert_eq!(sig(10.0, 3), "10");
         assert_eq!(sig(-0.0, 3), "0");
-        assert_eq!(sig(-1e-9, 2), "-0.000000001");
+        assert_eq!(sig(-1e-9, 2), "-1e-9");
+        assert_eq!(sig(2.5e-6, 2), "0.0000025");
         assert_eq!(percent(0.001), "0.1 %");
         assert_eq!(percent(0.02389), "2.39 %");
         assert_eq!(percent(0.01), "1 %");
+        // Needed damping is rounded up, so that the printed value passes when used.
+        assert_eq!(percent_at_least(0.011867), "1.19 %");
+        assert_eq!(percent_at_least(0.021049), "2.11 %");
+        assert_eq!(percent_at_least(0.0211), "2.11 %");
+        assert_eq!(percent_at_least(0.023909742973726403), "2.40 %");
+        assert_eq!(percent_at_least(0.02), "2.00 %");
+        assert_eq!(percent_at_least(0.000123), "0.0123 %");
+        assert_eq!(percent_at_least(0.0), "0 %");
+        assert_eq!(percent_at_least(3.5), "350 % (more than critical damping)");
+        // Extreme magnitudes in powers of ten, not 300 digits.
+        assert_eq!(sig(3.5600232e300, 3), "3.56e300");
+        assert_eq!(sig(-1e-12, 3), "-1e-12");
+        assert_eq!(sig(123456789.0, 3), "123456789");
     }
 
     #[test]

@@ -10,7 +10,7 @@ use crate::run::Report;
 use crate::table::num;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
-use vivpeak::study::verdict::{percent, sig};
+use vivpeak::study::verdict::{percent_at_least, sig};
 use vivpeak::study::{ModeRow, Verdict};
 
 /// The class of a verdict: "pass", "fail" or "unknown".
@@ -456,7 +456,7 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
                     .map(|[a, b]| format!("{} to {}", num(Some(a), 4), num(Some(b), 4)))
                     .unwrap_or("—".into()),
                 m.damping_required
-                    .map(|x| format!("needs ξ0 ≥ {}: ", percent(x)))
+                    .map(|x| format!("needs ξ0 ≥ {}: ", percent_at_least(x)))
                     .unwrap_or_default(),
                 v.map(mode_outcome).unwrap_or_default()
             ))
