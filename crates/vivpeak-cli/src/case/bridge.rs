@@ -225,6 +225,44 @@ fn distinct_names(
     Ok(())
 }
 
+/// Refuses a mode whose numbers, each positive and finite, overflow in what is computed from
+/// them: the Scruton number 4π m ξ0/(ρBD) and its damping level at the largest ξ0, or the
+/// acceleration ω²·A·D of an amplitude A up to the deck's depth. (They came out as `inf` or
+/// null, a bridge that "passes" on numbers that were never computed.)
+pub fn check_magnitudes(
+    src: &Source,
+    bridge: &Bridge,
+    air: &vivpeak::section::Air,
+    section: &vivpeak::section::Section,
+) -> Result<(), InputError> {
+    let top = bridge.damping.iter().copied().fold(0.0, f64::max);
+    for m in &bridge.modes {
+        let sc = vivpeak::section::scruton(m.mass, top, air, section);
+        let key = format!("[[bridge.mode]] {}", m.name);
+        if !(sc.is_finite() && section.damping_level(sc).is_finite()) {
+            return Err(src.error(
+                None,
+                &format!("{key}: mass"),
+                format!(
+                    "an equivalent mass of {} kg/m gives an infinite Scruton number 4πmξ0/(ρBD) at ξ0 = {top}; check its units",
+                    vivpeak::study::verdict::sig(m.mass, 4)
+                ),
+            ));
+        }
+        if !(m.omega * m.omega * section.depth).is_finite() {
+            return Err(src.error(
+                None,
+                &format!("{key}: omega"),
+                format!(
+                    "ω = {} rad/s overflows the acceleration ω²·A·D; check its units",
+                    vivpeak::study::verdict::sig(m.omega, 4)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
 type GirderSpec = (Girder, usize, std::ops::Range<usize>);
 
 fn load_girder(src: &Source, g: &Spanned<RawGirder>) -> Result<GirderSpec, InputError> {

@@ -246,6 +246,9 @@ impl Case {
             .as_ref()
             .map(|b| bridge::load(&src, &dir, b))
             .transpose()?;
+        if let Some(b) = &bridge {
+            bridge::check_magnitudes(&src, b, &air, &section)?;
+        }
         // After [bridge]: `[simulate] mode` names one of its modes.
         let simulate = raw
             .simulate

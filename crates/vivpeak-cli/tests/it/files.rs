@@ -550,6 +550,24 @@ fn hostile_numbers_are_bad_input_or_honest_answers() {
             girder("100.0", "1e11").replace("modes = 2", "modes = 2\nelements = 2000"),
             "from 1 to 600",
         ),
+        // P = 1e308 with c = 1e-308: the slope P/c is ∞ and ∞·0 = NaN at every A (was an
+        // "internal error", exit 3).
+        (
+            env("-0.6", "25.0", "").replace("c = 0.01", "c = 1e-308"),
+            "the slope P/c and curvature P/c² overflow",
+        ),
+        // m = 1e308: an infinite Scruton number (was `scruton: null` and PASSES, exit 0);
+        // ω = 1e200 rad/s: an infinite acceleration (was `acceleration: null`).
+        (
+            girder("100.0", "1e11")
+                .replace("[bridge.girder]", "[[bridge.mode]]\nname = \"m\"\nomega = 1.0\nmass = 1e308\ngirder_mode = 1\n[bridge.girder]"),
+            "[[bridge.mode]] m: mass: an equivalent mass of 1e308 kg/m gives an infinite Scruton number",
+        ),
+        (
+            girder("100.0", "1e11")
+                .replace("[bridge.girder]", "[[bridge.mode]]\nname = \"m\"\nomega = 1e200\nmass = 3e4\ngirder_mode = 1\n[bridge.girder]"),
+            "[[bridge.mode]] m: omega: ω = 1e200 rad/s overflows the acceleration",
+        ),
     ];
     for (i, (case, want)) in cases.iter().enumerate() {
         let name = format!("case{i}.toml");

@@ -46,6 +46,14 @@ impl Envelope {
                     .join(", ")
             )));
         }
+        // The slope −Σ P_i/c_i exp(−A/c_i) (and the curvature, over c_i²) too: P = 1e308
+        // with c = 1e-308 gave ∞·0 = NaN at every amplitude.
+        if let Some(t) = terms.iter().find(|t| !(t.p.abs() / t.c / t.c).is_finite()) {
+            return Err(crate::error::Error::InvalidInput(format!(
+                "Eq. 12 with P = {:e} and c = {:e}: the slope P/c and curvature P/c² overflow",
+                t.p, t.c
+            )));
+        }
         let mut env = Self {
             p0,
             terms,
