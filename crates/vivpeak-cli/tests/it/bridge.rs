@@ -364,35 +364,6 @@ fn an_fe_export_in_any_order_and_unit_gives_the_same_rows() {
     }
 }
 
-/// A shape too coarse near its nodes to resolve H1* there is answered with a warning that
-/// says so; a fine one without.
-#[test]
-fn a_shape_coarse_near_its_nodes_is_answered_with_a_warning() {
-    let dir = tempfile::tempdir().unwrap();
-    for (n, warned) in [(41usize, true), (1001, false)] {
-        write(dir.path(), "m.csv", &sine_csv(n, 1000.0));
-        write(
-            dir.path(),
-            "case.toml",
-            &format!(
-                "{HEAD}\n[bridge]\ndamping = [0.002]\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.2\nmass = 30.0e3\nshape = \"m.csv\"\n"
-            ),
-        );
-        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
-        assert!(ok, "{err}");
-        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-        assert!(
-            v["modes"][0]["amax"].as_f64().is_some(),
-            "{n} points still answer"
-        );
-        assert_eq!(
-            err.contains("coarse near its nodes"),
-            warned,
-            "{n} points: {err}"
-        );
-    }
-}
-
 /// Every mode's shape file is one of the case's inputs (the files an output must never
 /// replace), in case order, however the shapes were spread over the threads that read them.
 /// (They were collected only on the thread that read the case: from this test's thread,
@@ -494,4 +465,49 @@ fn mode_names_are_distinct_and_not_blank() {
     assert!(ok, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["verdict"]["modes"].as_array().unwrap().len(), 2);
+}
+
+/// A half sine exported at 11, 15 or 21 points (an FE model of 10 to 20 elements) answers
+/// as the same sine at 20 001 points: the span averages are summed on the spline through
+/// the points. Summed over the points themselves, 11 gave A_max 0.65 % and the required
+/// damping 2 % off (15 points: 0.4 % below, unconservative), under a warning that claimed
+/// 1e-3.
+#[test]
+fn a_coarse_fe_export_answers_as_the_fine_shape() {
+    let dir = tempfile::tempdir().unwrap();
+    let answer = |n: usize| {
+        write(dir.path(), "m.csv", &sine_csv(n, 1000.0));
+        write(
+            dir.path(),
+            "case.toml",
+            &format!(
+                "{HEAD}\n[bridge]\ndamping = [0.002, 0.005]\n[[bridge.mode]]\nfrequency = 0.2\nmass = 30.0e3\nshape = \"m.csv\"\n"
+            ),
+        );
+        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+        assert!(ok, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let rows = v["modes"].as_array().unwrap().clone();
+        let take = |k: &str| {
+            rows.iter()
+                .map(|r| r[k].as_f64().unwrap())
+                .collect::<Vec<_>>()
+        };
+        (take("amax"), take("damping_required"), err)
+    };
+    let (fine_a, fine_req, fine_err) = answer(20_001);
+    assert!(!fine_err.contains("far apart"), "{fine_err}");
+    // 41 points (|Δφ| = 0.08) are resampled too, without a warning: the spline between
+    // such points is the sine to 1e-6.
+    for (n, warned) in [(11, true), (15, true), (21, true), (41, false)] {
+        let (a, req, err) = answer(n);
+        assert_eq!(
+            err.contains("the mode shape's points are far apart"),
+            warned,
+            "{n}: {err}"
+        );
+        for (x, y) in a.iter().chain(&req).zip(fine_a.iter().chain(&fine_req)) {
+            assert!((x / y - 1.0).abs() < 2e-4, "{n} points: {x} against {y}");
+        }
+    }
 }

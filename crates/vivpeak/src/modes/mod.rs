@@ -9,6 +9,7 @@
 
 pub mod girder;
 mod quadrature;
+pub mod resample;
 mod span;
 
 pub use quadrature::quadrature_weights;
@@ -240,9 +241,31 @@ impl ModeShape {
     }
 
     /// The φ²-weighted distribution of |φ| along the deck, from which every span average
-    /// H̄(a) is computed (built once per mode).
+    /// H̄(a) is computed (built once per mode): over the shape's own points, or over the
+    /// [`Self::resampled`] shape when its points are far apart.
     pub fn distribution(&self) -> SpanDistribution {
-        SpanDistribution::new(self)
+        match self.resampled() {
+            Some(fine) => SpanDistribution::new(&fine),
+            None => SpanDistribution::new(self),
+        }
+    }
+
+    /// The shape on a fine grid through the natural cubic spline of its points, when
+    /// neighbouring points differ by more than [`resample::COARSE_STEP`] in φ (the span
+    /// averages would not resolve H1* between them; see [`resample`]); `None` otherwise.
+    /// φ keeps this shape's normalisation (its given points are kept; the spline may
+    /// pass a little above 1 between them), so the masses and amplitudes refer to the
+    /// same φ.
+    pub fn resampled(&self) -> Option<ModeShape> {
+        let (x, phi) = resample::resampled(&self.x, &self.phi)?;
+        let weights = quadrature_weights(&x);
+        Some(ModeShape {
+            x,
+            phi,
+            mass: None,
+            weights,
+            scale: self.scale,
+        })
     }
 }
 

@@ -236,8 +236,10 @@ mod tests {
         .unwrap();
         let fam = lock_in_family(11, 40);
         let level = 6.0;
+        // The sums over the shape's own points (what a coarse shape is no longer summed
+        // over: `ModeShape::distribution` resamples it, checked at the end).
         let solve = |n: usize| {
-            let d = sine_shape(n, 3).distribution();
+            let d = crate::modes::SpanDistribution::new(&sine_shape(n, 3));
             (
                 span_solver(&env, &d).unwrap().peak(level).amplitude,
                 describing_function_flexible(&df_solvers(&fam, &d).unwrap(), level)
@@ -265,6 +267,16 @@ mod tests {
             "{errors:?}"
         );
         assert!(last.0 < 1e-6 && last.1 < 1e-6, "{errors:?}");
+        // Resampled on its spline, the coarsest shape answers within 1e-5 already.
+        let d = sine_shape(61, 3).distribution();
+        let e = span_solver(&env, &d).unwrap().peak(level).amplitude;
+        let f = describing_function_flexible(&df_solvers(&fam, &d).unwrap(), level)
+            .peak
+            .amplitude;
+        assert!(
+            (e / reference.0 - 1.0).abs() < 1e-5 && (f / reference.1 - 1.0).abs() < 1e-5,
+            "{e} {f} against {reference:?}"
+        );
     }
 
     #[test]

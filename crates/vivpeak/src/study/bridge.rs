@@ -264,20 +264,6 @@ fn settled(p: &crate::response::Peak) -> Option<f64> {
     p.settled().filter(|a| a.is_finite())
 }
 
-/// Largest change of |φ| between neighbouring points that are near a node (|φ| < 0.1 at
-/// one of them, or φ changing sign between them) before a shape counts as coarse there
-/// (about 30 points a half wave; the corpus found answers off by up to 2 % with
-/// `below_data = "extrapolate"` at 0.1).
-const COARSE_NODE_STEP: f64 = 0.05;
-
-/// The largest |Δφ| between neighbouring points near a node (see [`COARSE_NODE_STEP`]).
-fn coarsest_step_near_nodes(phi: &[f64]) -> f64 {
-    phi.windows(2)
-        .filter(|w| w[0].abs().min(w[1].abs()) < 0.1 || w[0] * w[1] < 0.0)
-        .map(|w| (w[1] - w[0]).abs())
-        .fold(0.0, f64::max)
-}
-
 /// The rigid-deck peaks at one damping level (envelope, DF, van der Pol).
 #[derive(Debug, Clone, Copy)]
 struct RigidPeaks {
@@ -648,13 +634,19 @@ fn bridge_mode(
             lambda_vdp_closed_form,
         });
     }
-    // The span averages are sums over the shape's own points: near a node, where H(a|φ|)
-    // is steepest (Eq. 12's first term), a coarse export does not resolve it.
-    let step = coarsest_step_near_nodes(mode.shape.phi());
-    if step > COARSE_NODE_STEP {
+    // A coarse shape's span averages are summed on its spline (`ModeShape::resampled`):
+    // the answer then rests on that interpolation between the given points.
+    let step = crate::modes::resample::largest_step(mode.shape.phi());
+    if let Some(fine) = mode
+        .shape
+        .resampled()
+        .filter(|_| step > crate::modes::resample::WARN_STEP)
+    {
         warnings.push(format!(
-            "{}: the mode shape is coarse near its nodes (|φ| changes by up to {step:.3} between neighbouring points where |φ| < 0.1): H̄ is summed over the given points, which do not resolve H1* there; under below_data = \"hold\" the effect is below 1e-3, with \"extrapolate\" up to a few per cent: give more points near the nodes",
-            mode.name
+            "{}: the mode shape's points are far apart (φ changes by up to {step:.3} between neighbours, max |φ| = 1): H̄ is summed on the natural cubic spline through them, at {} points; give the FE program's shape at more points (|Δφ| ≤ {}) to rest on its own values",
+            mode.name,
+            fine.x().len(),
+            crate::modes::resample::WARN_STEP
         ));
     }
     if held_share > 0.0 {

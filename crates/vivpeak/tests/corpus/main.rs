@@ -265,7 +265,9 @@ impl Entry {
             ModeShape::new(rows.0.clone(), rows.1.clone())
         }
         .unwrap_or_else(|e| panic!("{name}: {e}"));
-        let dist = shape.distribution();
+        // Over the shape's own points (the fast tables against its own quadrature), not the
+        // spline a coarse shape is resampled on.
+        let dist = SpanDistribution::new(&shape);
         let env: &'static Envelope = &ENV;
         let (pair_held, pair_plain) = SpanAverage::envelope_pair(env, HOLD, &dist);
         Self {

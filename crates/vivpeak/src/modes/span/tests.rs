@@ -104,7 +104,7 @@ fn clustered_bins_give_finite_exact_averages() {
             .map(|&x| (k as f64 * PI * x / 1000.0).sin() * (1.0 + noise * rng.uniform(-1.0, 1.0)))
             .collect();
         let shape = ModeShape::new(x, phi).unwrap();
-        let dist = shape.distribution();
+        let dist = SpanDistribution::new(&shape);
         assert!(dist.nodes().iter().all(|&(s, w)| s.is_finite() && w > 0.0));
         let sa = SpanAverage::new(&env, &dist);
         for i in 0..60 {
@@ -135,7 +135,7 @@ fn fast_paths_match_the_naive_quadrature() {
     let vdp = VanDerPol::new(31.9, 1137.6).unwrap();
     for seed in 0..6u64 {
         let shape = random_shape(seed, 500 + 37 * seed as usize);
-        let dist = shape.distribution();
+        let dist = SpanDistribution::new(&shape);
         let fam = smooth_family(seed, 5);
         let mut rng = SplitMix64(seed + 99);
         let upper = UpperEnvelope::new(fam.clone());
@@ -212,7 +212,7 @@ fn curves_built_in_step_match_the_curves_built_alone() {
     // grid (same refinement decisions) and the same values up to rounding.
     for seed in 0..8u64 {
         let shape = random_shape(seed + 40, 400 + 97 * seed as usize);
-        let dist = shape.distribution();
+        let dist = SpanDistribution::new(&shape);
         let fam = shared_knot_family(seed, 2 + (seed % 6) as usize);
         let together = SpanAverage::of_curves(fam.curves(), &dist);
         assert_eq!(together.len(), fam.curves().len());
@@ -259,7 +259,7 @@ fn envelope_tables_built_in_step_match_the_tables_built_alone() {
         .unwrap()
         .with_data_range(0.011, 0.065);
         let shape = random_shape(seed + 11, 500 + 300 * seed as usize);
-        let dist = shape.distribution();
+        let dist = SpanDistribution::new(&shape);
         let lo = rng.uniform(0.005, 0.02);
         let (held, plain) = SpanAverage::envelope_pair(&env, lo, &dist);
         let held_alone = SpanAverage::held_below(&env, lo, &dist);
@@ -300,7 +300,7 @@ fn bucketed_counts_match_the_plain_search() {
     // at random and at awkward (knot, a) pairs: exactly the same index.
     for seed in 0..4u64 {
         let shape = random_shape(seed, 300 + 211 * seed as usize);
-        let dist = shape.distribution();
+        let dist = SpanDistribution::new(&shape);
         let s = dist.s();
         let mut rng = SplitMix64(seed + 7);
         let check = |a: f64, k: f64| {
@@ -352,7 +352,7 @@ fn bucketed_counts_match_the_plain_search() {
 #[test]
 fn slopes_match_finite_differences() {
     let shape = random_shape(3, 800);
-    let dist = shape.distribution();
+    let dist = SpanDistribution::new(&shape);
     let fam = random_family(7, 3);
     let c = fam.curves()[1].clone();
     let sc = SpanAverage::of_curve(c, &dist);
@@ -368,7 +368,7 @@ fn slopes_match_finite_differences() {
 fn a_rigid_mode_reproduces_the_model() {
     let x: Vec<f64> = (0..50).map(|i| i as f64).collect();
     let shape = ModeShape::new(x, vec![1.0; 50]).unwrap();
-    let dist = shape.distribution();
+    let dist = SpanDistribution::new(&shape);
     assert_eq!(dist.nodes().len(), 1);
     let fam = random_family(11, 3);
     for c in fam.curves() {
@@ -392,7 +392,7 @@ fn share_below_the_data_of_a_sine() {
     let x: Vec<f64> = (0..n).map(|i| i as f64 / (n - 1) as f64).collect();
     let phi = x.iter().map(|&x| (PI * x).sin()).collect();
     let shape = ModeShape::new(x, phi).unwrap();
-    let dist = shape.distribution();
+    let dist = SpanDistribution::new(&shape);
     let curve = Curve::new(8.0, vec![0.01, 0.1], vec![10.0, 0.0]).unwrap();
     let sc = SpanAverage::of_curve(curve, &dist);
     let a = 0.05;
