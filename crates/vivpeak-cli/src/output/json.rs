@@ -12,6 +12,7 @@ use crate::run::Report;
 use serde::Serialize;
 use serde_json::ser::{CompactFormatter, Formatter};
 use std::io::{self, Write};
+use std::ops::Range;
 use vivpeak::response::SteadyState;
 use vivpeak::study::{tail_name, LockIn, SectionalRow};
 
@@ -32,14 +33,22 @@ fn opt(buf: &mut Vec<u8>, x: Option<f64>) {
     }
 }
 
-fn states(buf: &mut Vec<u8>, states: &[SteadyState]) {
+/// `states` as a JSON list; `known` is a number already written into `buf` (its value and
+/// the range of its bytes), copied instead of formatted again when a state has that value:
+/// a row's peak is one of its steady states, the same number twice in most rows.
+fn states(buf: &mut Vec<u8>, states: &[SteadyState], known: Option<(f64, Range<usize>)>) {
     buf.push(b'[');
     for (i, s) in states.iter().enumerate() {
         if i > 0 {
             buf.push(b',');
         }
         buf.extend_from_slice(b"{\"amplitude\":");
-        num(buf, s.amplitude);
+        match &known {
+            Some((v, at)) if v.to_bits() == s.amplitude.to_bits() => {
+                buf.extend_from_within(at.clone())
+            }
+            _ => num(buf, s.amplitude),
+        }
         buf.extend_from_slice(if s.stable {
             b",\"stable\":true}"
         } else {
@@ -58,7 +67,7 @@ fn lock_in(buf: &mut Vec<u8>, rows: &[LockIn]) {
         buf.extend_from_slice(b"{\"ur\":");
         num(buf, l.ur);
         buf.extend_from_slice(b",\"states\":");
-        states(buf, &l.states);
+        states(buf, &l.states, None);
         buf.extend_from_slice(b",\"peak\":");
         opt(buf, l.peak);
         buf.extend_from_slice(b",\"tail\":\"");
@@ -76,7 +85,9 @@ fn row(buf: &mut Vec<u8>, r: &SectionalRow) {
     buf.extend_from_slice(b",\"level\":");
     num(buf, r.level);
     buf.extend_from_slice(b",\"amax\":");
+    let at = buf.len();
     opt(buf, r.amax);
+    let amax = r.amax.map(|v| (v, at..buf.len()));
     buf.extend_from_slice(b",\"amax_low\":");
     opt(buf, r.amax_low);
     buf.extend_from_slice(b",\"amax_high\":");
@@ -92,7 +103,7 @@ fn row(buf: &mut Vec<u8>, r: &SectionalRow) {
     } else {
         b",\"extrapolated\":false,\"steady\":"
     });
-    states(buf, &r.steady);
+    states(buf, &r.steady, amax);
     buf.extend_from_slice(b",\"tail\":\"");
     buf.extend_from_slice(tail_name(r.tail).as_bytes());
     buf.extend_from_slice(b"\",\"lock_in\":");
@@ -203,9 +214,13 @@ mod tests {
         ];
         for (i, tail) in tails.iter().enumerate() {
             for (j, v) in values.iter().enumerate() {
-                let steady: vivpeak::response::rigid::States = (0..(i + j) % 3)
+                let mut steady: vivpeak::response::rigid::States = (0..(i + j) % 3)
                     .map(|k| state(0.01 * (k + 1) as f64, k % 2 == 0))
                     .collect();
+                // The peak among the states, as in most rows (its bytes are copied).
+                if let Some(x) = v.filter(|_| i != 1) {
+                    steady.push(state(x, true));
+                }
                 let lock_in = (j % 2 == 1).then(|| {
                     vec![
                         LockIn {
