@@ -100,6 +100,15 @@ fn row(buf: &mut Vec<u8>, r: &SectionalRow) {
         Some(l) => lock_in(buf, l),
         None => buf.extend_from_slice(b"null"),
     }
+    buf.extend_from_slice(b",\"df_tail\":");
+    match r.df_tail {
+        Some(t) => {
+            buf.push(b'"');
+            buf.extend_from_slice(tail_name(t).as_bytes());
+            buf.push(b'"');
+        }
+        None => buf.extend_from_slice(b"null"),
+    }
     buf.push(b'}');
 }
 
@@ -192,6 +201,7 @@ mod tests {
             Tail::Settles,
             Tail::AboveRange { hi: 0.07 },
             Tail::Unbounded,
+            Tail::BelowRange { lo: 0.01 },
         ];
         let values = [
             None,
@@ -235,6 +245,7 @@ mod tests {
                     steady,
                     tail: *tail,
                     lock_in,
+                    df_tail: (j % 3 != 0).then_some(tails[(i + j) % tails.len()]),
                 };
                 let mut mine = Vec::new();
                 row(&mut mine, &r);

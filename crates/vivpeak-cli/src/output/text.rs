@@ -332,25 +332,28 @@ fn render_sweep(
         if marked > 0 {
             cells.push(if r.extrapolated { MARK } else { "" }.to_string());
         }
-        cells.extend([num(Some(r.level), 4), num(r.amax, 4)]);
+        cells.extend([num(Some(r.level), 4), envelope_cell(r)]);
         if has_df {
-            cells.extend([num(r.amax_df, 4), num(r.ur_peak, 4)]);
+            cells.extend([df_cell(r), num(r.ur_peak, 4)]);
         }
         if has_band {
             cells.extend([num(r.amax_low, 4), num(r.amax_high, 4)]);
         }
-        let note = match r.tail {
-            Tail::Unbounded => "unbounded growth",
-            Tail::AboveRange { .. } => "above the data",
-            _ if r.amax == Some(0.0) => "no VIV",
-            _ => "",
-        };
-        cells.extend([num(r.amax_vdp, 4), note.to_string()]);
+        cells.extend([num(r.amax_vdp, 4), sectional_note(r).to_string()]);
         t.row(cells);
     }
     t.render_width(out, width);
     if marked > 0 {
         para(out, "  ", &footnote(report));
+    }
+    if shown.iter().any(|r| matches!(r.tail, Tail::BelowRange { .. })) {
+        para(out, "  ", BELOW_DATA_NOTE);
+    }
+    if shown
+        .iter()
+        .any(|r| matches!(r.df_tail, Some(Tail::AboveRange { .. })))
+    {
+        para(out, "  ", DF_ABOVE_NOTE);
     }
     if step > 1 {
         let _ = writeln!(
@@ -373,10 +376,46 @@ pub fn footnote(report: &Report) -> String {
         .and_then(|e| e.amplitude_range)
         .map(|[lo, hi]| format!(" (A = {} to {})", sig(lo, 3), sig(hi, 3)))
         .unwrap_or_default();
-    format!(
-        "{MARK} the envelope model's answer lies beyond its data{range}: an extrapolation of Eq. 12, not known from the data"
-    )
+    let what = match report.envelope.as_ref().map(|e| e.fit) {
+        Some("none") => "the measured boundary (fit = \"none\") does not reach there",
+        _ => "an extrapolation of Eq. 12",
+    };
+    format!("{MARK} the envelope model's answer lies beyond its data{range}: {what}, not known from the data")
 }
+
+/// The sectional table's note on a row: what its envelope answer is when it is no number.
+pub fn sectional_note(r: &vivpeak::study::SectionalRow) -> &'static str {
+    match r.tail {
+        Tail::Unbounded => "unbounded growth",
+        Tail::AboveRange { .. } => "above the data",
+        Tail::BelowRange { .. } => "below the data",
+        _ if r.amax == Some(0.0) => "no VIV",
+        _ => "",
+    }
+}
+
+/// The envelope's peak of a sectional row: "< data" below the data of a model not known
+/// there (its JSON `amax` is null).
+pub fn envelope_cell(r: &vivpeak::study::SectionalRow) -> String {
+    match r.tail {
+        Tail::BelowRange { .. } => "< data".into(),
+        _ => num(r.amax, 4),
+    }
+}
+
+/// The DF peak of a sectional row: "> data" when some Ur's peak lies above its data.
+pub fn df_cell(r: &vivpeak::study::SectionalRow) -> String {
+    match r.df_tail {
+        Some(Tail::AboveRange { .. }) => "> data".into(),
+        _ => num(r.amax_df, 4),
+    }
+}
+
+/// The note under a table with an envelope answer below the data.
+pub const BELOW_DATA_NOTE: &str = "A envelope \"< data\": the envelope is below the damping level down to the data's smallest amplitude and not known below it: any peak lies below the data, not known (\"no VIV\" would be a guess)";
+
+/// The note under a sectional table with a DF peak above the data.
+pub const DF_ABOVE_NOTE: &str = "A DF \"> data\": some Ur is still excited at the largest amplitude of its curve, so the DF peak lies above the family's data (not known from them)";
 
 /// Renders the `[bridge]` rows of `report` (one table per mode), or nothing without them.
 pub fn render_modes(report: &Report) -> String {
@@ -509,7 +548,12 @@ fn render_mode(
         if marked > 0 {
             t.cell(if r.extrapolated { MARK } else { "" });
         }
-        for v in [Some(r.scruton), r.amax, r.amax_rigid, r.lambda] {
+        t.num(Some(r.scruton), 4);
+        match r.tail {
+            Tail::BelowRange { .. } => t.cell("< data"),
+            _ => t.num(r.amax, 4),
+        }
+        for v in [r.amax_rigid, r.lambda] {
             t.num(v, 4);
         }
         if has_df {
@@ -534,16 +578,26 @@ fn render_mode(
     if marked > 0 {
         para(&mut out, "  ", foot);
     }
-    let src = match m.u_peak_source {
-        Some("df") => "U peak = Ur of the DF peak × f D",
-        Some(_) => "U peak = f D / St (no family: Strouhal estimate)",
-        None => "no wind speed: give a family or [section] strouhal",
+    // The sources of the mode's rows: a DF peak above the data has no wind speed.
+    let has = |s: &str| mode.iter().any(|r| r.u_peak_source == Some(s));
+    let src = match (has("df"), has("strouhal")) {
+        (true, true) => "U peak = Ur of the DF peak × f D, else f D / St (Strouhal estimate)",
+        (true, false) => "U peak = Ur of the DF peak × f D",
+        (false, true) => "U peak = f D / St (Strouhal estimate)",
+        (false, false) => "no wind speed: give a family or [section] strouhal",
     };
+    if mode.iter().any(|r| matches!(r.tail, Tail::BelowRange { .. })) {
+        para(
+            &mut out,
+            "  ",
+            "A flex \"< data\": the mode's H̄ is below the damping level down to the envelope's smallest data amplitude: its peak lies below the data, not known (check: pass when even that amplitude × D is within the allowable amplitude, else \"—\")",
+        );
+    }
     if has_df && mode.iter().any(|r| r.amax_df.is_none()) {
         para(
             &mut out,
             "  ",
-            "A DF \"—\": the DF peak lies above the family's largest amplitude (not known from the data)",
+            "A DF \"—\": the DF peak lies above the family's largest amplitude (not known from the data, nor its wind speed)",
         );
     }
     para(

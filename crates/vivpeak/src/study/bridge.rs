@@ -192,8 +192,8 @@ pub struct ModeRow {
     pub damping: f64,
     /// Sc = 4π m_eq ξ0/(ρBD) of the mode.
     pub scruton: f64,
-    /// Envelope model, flexible deck (Eq. 10b): peak A = y/D (null without an envelope or
-    /// when unbounded).
+    /// Envelope model, flexible deck (Eq. 10b): peak A = y/D (null without an envelope, when
+    /// unbounded, and when below the data, `tail` "below_range").
     pub amax: Option<f64>,
     /// Envelope model, rigid deck at the same Sc (Eq. 10a).
     pub amax_rigid: Option<f64>,
@@ -222,7 +222,8 @@ pub struct ModeRow {
     pub u_peak: Option<f64>,
     /// Allowable amplitude, m.
     pub allowable_m: f64,
-    /// amax_m ≤ allowable_m.
+    /// amax_m ≤ allowable_m; below the data (`tail` "below_range") true when their smallest
+    /// amplitude × D is within the allowable amplitude, else null.
     pub passes: Option<bool>,
     /// Damping ratio that brings the envelope model's peak down to the allowable amplitude.
     pub damping_required: Option<f64>,
@@ -234,9 +235,10 @@ pub struct ModeRow {
     pub amax_rigid_df: Option<f64>,
     /// Rigid van der Pol peak.
     pub amax_rigid_vdp: Option<f64>,
-    /// Ur of the flexible DF peak.
+    /// Ur of the flexible DF peak (null when `amax_df` is: a peak above the data).
     pub ur_peak: Option<f64>,
-    /// "df" (the Ur of the DF peak), "strouhal" (1/St) or null.
+    /// "df" (the Ur of the DF peak), "strouhal" (1/St, when the DF model gives no Ur) or
+    /// null.
     pub u_peak_source: Option<&'static str>,
     /// Lock-in wind-speed range [lo, hi], m/s: the family's Ur range, or ±20 % around the
     /// Strouhal speed.
@@ -245,7 +247,7 @@ pub struct ModeRow {
     pub allowable_rule: &'static str,
     /// The envelope answer is outside the amplitude range of the data.
     pub extrapolated: bool,
-    /// "settles", "above_range" or "unbounded" (envelope model).
+    /// "settles", "above_range", "unbounded" or "below_range" (envelope model).
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::tail"))]
     pub tail: Tail,
     /// Share of ∫φ² where the local amplitude amax·|φ| is below the data's smallest amplitude.
@@ -332,6 +334,7 @@ impl Bridge {
                 let rigid = (|| {
                     Ok(RigidSolvers {
                         envelope: env.map(SteadySolver::new).transpose()?,
+                        lo,
                         df: models.family.as_ref().map(family_solvers).transpose()?,
                         vdp: vdp.map(SteadySolver::new).transpose()?,
                     })
@@ -458,6 +461,8 @@ fn in_order<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
 /// The rigid-deck solvers of the case's models.
 struct RigidSolvers<'m> {
     envelope: Option<SteadySolver<&'m crate::aero::EnvelopeModel>>,
+    /// The envelope's smallest data amplitude.
+    lo: Option<f64>,
     df: Option<Vec<SteadySolver<crate::aero::Curve>>>,
     vdp: Option<SteadySolver<crate::aero::VanDerPol>>,
 }
@@ -465,7 +470,12 @@ struct RigidSolvers<'m> {
 impl RigidSolvers<'_> {
     fn peaks(&self, level: f64) -> RigidPeaks {
         RigidPeaks {
-            envelope: self.envelope.as_ref().map(|s| s.peak(level)),
+            // The measured boundary is not known below its data (Eq. 12's answer there is
+            // its extrapolation, flagged by the solver).
+            envelope: self.envelope.as_ref().map(|s| match s.model().eq12() {
+                Some(_) => s.peak(level),
+                None => s.peak(level).below_data(self.lo),
+            }),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
                 crate::response::rigid::largest_peak(s, level).map_or(
@@ -555,7 +565,17 @@ fn bridge_mode(
     for &xi in &bridge.damping {
         let sc = scruton(mode.mass, xi, air, section);
         let level = section.damping_level(sc);
-        let pe = flex_env.as_ref().map(|s| s.peak(level));
+        // A held table (hold rule, or the measured boundary) knows nothing below the data:
+        // its "no VIV" says only that the deck's peak is below their smallest amplitude.
+        let held = |s: &EnvSolver, is_held: bool| {
+            let p = s.peak(level);
+            if is_held {
+                p.below_data(lo)
+            } else {
+                p
+            }
+        };
+        let pe = flex_env.as_ref().map(|s| held(s, hold));
         let rigid = rigid[&level.to_bits()];
         let pr = rigid.envelope;
         let df = flex_df
@@ -565,13 +585,15 @@ fn bridge_mode(
         let pv = flex_vdp.as_ref().map(|s| s.peak(level));
         let rv = rigid.vdp;
         let amax = pe.as_ref().and_then(settled);
-        let amax_other = other_env.as_ref().and_then(|s| settled(&s.peak(level)));
+        let amax_other = other_env.as_ref().and_then(|s| settled(&held(s, !hold)));
         let (amax_hold, amax_extrapolate) = match (lo, hold) {
             (None, _) => (None, amax),
             (Some(_), true) => (amax, amax_other),
             (Some(_), false) => (amax_other, amax),
         };
-        let (u_peak, source) = match (df.and_then(|x| x.ur_peak), section.strouhal) {
+        // The Ur of a DF peak above the data is not known (nor is the peak).
+        let ur_df = df.and_then(|x| x.peak.settled().and(x.ur_peak));
+        let (u_peak, source) = match (ur_df, section.strouhal) {
             (Some(ur), _) => (Some(ur * f * d), Some("df")),
             (None, Some(st)) => (Some(f * d / st), Some("strouhal")),
             _ => (None, None),
@@ -629,13 +651,18 @@ fn bridge_mode(
             acceleration: amax.map(|a| mode.omega * mode.omega * a * d),
             u_peak,
             allowable_m: allowable,
-            passes: amax.map(|a| a * d <= allowable),
+            // Below the data the peak is not known, but y < lo·D: that passes when within
+            // the limit.
+            passes: match pe.map(|p| p.tail) {
+                Some(Tail::BelowRange { lo }) => (lo * d <= allowable).then_some(true),
+                _ => amax.map(|a| a * d <= allowable),
+            },
             damping_required,
             mass: mode.mass,
             level,
             amax_rigid_df: dfr.as_ref().and_then(settled),
             amax_rigid_vdp: rv.as_ref().and_then(settled),
-            ur_peak: df.and_then(|x| x.ur_peak),
+            ur_peak: ur_df,
             u_peak_source: source,
             u_lock_in: lock_in,
             allowable_rule: bridge.limit.name(),

@@ -67,12 +67,14 @@ pub use verdict::{ModeVerdict, SectionalVerdict, Verdict};
 
 use crate::response::Tail;
 
-/// The name of a [`Tail`] in reports and the JSON: "settles", "above_range", "unbounded".
+/// The name of a [`Tail`] in reports and the JSON: "settles", "above_range", "unbounded",
+/// "below_range".
 pub fn tail_name(t: Tail) -> &'static str {
     match t {
         Tail::Settles => "settles",
         Tail::AboveRange { .. } => "above_range",
         Tail::Unbounded => "unbounded",
+        Tail::BelowRange { .. } => "below_range",
     }
 }
 

@@ -33,15 +33,17 @@ pub struct SectionalRow {
     pub scruton: f64,
     /// The damping level Sc·B/(2πD) (Eq. 11).
     pub level: f64,
-    /// Envelope model peak A (Eq. 12); null without an envelope or when unbounded.
+    /// Envelope model peak A (Eq. 12); null without an envelope, when unbounded, and when
+    /// below the data of a model not known below them (`tail` "below_range").
     pub amax: Option<f64>,
     /// Lower end of the 90 % bootstrap band on `amax` (null without bands).
     pub amax_low: Option<f64>,
     /// Upper end of the 90 % bootstrap band on `amax` (null without bands).
     pub amax_high: Option<f64>,
-    /// DF model peak over Ur; null without a family.
+    /// DF model peak over Ur; null without a family, and when the peak of some Ur lies above
+    /// its curve's data (`df_tail` "above_range": the maximum is not known).
     pub amax_df: Option<f64>,
-    /// Ur of the DF peak.
+    /// Ur of the DF peak (null when `amax_df` is).
     pub ur_peak: Option<f64>,
     /// Van der Pol peak; null without a model, 0 without VIV.
     pub amax_vdp: Option<f64>,
@@ -50,11 +52,17 @@ pub struct SectionalRow {
     /// Every steady state of the envelope model.
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::states"))]
     pub steady: States,
-    /// What the envelope does above its largest root: "settles", "above_range", "unbounded".
+    /// What the envelope does above its largest root: "settles", "above_range", "unbounded";
+    /// "below_range" when the measured boundary (`fit = "none"`) is below the level over all
+    /// its data (any peak lies below their smallest amplitude, not known).
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::tail"))]
     pub tail: Tail,
     /// The DF model's steady states at every Ur (null without a family).
     pub lock_in: Option<Vec<LockIn>>,
+    /// The DF peak's tail: "settles", or "above_range" when some Ur's peak lies above its
+    /// curve's data (null without a family).
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::opt_tail"))]
+    pub df_tail: Option<Tail>,
 }
 
 /// A sweep over Scruton numbers and what a reader should know about it.
@@ -94,6 +102,15 @@ fn finite_peak(p: &Peak) -> Option<f64> {
     p.amplitude.is_finite().then_some(p.amplitude)
 }
 
+/// The envelope's peak as a row gives it: above the data their top (a lower bound, flagged),
+/// below the data of a model not known there nothing.
+fn envelope_amax(p: &Peak) -> Option<f64> {
+    match p.tail {
+        Tail::BelowRange { .. } => None,
+        _ => finite_peak(p),
+    }
+}
+
 /// Scruton numbers per thread below which a sweep stays on one thread (handing a chunk to
 /// another thread and collecting its rows cost tens of µs; 4 096 envelope solves ≈ 0.4 ms).
 const PER_THREAD: usize = 4_096;
@@ -119,6 +136,10 @@ pub struct Counts {
     pub extrapolated: usize,
     /// Rows below the envelope's limit P0·2πD/B: unbounded growth.
     pub unbounded: usize,
+    /// Rows whose DF peak lies above the family's data (not known).
+    pub df_above: usize,
+    /// Rows whose envelope peak lies below the data of a model not known below them.
+    pub below_data: usize,
     /// The smallest and largest Sc whose envelope answer is VIV (a peak above 0, or
     /// unbounded growth); `None` when no row has VIV.
     pub viv_scruton: Option<[f64; 2]>,
@@ -154,6 +175,8 @@ impl Counts {
             c.extrapolated += usize::from(r.extrapolated);
             let unbounded = r.tail == Tail::Unbounded;
             c.unbounded += usize::from(unbounded);
+            c.df_above += usize::from(matches!(r.df_tail, Some(Tail::AboveRange { .. })));
+            c.below_data += usize::from(matches!(r.tail, Tail::BelowRange { .. }));
             if unbounded || r.amax.is_some_and(|a| a > 0.0) {
                 c.viv_scruton = union(c.viv_scruton, Some([r.scruton, r.scruton]));
             }
@@ -172,6 +195,8 @@ impl Counts {
         self.rows += other.rows;
         self.extrapolated += other.extrapolated;
         self.unbounded += other.unbounded;
+        self.df_above += other.df_above;
+        self.below_data += other.below_data;
         self.viv_scruton = union(self.viv_scruton, other.viv_scruton);
         self.amax_largest = larger(self.amax_largest, other.amax_largest);
     }
@@ -198,6 +223,13 @@ impl<'m> Sweeper<'m> {
         let (states, peak) = match (&self.env, cursor) {
             (Some(s), Some(c)) => {
                 let (st, p) = s.solve_near(level, c);
+                // The measured boundary is not known below its data: "no VIV" there is not
+                // an answer (Eq. 12 gives one, flagged as an extrapolation).
+                let p = if self.boundary() {
+                    p.below_data(self.data_range.map(|r| r.0))
+                } else {
+                    p
+                };
                 (st.states, Some(p))
             }
             _ => (States::new(), None),
@@ -206,11 +238,16 @@ impl<'m> Sweeper<'m> {
         SectionalRow {
             scruton: sc,
             level,
-            amax: peak.as_ref().and_then(finite_peak),
+            amax: peak.as_ref().and_then(envelope_amax),
             amax_low: None,
             amax_high: None,
-            amax_df: df.as_ref().and_then(|d| finite_peak(&d.peak)),
-            ur_peak: df.as_ref().and_then(|d| d.ur_peak),
+            // The top of the data is no DF peak: when a curve's peak lies above its data,
+            // so may the maximum over Ur.
+            amax_df: df.as_ref().and_then(|d| d.peak.settled()),
+            ur_peak: df
+                .as_ref()
+                .and_then(|d| d.peak.settled().and(d.ur_peak)),
+            df_tail: df.as_ref().map(|d| d.peak.tail),
             amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
             extrapolated: peak.is_some_and(|p| p.extrapolated),
             steady: states,
@@ -277,6 +314,11 @@ impl<'m> Sweeper<'m> {
         out
     }
 
+    /// Whether the envelope is the measured boundary (`fit = "none"`), not Eq. 12.
+    fn boundary(&self) -> bool {
+        self.env.as_ref().is_some_and(|s| s.model().eq12().is_none())
+    }
+
     /// The warnings a sweep with `counts` calls for (extrapolations, unbounded growth).
     pub fn warnings(&self, counts: &Counts) -> Vec<String> {
         let mut warnings = Vec::new();
@@ -285,8 +327,13 @@ impl<'m> Sweeper<'m> {
                 .data_range
                 .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
                 .unwrap_or_default();
+            let what = if self.boundary() {
+                "they lie beyond the measured boundary's data (fit = \"none\"), not known from them"
+            } else {
+                "those are extrapolations of Eq. 12"
+            };
             warnings.push(format!(
-                "{} of {} Scruton numbers give a peak outside the amplitude range of the data{range}: those are extrapolations of Eq. 12",
+                "{} of {} Scruton numbers give a peak outside the amplitude range of the data{range}: {what}",
                 counts.extrapolated, counts.rows
             ));
         }
@@ -294,6 +341,22 @@ impl<'m> Sweeper<'m> {
             warnings.push(format!(
                 "{} Scruton numbers lie below the envelope's limit P0·2πD/B: the envelope predicts unbounded growth there",
                 counts.unbounded
+            ));
+        }
+        if counts.below_data > 0 {
+            let lo = self
+                .data_range
+                .map(|(lo, _)| format!(" A = {lo:.5}"))
+                .unwrap_or_default();
+            warnings.push(format!(
+                "{} of {} Scruton numbers give a peak below the envelope's data (the measured boundary stays below the damping level down to their smallest amplitude{lo}): any peak there lies below the data and is not known, not \"no VIV\"",
+                counts.below_data, counts.rows
+            ));
+        }
+        if counts.df_above > 0 {
+            warnings.push(format!(
+                "{} of {} Scruton numbers have a DF peak above the family's data (some Ur is still excited at the largest amplitude of its curve): the DF peak there is not known (A DF \"> data\", null in JSON)",
+                counts.df_above, counts.rows
             ));
         }
         warnings

@@ -25,3 +25,11 @@ pub(super) fn states<S: Serializer>(states: &[SteadyState], s: S) -> Result<S::O
 pub(super) fn tail<S: Serializer>(t: &Tail, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(super::tail_name(*t))
 }
+
+/// A tail by its name, or null.
+pub(super) fn opt_tail<S: Serializer>(t: &Option<Tail>, s: S) -> Result<S::Ok, S::Error> {
+    match t {
+        Some(t) => tail(t, s),
+        None => s.serialize_none(),
+    }
+}

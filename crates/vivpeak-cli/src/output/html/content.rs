@@ -486,7 +486,10 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
                 let mut cells = vec![
                     Cell::text(&format!("{}{mark}", sig(100.0 * r.damping, 3))),
                     Cell::text(&num(Some(r.scruton), 4)),
-                    Cell::text(&num(r.amax, 4)),
+                    Cell::text(&match r.tail {
+                        vivpeak::response::Tail::BelowRange { .. } => "< data".to_string(),
+                        _ => num(r.amax, 4),
+                    }),
                     Cell::text(&num(r.amax_rigid, 4)),
                     Cell::text(&num(r.lambda, 4)),
                 ];
@@ -521,7 +524,13 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
             );
         }
         if has_df && mine.iter().any(|r| r.amax_df.is_none()) {
-            out.push_str("<p class=\"footnote\">A DF “—”: the DF peak lies above the family's largest amplitude (not known from the data).</p>");
+            out.push_str("<p class=\"footnote\">A DF “—”: the DF peak lies above the family's largest amplitude (not known from the data, nor its wind speed).</p>");
+        }
+        if mine
+            .iter()
+            .any(|r| matches!(r.tail, vivpeak::response::Tail::BelowRange { .. }))
+        {
+            out.push_str("<p class=\"footnote\">A flexible “&lt; data”: the mode's H̄ is below the damping level down to the envelope's smallest data amplitude: its peak lies below the data, not known (check: pass when even that amplitude × D is within the allowable amplitude).</p>");
         }
     }
     out.push_str(&format!(
@@ -541,7 +550,7 @@ fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
         .map(|(_, r)| r)
         .collect();
     let thinned = rows.len() < total;
-    let has_df = rows.iter().any(|r| r.amax_df.is_some());
+    let has_df = rows.iter().any(|r| r.df_tail.is_some());
     let has_band = rows.iter().any(|r| r.amax_low.is_some());
     let mut head = vec!["Sc", "level", "A envelope"];
     if has_band {
@@ -564,22 +573,19 @@ fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
             let mut c = vec![
                 Cell::text(&format!("{}{mark}", num(Some(r.scruton), 4))),
                 Cell::text(&num(Some(r.level), 4)),
-                Cell::text(&num(r.amax, 4)),
+                Cell::text(&crate::output::text::envelope_cell(r)),
             ];
             if has_band {
                 c.push(Cell::text(&num(r.amax_low, 4)));
                 c.push(Cell::text(&num(r.amax_high, 4)));
             }
             if has_df {
-                c.push(Cell::text(&num(r.amax_df, 4)));
+                c.push(Cell::text(&crate::output::text::df_cell(r)));
                 c.push(Cell::text(&num(r.ur_peak, 4)));
             }
-            let note = match r.tail {
-                vivpeak::response::Tail::Unbounded => "unbounded growth",
-                vivpeak::response::Tail::AboveRange { .. } => "above the data",
-                _ if r.amax == Some(0.0) => "no VIV",
-                _ if r.extrapolated => "beyond the data",
-                _ => "",
+            let note = match crate::output::text::sectional_note(r) {
+                "" if r.extrapolated => "beyond the data",
+                n => n,
             };
             c.push(Cell::text(&num(r.amax_vdp, 4)));
             c.push(Cell::text(note));
@@ -596,6 +602,26 @@ fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
             "<p class=\"footnote\">{}</p>",
             markup(&footnote(report))
         );
+    }
+    for (any, note) in [
+        (
+            rows.iter()
+                .any(|r| matches!(r.tail, vivpeak::response::Tail::BelowRange { .. })),
+            crate::output::text::BELOW_DATA_NOTE,
+        ),
+        (
+            rows.iter().any(|r| {
+                matches!(
+                    r.df_tail,
+                    Some(vivpeak::response::Tail::AboveRange { .. })
+                )
+            }),
+            crate::output::text::DF_ABOVE_NOTE,
+        ),
+    ] {
+        if any {
+            let _ = write!(body, "<p class=\"footnote\">{}</p>", markup(note));
+        }
     }
     if thinned {
         let _ = write!(body, "<p>{} of {total} rows, evenly spread; all are in <a href=\"sectional.csv\">sectional.csv</a>.</p>", rows.len());

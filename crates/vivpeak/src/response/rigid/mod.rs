@@ -40,6 +40,15 @@ pub enum Tail {
     },
     /// H1* stays above the level at every amplitude: unbounded growth.
     Unbounded,
+    /// H1* is below the level over the whole of the model's data, and the model is not
+    /// known below their smallest amplitude `lo` (a measured boundary, or a table held
+    /// below it): a steady amplitude, if any, lies below `lo` and is not known from the
+    /// data ("no VIV" would be a guess). The solvers never give it; the studies do
+    /// ([`Peak::below_data`]).
+    BelowRange {
+        /// Lower end of the model's data.
+        lo: f64,
+    },
 }
 
 /// All steady states at one damping level.
@@ -60,7 +69,8 @@ pub struct SteadyStates {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Peak {
     /// A = y/D; 0 when rest is the only stable state. For [`Tail::AboveRange`] the top of the
-    /// data (a lower bound), for [`Tail::Unbounded`] infinite.
+    /// data (a lower bound), for [`Tail::BelowRange`] their bottom (an upper bound), for
+    /// [`Tail::Unbounded`] infinite.
     pub amplitude: f64,
     /// What happens above it.
     pub tail: Tail,
@@ -72,5 +82,35 @@ impl Peak {
     /// The amplitude if it is a genuine steady state known from the model.
     pub fn settled(&self) -> Option<f64> {
         matches!(self.tail, Tail::Settles).then_some(self.amplitude)
+    }
+
+    /// This peak, or — when it is "no VIV" from a model that is not known below the
+    /// smallest amplitude `lo` > 0 of its data — a [`Tail::BelowRange`] peak: the data then
+    /// say only that any steady amplitude lies below `lo`.
+    pub fn below_data(self, lo: Option<f64>) -> Peak {
+        match lo {
+            Some(lo) if lo > 0.0 && self.tail == Tail::Settles && self.amplitude == 0.0 => Peak {
+                amplitude: lo,
+                tail: Tail::BelowRange { lo },
+                extrapolated: true,
+            },
+            _ => self,
+        }
+    }
+
+    /// How much an answer says about the peak, for a maximum over several (the DF model's
+    /// over Ur): a peak not known from the data ranks above any known one, since it may be
+    /// larger than all of them; unbounded growth ranks first.
+    fn rank(&self) -> u8 {
+        match self.tail {
+            Tail::Settles | Tail::BelowRange { .. } => 0,
+            Tail::AboveRange { .. } => 1,
+            Tail::Unbounded => 2,
+        }
+    }
+
+    /// Whether `self` beats `other` in a maximum over Ur (rank, then amplitude).
+    pub(crate) fn outranks(&self, other: &Peak) -> bool {
+        (self.rank(), self.amplitude) > (other.rank(), other.amplitude)
     }
 }

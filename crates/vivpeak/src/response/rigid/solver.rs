@@ -301,6 +301,8 @@ impl<M: AeroDamping> SteadySolver<M> {
             }
             Tail::AboveRange { hi } => self.make_peak(hi, states.tail),
             Tail::Unbounded => self.make_peak(f64::INFINITY, states.tail),
+            // Not a tail of the solver's (the studies make it of a peak).
+            Tail::BelowRange { lo } => self.make_peak(lo, states.tail),
         }
     }
 
@@ -332,6 +334,7 @@ impl<M: AeroDamping> SteadySolver<M> {
             Tail::Settles => {}
             Tail::AboveRange { hi } => return self.make_peak(hi, tail),
             Tail::Unbounded => return self.make_peak(f64::INFINITY, tail),
+            Tail::BelowRange { lo } => return self.make_peak(lo, tail),
         }
         // Above the top root the net damping is positive, so the topmost root is a downward
         // crossing, i.e. stable: it is the peak. No piece above the last i whose suffix of
@@ -387,9 +390,10 @@ impl<M: AeroDamping> SteadySolver<M> {
 
     fn make_peak(&self, amplitude: f64, tail: Tail) -> Peak {
         let extrapolated = match (tail, self.data_range) {
+            // "No VIV" (0) below data that start above 0 is the model's answer below them,
+            // as much an extrapolation as a small peak there.
             (Tail::Settles, Some((lo, hi))) => {
-                amplitude > hi * (1.0 + 1e-12)
-                    || (amplitude > 0.0 && amplitude < lo * (1.0 - 1e-12))
+                amplitude > hi * (1.0 + 1e-12) || amplitude < lo * (1.0 - 1e-12)
             }
             (Tail::Settles, None) => false,
             _ => true,
