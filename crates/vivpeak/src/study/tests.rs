@@ -155,3 +155,144 @@ fn a_turn_of_eq12_is_warned_of_only_inside_the_data() {
     .with_data_range(0.01, 0.06);
     assert!(warned(turns));
 }
+
+/// A family of straight curves H1* = h0 − 100 (A − a0) from A = a0 to `top` (PCHIP keeps a
+/// straight line straight, so every root is in closed form).
+fn straight_family(curves: &[(f64, f64, f64, f64)]) -> crate::aero::Family {
+    let curves = curves
+        .iter()
+        .map(|&(ur, a0, top, h0)| {
+            let a: Vec<f64> = (0..5).map(|k| a0 + (top - a0) * k as f64 / 4.0).collect();
+            let h = a.iter().map(|x| h0 - 100.0 * (x - a0)).collect();
+            crate::aero::Curve::new(ur, a, h).unwrap()
+        })
+        .collect();
+    crate::aero::Family::new(curves).unwrap()
+}
+
+fn boundary_models(data: AeroData, s: &Section) -> Models {
+    Models::build(
+        &AeroData {
+            fit: FitChoice::None,
+            ..data
+        },
+        s,
+    )
+    .unwrap()
+}
+
+#[test]
+fn a_df_peak_above_a_curve_s_data_is_not_known_whatever_the_other_curves_give() {
+    let s = section();
+    let sc = |level: f64| s.scruton_at_level(level);
+    // Ur 8 ends at A = 0.02 with H1* = 9, Ur 9 runs from 8 at 0.01 to 4 at 0.05.
+    let family = straight_family(&[(8.0, 0.01, 0.02, 10.0), (9.0, 0.01, 0.05, 8.0)]);
+    let data = AeroData {
+        family: Some(family.clone()),
+        ..AeroData::default()
+    };
+    let models = boundary_models(data, &s);
+    let sweep = sectional::sweep(&models, &s, &[sc(9.5), sc(5.0)]).unwrap();
+    // Level 9.5: only Ur 8 reaches it, at 10 − 100 (A − 0.01) = 9.5.
+    let known = &sweep.rows[0];
+    assert!((known.amax_df.unwrap() - 0.015).abs() < 1e-9, "{known:?}");
+    assert_eq!((known.ur_peak, known.df_tail), (Some(8.0), Some(Tail::Settles)));
+    // Level 5: Ur 9 settles at 0.03, but Ur 8 is still above the level (9) at the top of
+    // its data: its peak, and so the maximum, lies above them.
+    let above = &sweep.rows[1];
+    assert_eq!((above.amax_df, above.ur_peak), (None, None), "{above:?}");
+    assert!(matches!(above.df_tail, Some(Tail::AboveRange { .. })));
+    let counts = Counts::of(&sweep.rows);
+    assert_eq!(counts.df_above, 1);
+    assert!(
+        sweep.warnings.iter().any(|w| w.contains("1 of 2") && w.contains("DF peak above")),
+        "{:?}",
+        sweep.warnings
+    );
+    // The maximum over the curves that a bridge's DF model takes says the same.
+    let solvers = crate::response::rigid::family_solvers(&family).unwrap();
+    let (_, p) = crate::response::rigid::largest_peak(&solvers, 5.0).unwrap();
+    assert!(matches!(p.tail, Tail::AboveRange { .. }), "{p:?}");
+    let (i, p) = crate::response::rigid::largest_peak(&solvers, 9.5).unwrap();
+    assert_eq!((i, p.settled().map(|a| (a - 0.015).abs() < 1e-9)), (0, Some(true)));
+}
+
+#[test]
+fn a_bridge_row_gives_no_wind_speed_for_a_df_peak_above_the_data() {
+    let s = Section::new(12.0, 3.0).unwrap();
+    let air = Air::new(1.225).unwrap();
+    // Two curves over the same amplitudes: 10 → 6 and 8 → 4 from A = 0.01 to 0.05.
+    let family = straight_family(&[(8.0, 0.01, 0.05, 10.0), (9.0, 0.01, 0.05, 8.0)]);
+    let data = AeroData {
+        family: Some(family),
+        ..AeroData::default()
+    };
+    let models = boundary_models(data, &s);
+    let girder = crate::modes::girder::Girder::new(vec![80.0], &[2.0e11], &[2.0e4], 0.0).unwrap();
+    let mode = BridgeMode::from_girder(&girder, 1).unwrap();
+    // Level 5 (ξ0 = level ρD²/(2m)): H̄ of Ur 8 is at least H1*(0.05) = 6 > 5 at every a,
+    // so the DF peak lies above the data; level 8 has one within them.
+    let mass = mode.mass;
+    let xi = |level: f64| level * 1.225 * 9.0 / (2.0 * mass);
+    let study = Bridge::new(vec![mode.clone()], vec![xi(5.0), xi(8.0)], Limit::Code)
+        .unwrap()
+        .assess(&models, &air, &s)
+        .unwrap();
+    let (above, known) = (&study.rows[0], &study.rows[1]);
+    assert_eq!(above.amax_df, None);
+    assert_eq!(
+        (above.ur_peak, above.u_peak, above.u_peak_source),
+        (None, None, None)
+    );
+    assert!(known.amax_df.is_some_and(|a| a > 0.01 && a < 0.05), "{known:?}");
+    assert_eq!((known.ur_peak, known.u_peak_source), (Some(8.0), Some("df")));
+    // With a Strouhal number the wind speed is its estimate, and says so.
+    let st = s.with_strouhal(0.12).unwrap();
+    let study = Bridge::new(vec![mode], vec![xi(5.0)], Limit::Code)
+        .unwrap()
+        .assess(&models, &air, &st)
+        .unwrap();
+    let r = &study.rows[0];
+    assert_eq!(r.u_peak_source, Some("strouhal"));
+    assert!((r.u_peak.unwrap() - r.frequency_hz * 3.0 / 0.12).abs() < 1e-9);
+}
+
+#[test]
+fn the_measured_boundary_and_a_held_table_know_no_peak_below_their_data() {
+    let s = Section::new(12.0, 3.0).unwrap();
+    let air = Air::new(1.225).unwrap();
+    let boundary = boundary_models(AeroData::from_peaks(PEAKS.to_vec()), &s);
+    // The data's smallest amplitude, 0.013, is the peak at their largest Sc, 40.
+    let sweep = sectional::sweep(&boundary, &s, &[30.0, 40.0, 50.0, 80.0]).unwrap();
+    assert!((sweep.rows[0].amax.unwrap() - 0.021).abs() < 1e-9);
+    assert!((sweep.rows[1].amax.unwrap() - 0.013).abs() < 1e-12);
+    for r in &sweep.rows[2..] {
+        assert_eq!(r.amax, None, "{r:?}");
+        assert!(r.extrapolated);
+        assert_eq!(r.tail, Tail::BelowRange { lo: 0.013 });
+    }
+    assert_eq!((sweep.extrapolated, Counts::of(&sweep.rows).below_data), (2, 2));
+    assert!(sweep.warnings.iter().any(|w| w.contains("below the envelope's data")));
+    // A bridge above Sc = 40: the deck's peak is below 0.013 (y < 0.039 m), so it passes a
+    // 0.05 m limit, and against a 0.02 m one it is not known. Eq. 12 held below its data
+    // (the default) says the same; as it is, it has an answer (flagged).
+    let girder = crate::modes::girder::Girder::new(vec![80.0], &[2.0e11], &[2.0e4], 0.0).unwrap();
+    let mode = BridgeMode::from_girder(&girder, 1).unwrap();
+    let xi = 80.0 * 1.225 * 12.0 * 3.0 / (4.0 * std::f64::consts::PI * mode.mass);
+    let eq12 = Models::build(&AeroData::from_peaks(PEAKS.to_vec()), &s).unwrap();
+    for (models, fitted) in [(&boundary, false), (&eq12, true)] {
+        for (limit, passes) in [(0.05, Some(true)), (0.02, None)] {
+            let study = Bridge::new(vec![mode.clone()], vec![xi], Limit::Metres(limit))
+                .unwrap()
+                .assess(models, &air, &s)
+                .unwrap();
+            let r = &study.rows[0];
+            assert!((r.scruton - 80.0).abs() < 1e-9);
+            assert_eq!((r.amax, r.amax_m, r.lambda), (None, None, None), "{r:?}");
+            assert_eq!((r.tail, r.extrapolated), (Tail::BelowRange { lo: 0.013 }, true));
+            assert_eq!(r.passes, passes);
+            assert_eq!(r.amax_rigid.is_some(), fitted, "{r:?}");
+            assert_eq!(r.amax_extrapolate.is_some(), fitted);
+        }
+    }
+}

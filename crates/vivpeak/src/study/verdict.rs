@@ -735,6 +735,7 @@ mod tests {
             unbounded: 0,
             viv_scruton: Some([1.9, 150.0]),
             amax_largest: Some(0.066),
+            ..Counts::default()
         };
         let s = SectionalVerdict::new(&counts, &[1.9, 150.0, 3.3]);
         assert_eq!(s.scruton_assessed, Some([1.9, 150.0]));
