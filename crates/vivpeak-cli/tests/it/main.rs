@@ -2,6 +2,7 @@
 //! `vivpeak` binary run in temporary directories. One binary links the crate once instead
 //! of seven times.
 
+mod beyond_data;
 mod bridge;
 mod cli;
 mod files;
