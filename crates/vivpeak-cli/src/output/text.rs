@@ -346,7 +346,10 @@ fn render_sweep(
     if marked > 0 {
         para(out, "  ", &footnote(report));
     }
-    if shown.iter().any(|r| matches!(r.tail, Tail::BelowRange { .. })) {
+    if shown
+        .iter()
+        .any(|r| matches!(r.tail, Tail::BelowRange { .. }))
+    {
         para(out, "  ", BELOW_DATA_NOTE);
     }
     if shown
@@ -586,7 +589,10 @@ fn render_mode(
         (false, true) => "U peak = f D / St (Strouhal estimate)",
         (false, false) => "no wind speed: give a family or [section] strouhal",
     };
-    if mode.iter().any(|r| matches!(r.tail, Tail::BelowRange { .. })) {
+    if mode
+        .iter()
+        .any(|r| matches!(r.tail, Tail::BelowRange { .. }))
+    {
         para(
             &mut out,
             "  ",

@@ -55,13 +55,17 @@ fn a_df_peak_above_the_family_s_data_is_null_and_warned_of() {
     assert!(row["ur_peak"].is_number());
     let warned = v["warnings"].as_array().unwrap();
     assert!(
-        warned
-            .iter()
-            .any(|w| w.as_str().unwrap().contains("1 of 2 Scruton numbers have a DF peak above")),
+        warned.iter().any(|w| w
+            .as_str()
+            .unwrap()
+            .contains("1 of 2 Scruton numbers have a DF peak above")),
         "{warned:?}"
     );
     let text = dir.run(&["run", "case.toml"]).stdout;
-    let line = text.lines().find(|l| l.trim_start().starts_with("1.000")).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("1.000"))
+        .unwrap();
     assert!(line.contains("> data"), "{line}");
     assert!(!line.contains(&format!("{top}")), "{line}");
 }
@@ -79,7 +83,10 @@ fn with_fit_none_a_peak_below_the_data_is_beyond_them_not_no_viv() {
         let mut s = String::from("x,phi\n");
         for i in 0..=200 {
             let x = 1000.0 * i as f64 / 200.0;
-            s.push_str(&format!("{x},{}\n", (std::f64::consts::PI * x / 1000.0).sin()));
+            s.push_str(&format!(
+                "{x},{}\n",
+                (std::f64::consts::PI * x / 1000.0).sin()
+            ));
         }
         s
     });
@@ -99,8 +106,14 @@ fn with_fit_none_a_peak_below_the_data_is_beyond_them_not_no_viv() {
     assert_eq!(v["verdict"]["sectional"]["extrapolated_rows"], 2);
     let text = dir.run(&["run", "case.toml"]).stdout;
     for sc in ["80.00", "100.0"] {
-        let line = text.lines().find(|l| l.trim_start().starts_with(sc)).unwrap();
-        assert!(line.contains("below the data") && !line.contains("no VIV"), "{line}");
+        let line = text
+            .lines()
+            .find(|l| l.trim_start().starts_with(sc))
+            .unwrap();
+        assert!(
+            line.contains("below the data") && !line.contains("no VIV"),
+            "{line}"
+        );
     }
     assert!(!text.contains("every one of the 3 sectional rows lies within"));
     // The bridge: a mode at Sc > sc_max has its peak below lo, y < lo·D.

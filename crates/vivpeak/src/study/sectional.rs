@@ -244,9 +244,7 @@ impl<'m> Sweeper<'m> {
             // The top of the data is no DF peak: when a curve's peak lies above its data,
             // so may the maximum over Ur.
             amax_df: df.as_ref().and_then(|d| d.peak.settled()),
-            ur_peak: df
-                .as_ref()
-                .and_then(|d| d.peak.settled().and(d.ur_peak)),
+            ur_peak: df.as_ref().and_then(|d| d.peak.settled().and(d.ur_peak)),
             df_tail: df.as_ref().map(|d| d.peak.tail),
             amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
             extrapolated: peak.is_some_and(|p| p.extrapolated),
@@ -316,7 +314,9 @@ impl<'m> Sweeper<'m> {
 
     /// Whether the envelope is the measured boundary (`fit = "none"`), not Eq. 12.
     fn boundary(&self) -> bool {
-        self.env.as_ref().is_some_and(|s| s.model().eq12().is_none())
+        self.env
+            .as_ref()
+            .is_some_and(|s| s.model().eq12().is_none())
     }
 
     /// The warnings a sweep with `counts` calls for (extrapolations, unbounded growth).

@@ -196,7 +196,10 @@ fn a_df_peak_above_a_curve_s_data_is_not_known_whatever_the_other_curves_give() 
     // Level 9.5: only Ur 8 reaches it, at 10 − 100 (A − 0.01) = 9.5.
     let known = &sweep.rows[0];
     assert!((known.amax_df.unwrap() - 0.015).abs() < 1e-9, "{known:?}");
-    assert_eq!((known.ur_peak, known.df_tail), (Some(8.0), Some(Tail::Settles)));
+    assert_eq!(
+        (known.ur_peak, known.df_tail),
+        (Some(8.0), Some(Tail::Settles))
+    );
     // Level 5: Ur 9 settles at 0.03, but Ur 8 is still above the level (9) at the top of
     // its data: its peak, and so the maximum, lies above them.
     let above = &sweep.rows[1];
@@ -205,7 +208,10 @@ fn a_df_peak_above_a_curve_s_data_is_not_known_whatever_the_other_curves_give() 
     let counts = Counts::of(&sweep.rows);
     assert_eq!(counts.df_above, 1);
     assert!(
-        sweep.warnings.iter().any(|w| w.contains("1 of 2") && w.contains("DF peak above")),
+        sweep
+            .warnings
+            .iter()
+            .any(|w| w.contains("1 of 2") && w.contains("DF peak above")),
         "{:?}",
         sweep.warnings
     );
@@ -214,7 +220,10 @@ fn a_df_peak_above_a_curve_s_data_is_not_known_whatever_the_other_curves_give() 
     let (_, p) = crate::response::rigid::largest_peak(&solvers, 5.0).unwrap();
     assert!(matches!(p.tail, Tail::AboveRange { .. }), "{p:?}");
     let (i, p) = crate::response::rigid::largest_peak(&solvers, 9.5).unwrap();
-    assert_eq!((i, p.settled().map(|a| (a - 0.015).abs() < 1e-9)), (0, Some(true)));
+    assert_eq!(
+        (i, p.settled().map(|a| (a - 0.015).abs() < 1e-9)),
+        (0, Some(true))
+    );
 }
 
 #[test]
@@ -244,8 +253,14 @@ fn a_bridge_row_gives_no_wind_speed_for_a_df_peak_above_the_data() {
         (above.ur_peak, above.u_peak, above.u_peak_source),
         (None, None, None)
     );
-    assert!(known.amax_df.is_some_and(|a| a > 0.01 && a < 0.05), "{known:?}");
-    assert_eq!((known.ur_peak, known.u_peak_source), (Some(8.0), Some("df")));
+    assert!(
+        known.amax_df.is_some_and(|a| a > 0.01 && a < 0.05),
+        "{known:?}"
+    );
+    assert_eq!(
+        (known.ur_peak, known.u_peak_source),
+        (Some(8.0), Some("df"))
+    );
     // With a Strouhal number the wind speed is its estimate, and says so.
     let st = s.with_strouhal(0.12).unwrap();
     let study = Bridge::new(vec![mode], vec![xi(5.0)], Limit::Code)
@@ -271,8 +286,14 @@ fn the_measured_boundary_and_a_held_table_know_no_peak_below_their_data() {
         assert!(r.extrapolated);
         assert_eq!(r.tail, Tail::BelowRange { lo: 0.013 });
     }
-    assert_eq!((sweep.extrapolated, Counts::of(&sweep.rows).below_data), (2, 2));
-    assert!(sweep.warnings.iter().any(|w| w.contains("below the envelope's data")));
+    assert_eq!(
+        (sweep.extrapolated, Counts::of(&sweep.rows).below_data),
+        (2, 2)
+    );
+    assert!(sweep
+        .warnings
+        .iter()
+        .any(|w| w.contains("below the envelope's data")));
     // A bridge above Sc = 40: the deck's peak is below 0.013 (y < 0.039 m), so it passes a
     // 0.05 m limit, and against a 0.02 m one it is not known. Eq. 12 held below its data
     // (the default) says the same; as it is, it has an answer (flagged).
@@ -289,7 +310,10 @@ fn the_measured_boundary_and_a_held_table_know_no_peak_below_their_data() {
             let r = &study.rows[0];
             assert!((r.scruton - 80.0).abs() < 1e-9);
             assert_eq!((r.amax, r.amax_m, r.lambda), (None, None, None), "{r:?}");
-            assert_eq!((r.tail, r.extrapolated), (Tail::BelowRange { lo: 0.013 }, true));
+            assert_eq!(
+                (r.tail, r.extrapolated),
+                (Tail::BelowRange { lo: 0.013 }, true)
+            );
             assert_eq!(r.passes, passes);
             assert_eq!(r.amax_rigid.is_some(), fitted, "{r:?}");
             assert_eq!(r.amax_extrapolate.is_some(), fitted);

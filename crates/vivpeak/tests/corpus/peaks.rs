@@ -27,7 +27,8 @@ fn every_model_gives_a_finite_peak_at_every_damping() {
                     let ok = match p.tail {
                         Tail::Settles => p.amplitude.is_finite() && p.amplitude >= 0.0,
                         Tail::AboveRange { hi } => hi.is_finite() && p.amplitude == hi,
-                        Tail::Unbounded => false,
+                        // The solver never gives it (the studies do).
+                        Tail::Unbounded | Tail::BelowRange { .. } => false,
                     };
                     f.check(ok, || msg("neither settled nor cleanly above the data"));
                 }

@@ -610,12 +610,8 @@ fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
             crate::output::text::BELOW_DATA_NOTE,
         ),
         (
-            rows.iter().any(|r| {
-                matches!(
-                    r.df_tail,
-                    Some(vivpeak::response::Tail::AboveRange { .. })
-                )
-            }),
+            rows.iter()
+                .any(|r| matches!(r.df_tail, Some(vivpeak::response::Tail::AboveRange { .. }))),
             crate::output::text::DF_ABOVE_NOTE,
         ),
     ] {
