@@ -406,7 +406,7 @@ pub fn envelope_cell(r: &vivpeak::study::SectionalRow) -> String {
     }
 }
 
-/// The DF peak of a sectional row: "> data" when some Ur's peak lies above its data.
+/// The DF peak of a sectional row: "> data" when it lies above its curve's data.
 pub fn df_cell(r: &vivpeak::study::SectionalRow) -> String {
     match r.df_tail {
         Some(Tail::AboveRange { .. }) => "> data".into(),

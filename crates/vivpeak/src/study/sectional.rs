@@ -40,8 +40,8 @@ pub struct SectionalRow {
     pub amax_low: Option<f64>,
     /// Upper end of the 90 % bootstrap band on `amax` (null without bands).
     pub amax_high: Option<f64>,
-    /// DF model peak over Ur; null without a family, and when the peak of some Ur lies above
-    /// its curve's data (`df_tail` "above_range": the maximum is not known).
+    /// DF model peak over Ur; null without a family, and when the largest lies above its
+    /// curve's data (`df_tail` "above_range": it is not known).
     pub amax_df: Option<f64>,
     /// Ur of the DF peak (null when `amax_df` is).
     pub ur_peak: Option<f64>,
@@ -59,8 +59,8 @@ pub struct SectionalRow {
     pub tail: Tail,
     /// The DF model's steady states at every Ur (null without a family).
     pub lock_in: Option<Vec<LockIn>>,
-    /// The DF peak's tail: "settles", or "above_range" when some Ur's peak lies above its
-    /// curve's data (null without a family).
+    /// The DF peak's tail: "settles", or "above_range" when it lies above its curve's data
+    /// (null without a family).
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::opt_tail"))]
     pub df_tail: Option<Tail>,
 }
@@ -241,8 +241,7 @@ impl<'m> Sweeper<'m> {
             amax: peak.as_ref().and_then(envelope_amax),
             amax_low: None,
             amax_high: None,
-            // The top of the data is no DF peak: when a curve's peak lies above its data,
-            // so may the maximum over Ur.
+            // The top of the data is no DF peak: the peak lies above it, not known.
             amax_df: df.as_ref().and_then(|d| d.peak.settled()),
             ur_peak: df.as_ref().and_then(|d| d.peak.settled().and(d.ur_peak)),
             df_tail: df.as_ref().map(|d| d.peak.tail),

@@ -182,11 +182,11 @@ fn boundary_models(data: AeroData, s: &Section) -> Models {
 }
 
 #[test]
-fn a_df_peak_above_a_curve_s_data_is_not_known_whatever_the_other_curves_give() {
+fn a_df_peak_above_the_family_s_data_is_not_known() {
     let s = section();
     let sc = |level: f64| s.scruton_at_level(level);
-    // Ur 8 ends at A = 0.02 with H1* = 9, Ur 9 runs from 8 at 0.01 to 4 at 0.05.
-    let family = straight_family(&[(8.0, 0.01, 0.02, 10.0), (9.0, 0.01, 0.05, 8.0)]);
+    // Ur 8 runs from 10 at A = 0.01 to 6 at 0.05, Ur 9 from 8 to 4.
+    let family = straight_family(&[(8.0, 0.01, 0.05, 10.0), (9.0, 0.01, 0.05, 8.0)]);
     let data = AeroData {
         family: Some(family.clone()),
         ..AeroData::default()
@@ -200,8 +200,8 @@ fn a_df_peak_above_a_curve_s_data_is_not_known_whatever_the_other_curves_give() 
         (known.ur_peak, known.df_tail),
         (Some(8.0), Some(Tail::Settles))
     );
-    // Level 5: Ur 9 settles at 0.03, but Ur 8 is still above the level (9) at the top of
-    // its data: its peak, and so the maximum, lies above them.
+    // Level 5: Ur 9 settles at 0.03, but Ur 8 is still above the level (6) at the top of
+    // the data: its peak, the largest, lies above them (not at their top, 0.05).
     let above = &sweep.rows[1];
     assert_eq!((above.amax_df, above.ur_peak), (None, None), "{above:?}");
     assert!(matches!(above.df_tail, Some(Tail::AboveRange { .. })));

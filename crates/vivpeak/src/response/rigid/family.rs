@@ -18,12 +18,10 @@ pub struct LockIn {
 }
 
 /// The largest positive peak of several solvers at damping `level` (the DF model's maximum
-/// over Ur; one not known from the data, above it, wins: the maximum is then not known
-/// either) and the index of its solver: the first, in order, if several tie; `None` when
+/// over Ur) and the index of its solver: the first, in order, if several tie; `None` when
 /// no peak is positive. The solvers are visited by decreasing `SteadySolver::peak_bound`,
 /// and once the bound falls below the best peak so far the rest are skipped unsolved (most
-/// curves' roots were solved only to lose the maximum; a peak above its data has an
-/// infinite bound, so it is never skipped).
+/// curves' roots were solved only to lose the maximum).
 pub(crate) fn largest_peak<M: AeroDamping>(
     solvers: &[SteadySolver<M>],
     level: f64,
@@ -44,7 +42,7 @@ pub(crate) fn largest_peak<M: AeroDamping>(
         let a = p.amplitude;
         let better = match best {
             None => a > 0.0,
-            Some((j, b)) => p.outranks(&b) || (!b.outranks(&p) && i < j),
+            Some((j, b)) => a > b.amplitude || (a == b.amplitude && i < j),
         };
         if better {
             best = Some((i, p));
@@ -58,8 +56,7 @@ pub(crate) fn largest_peak<M: AeroDamping>(
 pub struct DescribingFunctionResult {
     /// The steady states at every Ur of the family.
     pub lock_in: Vec<LockIn>,
-    /// The largest peak over Ur: [`Tail::AboveRange`] when any Ur's peak lies above its
-    /// curve's data (the maximum is then not known, whatever the other curves give).
+    /// The largest peak over Ur.
     pub peak: Peak,
     /// The reduced speed at which it occurs (`None` when there is no VIV at any Ur).
     pub ur_peak: Option<f64>,
@@ -82,15 +79,7 @@ pub fn describing_function(
     let best = lock_in
         .iter()
         .filter(|l| l.peak.amplitude > 0.0)
-        .max_by(|x, y| {
-            if x.peak.outranks(&y.peak) {
-                std::cmp::Ordering::Greater
-            } else if y.peak.outranks(&x.peak) {
-                std::cmp::Ordering::Less
-            } else {
-                std::cmp::Ordering::Equal
-            }
-        });
+        .max_by(|x, y| x.peak.amplitude.total_cmp(&y.peak.amplitude));
     match best {
         Some(l) => DescribingFunctionResult {
             peak: l.peak,

@@ -97,20 +97,4 @@ impl Peak {
             _ => self,
         }
     }
-
-    /// How much an answer says about the peak, for a maximum over several (the DF model's
-    /// over Ur): a peak not known from the data ranks above any known one, since it may be
-    /// larger than all of them; unbounded growth ranks first.
-    fn rank(&self) -> u8 {
-        match self.tail {
-            Tail::Settles | Tail::BelowRange { .. } => 0,
-            Tail::AboveRange { .. } => 1,
-            Tail::Unbounded => 2,
-        }
-    }
-
-    /// Whether `self` beats `other` in a maximum over Ur (rank, then amplitude).
-    pub(crate) fn outranks(&self, other: &Peak) -> bool {
-        (self.rank(), self.amplitude) > (other.rank(), other.amplitude)
-    }
 }
