@@ -180,14 +180,27 @@ fn a_family_gives_the_df_model_beside_the_envelope() {
     for r in v["sectional"].as_array().unwrap() {
         let lock = r["lock_in"].as_array().unwrap();
         assert_eq!(lock.len(), 3);
-        // The DF peak is the maximum over Ur of the per-curve peaks.
+        // The DF peak is the maximum over Ur of the per-curve peaks, unless that one lies
+        // above its curve's data (its "peak" is then the top of the data, no answer).
         let best = lock
             .iter()
-            .filter_map(|l| l["peak"].as_f64())
-            .fold(0.0, f64::max);
-        assert_eq!(r["amax_df"].as_f64().unwrap(), best);
-        if best > 0.0 {
-            assert!(r["ur_peak"].is_number());
+            .filter(|l| l["peak"].is_number())
+            .max_by(|a, b| {
+                a["peak"]
+                    .as_f64()
+                    .unwrap()
+                    .total_cmp(&b["peak"].as_f64().unwrap())
+            })
+            .unwrap();
+        if best["tail"] == "above_range" {
+            assert!(r["amax_df"].is_null() && r["ur_peak"].is_null(), "{r}");
+            assert_eq!(r["df_tail"], "above_range");
+        } else {
+            let a = best["peak"].as_f64().unwrap();
+            assert_eq!(r["amax_df"].as_f64().unwrap(), a);
+            if a > 0.0 {
+                assert!(r["ur_peak"].is_number());
+            }
         }
     }
     assert!(v["points"]
