@@ -4,6 +4,7 @@
 //! The keys are a contract shared with other tools: add, never rename.
 
 pub mod bridge;
+mod checks;
 pub mod shapes;
 pub mod signal;
 pub mod simulate;
@@ -470,6 +471,7 @@ fn check_positive(t: &Table, col: &str, allow_zero: bool) -> Result<(), InputErr
 pub fn load_family(t: &Table) -> Result<Family, InputError> {
     check_positive(t, "ur", false)?;
     check_positive(t, "amplitude", true)?;
+    checks::plausible_amplitudes(t, "amplitude")?;
     let (a, h) = (t.column("amplitude"), t.column("h1"));
     let mut curves = Vec::new();
     for (ur, rows) in groups(t, "ur") {
@@ -518,9 +520,16 @@ fn load_steady(
     check_positive(t, "ur", false)?;
     check_positive(t, "scruton", false)?;
     check_positive(t, "amplitude", false)?;
+    checks::plausible_amplitudes(t, "amplitude")?;
     let (ur, sc, a) = (t.column("ur"), t.column("scruton"), t.column("amplitude"));
     let mut singles = Vec::new();
     for (u, rows) in groups(t, "ur") {
+        checks::falling_with_scruton(
+            t,
+            &rows,
+            &format!("steady amplitudes at Ur = {u}"),
+            warnings,
+        );
         if rows.len() < 2 {
             let i = rows[0];
             singles.push((ur[i], sc[i], a[i]));
@@ -569,6 +578,8 @@ fn load_peaks(
 ) -> Result<PeakData, InputError> {
     check_positive(t, "scruton", false)?;
     check_positive(t, "amplitude", false)?;
+    checks::plausible_amplitudes(t, "amplitude")?;
+    checks::falling_with_scruton(t, &(0..t.len()).collect::<Vec<_>>(), "peaks", warnings);
     for (col, zero_ok) in [
         ("ur_at_peak", false),
         ("frequency_hz", false),

@@ -78,8 +78,9 @@ fn record_error(t: &Table, e: IdentifyError) -> InputError {
     }
 }
 
-fn read_record(path: &Path, what: &str) -> Result<(Table, Record), InputError> {
+fn read_record(path: &Path, what: &str, depth: f64) -> Result<(Table, Record), InputError> {
     let t = read_table(path, what, &["t", "y"], &[])?;
+    super::checks::plausible_record(&t, depth)?;
     let r = Record::new(t.column("t"), t.column("y")).map_err(|e| record_error(&t, e))?;
     Ok((t, r))
 }
@@ -259,7 +260,7 @@ pub fn load_signals(
                 let k = match still_paths.iter().position(|p| *p == path) {
                     Some(k) => k,
                     None => {
-                        let (t, rec) = read_record(&path, "still-air record")?;
+                        let (t, rec) = read_record(&path, "still-air record", section.depth)?;
                         still_paths.push(path);
                         out.still_air.push(rec);
                         out.still_tables.push(t);
@@ -276,7 +277,7 @@ pub fn load_signals(
             }
         };
         let path = dir.join(s.file.get_ref());
-        let (t, record) = read_record(&path, "signal record")?;
+        let (t, record) = read_record(&path, "signal record", section.depth)?;
         out.still_air_at
             .push(src.locate(s.still_air.as_ref().map(|x| x.span()), &key("still_air")));
         out.tables.push(t);

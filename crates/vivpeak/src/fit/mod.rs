@@ -22,7 +22,9 @@ mod marra;
 #[cfg(test)]
 mod tests;
 
-pub use points::{boundary_points, peak_points, steady_family, EnvelopePoint, Source};
+pub use points::{
+    boundary_points, not_falling, peak_points, steady_family, EnvelopePoint, NotFalling, Source,
+};
 pub use uncertainty::Uncertainty;
 pub use van_der_pol::{fit_van_der_pol, VanDerPolFit};
 
@@ -91,6 +93,14 @@ impl Fit {
             Fit::OneSided => "one-sided",
         }
     }
+}
+
+/// Whether a data point's H1* `data` lies above the fit's `fit` at its amplitude by more
+/// than round-off: the fit passes below it ([`EnvelopeFit::undershoot`], and the count a
+/// warning states, are this one test).
+pub fn is_below(data: f64, fit: f64) -> bool {
+    let d = data - fit;
+    d > 1e-9 * (1.0 + d.abs())
 }
 
 /// Fits Eq. 12 to envelope points by least squares (see [`fit_envelope_with`]).
@@ -225,8 +235,8 @@ pub fn fit_envelope_with(
     let undershoot = a
         .iter()
         .zip(&h)
+        .filter(|(&x, &y)| is_below(y, envelope.h1(x)))
         .map(|(&x, &y)| (x, y - envelope.h1(x)))
-        .filter(|d| d.1 > 1e-9 * (1.0 + d.1.abs()))
         .max_by(|x, y| x.1.total_cmp(&y.1));
     let uncertainty = uncertainty(&a, &h, &envelope);
     Ok(EnvelopeFit {

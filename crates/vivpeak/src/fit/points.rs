@@ -80,6 +80,58 @@ pub fn boundary_points(family: &Family, steady: bool) -> Vec<EnvelopePoint> {
         .collect()
 }
 
+/// A measured steady or peak amplitude that fails to fall as Sc rises, and the others it
+/// conflicts with ([`not_falling`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NotFalling {
+    /// The index of the point named (the one in most conflicts).
+    pub index: usize,
+    /// The indices of the points it conflicts with: a smaller Sc with an amplitude at or below
+    /// its own, or a larger Sc with one at or above it.
+    pub against: Vec<usize>,
+}
+
+/// The points (Sc, A) that break the fall of amplitude with Sc, fewest first.
+///
+/// Measured peaks (or steady amplitudes at one Ur) are stable steady states of one curve:
+/// each is where H1* falls through the damping level Sc·B/(2πD) (Eq. 11), so a larger Sc
+/// has a smaller amplitude. Two points with Sc1 < Sc2 and A1 ≤ A2 cannot both be such
+/// states (equal Sc are two tests of one level, not a conflict). The point in most conflicts
+/// is named and its conflicts set aside, until none is left: a single typo is named alone,
+/// not with every point it contradicts. Nothing is dropped: the caller warns.
+pub fn not_falling(rows: &[(f64, f64)]) -> Vec<NotFalling> {
+    let conflict = |i: usize, j: usize| {
+        let ((si, ai), (sj, aj)) = (rows[i], rows[j]);
+        (si < sj && ai <= aj) || (sj < si && aj <= ai)
+    };
+    let mut left: Vec<bool> = vec![true; rows.len()];
+    let mut out = Vec::new();
+    loop {
+        let against = |i: usize, left: &[bool]| -> Vec<usize> {
+            (0..rows.len())
+                .filter(|&j| j != i && left[j] && conflict(i, j))
+                .collect()
+        };
+        // The first of equals, so the answer follows the file's order.
+        let worst = (0..rows.len())
+            .filter(|&i| left[i])
+            .map(|i| (i, against(i, &left)))
+            .filter(|(_, a)| !a.is_empty())
+            .fold(
+                None,
+                |best: Option<(usize, Vec<usize>)>, (i, a)| match best {
+                    Some(b) if b.1.len() >= a.len() => Some(b),
+                    _ => Some((i, a)),
+                },
+            );
+        let Some((index, against)) = worst else {
+            return out;
+        };
+        left[index] = false;
+        out.push(NotFalling { index, against });
+    }
+}
+
 pub(super) fn check_points(points: &[EnvelopePoint]) -> Result<(Vec<f64>, Vec<f64>)> {
     let a: Vec<f64> = points.iter().map(|p| p.amplitude).collect();
     let h: Vec<f64> = points.iter().map(|p| p.h1).collect();
@@ -101,4 +153,44 @@ pub(super) fn check_points(points: &[EnvelopePoint]) -> Result<(Vec<f64>, Vec<f6
         ));
     }
     Ok((a, h))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_typo_is_named_alone_and_rising_data_point_by_point() {
+        // The Marra peaks with the Sc = 21.7 peak typed ten times too large: it is above the
+        // five peaks at smaller Sc, which are consistent with each other.
+        let typo = [
+            (1.9, 0.06545),
+            (3.3, 0.06079),
+            (6.0, 0.05083),
+            (8.7, 0.04642),
+            (13.0, 0.03862),
+            (21.7, 0.2950),
+            (38.7, 0.01975),
+            (54.4, 0.01415),
+            (78.1, 0.011),
+        ];
+        assert_eq!(
+            not_falling(&typo),
+            vec![NotFalling {
+                index: 5,
+                against: vec![0, 1, 2, 3, 4]
+            }]
+        );
+        let mut right = typo;
+        right[5].1 = 0.0295;
+        assert!(not_falling(&right).is_empty());
+        // Amplitudes that rise with Sc: every pair conflicts; all but one point is named.
+        let rising = [(2.0, 0.01), (5.0, 0.02), (10.0, 0.03), (20.0, 0.04)];
+        let named = not_falling(&rising);
+        assert_eq!(named.len(), 3);
+        assert_eq!(named[0].against, vec![1, 2, 3]);
+        // Two tests at one Sc are no conflict; an equal amplitude at a larger Sc is.
+        assert!(not_falling(&[(5.0, 0.02), (5.0, 0.03), (8.0, 0.01)]).is_empty());
+        assert_eq!(not_falling(&[(5.0, 0.02), (8.0, 0.02)]).len(), 1);
+    }
 }

@@ -1,0 +1,109 @@
+//! Checks of measured amplitudes as they are read: amplitudes that cannot be A = y/D of a
+//! vortex-induced vibration (refused), and peak or steady amplitudes that do not fall as Sc
+//! rises (warned, line by line).
+
+use crate::data::Table;
+use crate::diag::InputError;
+use vivpeak::fit::not_falling;
+
+/// The largest amplitude A = y/D accepted as VIV data: a deck that moves by more than its
+/// own depth is not in vortex-induced vibration (lock-in amplitudes of decks are a few
+/// tenths of D at most).
+pub const MAX_AMPLITUDE: f64 = 1.0;
+
+/// The hint for amplitudes that are not y/D.
+const HINT: &str =
+    "amplitudes are A = y/D (dimensionless): were they given in mm instead of m, or as y instead of y/D?";
+
+/// Refuses column `col` of `t` when a value is above [`MAX_AMPLITUDE`], naming the first such
+/// line, how many there are and the largest.
+///
+/// Refused rather than warned: every answer made from such data is wrong by the same factor
+/// (mm for m gives peaks of tens of deck depths), and a warning can be silenced (`--quiet`)
+/// or lost in a log while the numbers are used; no VIV data have A above 1.
+pub fn plausible_amplitudes(t: &Table, col: &str) -> Result<(), InputError> {
+    let v = t.column(col);
+    let Some(first) = v.iter().position(|&a| a > MAX_AMPLITUDE) else {
+        return Ok(());
+    };
+    let above = v.iter().filter(|&&a| a > MAX_AMPLITUDE).count();
+    let largest = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    Err(t.error_at(
+        first,
+        col,
+        format!(
+            "A = {} is above {MAX_AMPLITUDE}, a vibration larger than the deck depth: not vortex-induced vibration data ({above} of {} rows are above {MAX_AMPLITUDE}, the largest {largest}); {HINT}",
+            v[first],
+            v.len()
+        ),
+    ))
+}
+
+/// Refuses a record (`t` with columns t,y in s and m) whose displacement swings by more
+/// than the deck depth `depth` about its mean: its amplitude A = y/D would be above
+/// [`MAX_AMPLITUDE`] (see [`plausible_amplitudes`] for why it is refused).
+pub fn plausible_record(t: &Table, depth: f64) -> Result<(), InputError> {
+    let y = t.column("y");
+    if y.is_empty() {
+        return Ok(());
+    }
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let (at, swing) = y
+        .iter()
+        .map(|v| (v - mean).abs())
+        .enumerate()
+        .fold((0, 0.0f64), |b, (i, s)| if s > b.1 { (i, s) } else { b });
+    if swing <= MAX_AMPLITUDE * depth {
+        return Ok(());
+    }
+    Err(t.error_at(
+        at,
+        "y",
+        format!(
+            "y = {} m is {swing} m from the record's mean, more than the deck depth D = {depth} m (A = y/D = {:.4}): not vortex-induced vibration data; y is the displacement in m: was it given in mm?",
+            y[at],
+            swing / depth
+        ),
+    ))
+}
+
+/// Warnings for the rows `idx` of `t` (columns `scruton`, `amplitude`) whose amplitude does
+/// not fall as Sc rises ([`not_falling`]): file, line and values of each point named and of
+/// those it conflicts with, so a typo can be found. `what` names the rows ("peaks", "steady
+/// amplitudes at Ur = 9").
+pub fn falling_with_scruton(t: &Table, idx: &[usize], what: &str, warnings: &mut Vec<String>) {
+    let (sc, a) = (t.column("scruton"), t.column("amplitude"));
+    let rows: Vec<(f64, f64)> = idx.iter().map(|&i| (sc[i], a[i])).collect();
+    let point = |k: usize| {
+        let i = idx[k];
+        format!("line {} (Sc = {}, A = {})", t.lines[i], sc[i], a[i])
+    };
+    let named = not_falling(&rows);
+    let Some(first) = named.first() else {
+        return;
+    };
+    let lines = |ks: &mut dyn Iterator<Item = usize>, n: usize| {
+        let ks: Vec<usize> = ks.collect();
+        let s: Vec<String> = ks.iter().take(n).map(|&k| point(k)).collect();
+        match ks.len().saturating_sub(n) {
+            0 => s.join(", "),
+            more => format!("{} and {more} more", s.join(", ")),
+        }
+    };
+    let which = if named.len() == 1 {
+        point(first.index)
+    } else {
+        format!(
+            "{} of {} points, {}",
+            named.len(),
+            rows.len(),
+            lines(&mut named.iter().map(|n| n.index), 4)
+        )
+    };
+    warnings.push(format!(
+        "{}: the {what} do not fall as Sc rises at {which}: {} conflicts with {} (a smaller Sc with an amplitude at or below its own, or a larger Sc with one at or above it); measured amplitudes are stable steady states of one curve and must fall as Sc rises: check these rows for a typo or a unit (the points are kept in the fit)",
+        t.path.display(),
+        if named.len() == 1 { "it".to_string() } else { format!("line {}", t.lines[idx[first.index]]) },
+        lines(&mut first.against.iter().copied(), 3)
+    ));
+}
