@@ -144,21 +144,7 @@ pub fn summarize(
     }
     if let Some(f) = f {
         if let Some((a, dh)) = f.undershoot {
-            // In amplitude terms: how much lower than the data the fit predicts (the number a
-            // designer feels), at the worst point.
-            let (below, worst) = f
-                .predicted
-                .iter()
-                .zip(points)
-                .filter(|(p, q)| **p < q.amplitude)
-                .fold((0usize, 0.0f64), |(n, w), (p, q)| {
-                    (n + 1, w.max((q.amplitude - p) / q.amplitude))
-                });
-            warnings.push(format!(
-                "the Eq. 12 fit passes below {below} of its {} points (at most ΔH1* = {dh:.4}, at A = {a:.5}); its predicted amplitude is up to {:.1} % below the data there, so the envelope model is not conservative at those points",
-                points.len(),
-                100.0 * worst
-            ));
+            warnings.push(undershoot_warning(f, points, e, (a, dh)));
         }
     }
     // Eq. 12 describes an envelope that falls with amplitude; a fitted extremum inside the
@@ -233,6 +219,46 @@ pub fn summarize(
     }
 }
 
+/// The warning of a fit that passes below some of its points `(a, dh)` the worst: how many
+/// (the same test as [`EnvelopeFit::undershoot`]), and how much lower than the data its
+/// predicted amplitude is at those of them where it is lower (the number a designer feels).
+fn undershoot_warning(
+    f: &EnvelopeFit,
+    points: &[EnvelopePoint],
+    e: &crate::aero::Envelope,
+    (a, dh): (f64, f64),
+) -> String {
+    let under: Vec<usize> = (0..points.len())
+        .filter(|&i| crate::fit::is_below(points[i].h1, e.h1(points[i].amplitude)))
+        .collect();
+    // A predicted amplitude that is unbounded or above the data is not below it.
+    let (lower, worst) = under
+        .iter()
+        .filter_map(|&i| {
+            let (p, q) = (f.predicted.get(i)?, points[i].amplitude);
+            (p.is_finite() && *p < q).then_some((q - p) / q)
+        })
+        .fold((0usize, 0.0f64), |(n, w), d| (n + 1, w.max(d)));
+    let amplitude = if lower == 0 {
+        "its predicted amplitude is not below the data at any of them (it is unbounded or above them there)".to_string()
+    } else {
+        let at = if lower == under.len() {
+            "there".to_string()
+        } else {
+            format!("at {lower} of them")
+        };
+        format!(
+            "its predicted amplitude is up to {:.1} % below the data {at}, so the envelope model is not conservative at those points",
+            100.0 * worst
+        )
+    };
+    format!(
+        "the Eq. 12 fit passes below {} of its {} points (at most ΔH1* = {dh:.4}, at A = {a:.5}); {amplitude}",
+        under.len(),
+        points.len()
+    )
+}
+
 impl Models {
     /// The summary of the envelope model, with its warnings (`None` without an envelope).
     pub fn envelope_summary(&self, warnings: &mut Vec<String>) -> Option<EnvelopeSummary> {
@@ -244,7 +270,12 @@ impl Models {
     /// The summary of the van der Pol model, with its warnings (`None` without one).
     pub fn vdp_summary(&self, warnings: &mut Vec<String>) -> Option<VdpSummary> {
         let (v, rms) = self.vdp.as_ref()?;
-        if v.h0 > 0.0 && v.epsilon <= 0.0 {
+        if v.h0 > 0.0 && v.epsilon == 0.0 && rms.is_some() {
+            warnings.push(format!(
+                "the van der Pol fit has no amplitude-limiting term: its A² coefficient is zero within the fit's round-off (the data's H1* does not change with A), so ε = 0 and below its damping level h0 = {:.4} the model has no limit cycle: its amplitudes there are null (unbounded growth)",
+                v.h0
+            ));
+        } else if v.h0 > 0.0 && v.epsilon <= 0.0 {
             warnings.push(format!(
                 "the van der Pol model has ε = {:.4} ≤ 0: it has no limit cycle below its damping level h0 = {:.4}",
                 v.epsilon, v.h0
