@@ -31,7 +31,8 @@ impl VanDerPol {
                 "the van der Pol polynomial H1* = c0 + c2 A² has c0 = {c0}, c2 = {c2}: with c0 = 0 (no self-excitation at small amplitude) ε = −4c2/c0 is undefined"
             )));
         }
-        Self::new(c0, -4.0 * c2 / c0)
+        // + 0.0: a c2 of 0 gives ε = 0, not −0.
+        Self::new(c0, -4.0 * c2 / c0 + 0.0)
     }
 
     /// Steady amplitude of a rigid section at damping level `h` (Eq. 11):
