@@ -65,7 +65,7 @@ pub fn data_reach(report: &Report) -> Option<String> {
         Some([lo, hi]) => {
             let reach = match report.verdict.base().scruton_within_data {
                 Some(w) => format!(", Sc = {} to {} by Eq. 11", sig(w[0], 3), sig(w[1], 3)),
-                None => String::new(),
+                None => "; no Scruton number has its peak within them (Eq. 11)".to_string(),
             };
             format!(
                 "its data span A = {} to {}{reach}; outside them the envelope is extrapolated (answers flagged {MARK}): H1*max(0) = {} lies beyond the data, not a finding",

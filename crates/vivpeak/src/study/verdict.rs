@@ -64,7 +64,7 @@ pub struct SectionalVerdict {
     pub scruton_assessed: Option<[f64; 2]>,
     /// The smallest and largest Sc assessed at which the envelope model has VIV.
     pub scruton_with_viv: Option<[f64; 2]>,
-    /// The largest envelope peak A of the sweep.
+    /// The largest envelope peak A of the sweep (null when a row grows without bound).
     pub amax_largest: Option<f64>,
 }
 
@@ -164,15 +164,35 @@ pub fn percent_at_least(x: f64) -> String {
     format!("{up:.decimals$} %")
 }
 
-/// The Sc range whose envelope peaks lie within the data's amplitudes (Eq. 11:
-/// Sc = 2πD/B · H1*max(A) at A = hi and A = lo), or `None` without an envelope with a data
-/// range. The lower end is 0 where H1*max(hi) ≤ 0.
+/// The Sc range whose envelope peaks lie within the data's amplitudes [lo, hi] (Eq. 11,
+/// Sc = 2πD/B · level), or `None` without an envelope with a data range, or when no Sc has
+/// its peak there.
+///
+/// The peak at a level h (the largest stable root, or unbounded growth) lies within the data
+/// exactly when H1*max < h everywhere above hi (no root above, no unbounded tail) and
+/// H1*max ≥ h somewhere from lo up: h in (sup H1*max over [hi, ∞), sup over [lo, ∞)]. For an
+/// envelope that falls over and beyond the data that is [H1*max(hi), H1*max(lo)]; taking
+/// those two values alone made an envelope that turns and rises (a limit P0 above its data)
+/// "cover" levels at which it predicts unbounded growth. The lower end is 0 where the level
+/// is ≤ 0.
 pub fn scruton_within_data(models: &Models, section: &Section) -> Option<[f64; 2]> {
     let e = models.envelope_model()?;
     let (lo, hi) = e.data_range()?;
+    let breaks = e.monotone_breaks();
+    // H1*max is monotone between the breaks (and beyond the last): its supremum from x on is
+    // at x, at a break, or in the limit (P0 for Eq. 12; the boundary ends at its data).
+    let sup_from = |x: f64| {
+        let limit = e.eq12().map_or(f64::NEG_INFINITY, |q| q.p0());
+        breaks
+            .iter()
+            .filter(|&&b| b > x)
+            .map(|&b| e.h1(b))
+            .fold(e.h1(x).max(limit), f64::max)
+    };
+    let (above, top) = (sup_from(hi), sup_from(lo));
     let to_sc = |h: f64| (2.0 * PI * section.depth / section.width * h).max(0.0);
-    let (a, b) = (to_sc(e.h1(hi)), to_sc(e.h1(lo)));
-    (a.is_finite() && b.is_finite()).then(|| [a.min(b), a.max(b)])
+    let (a, b) = (to_sc(above), to_sc(top));
+    (top > above && a.is_finite() && b.is_finite()).then_some([a, b])
 }
 
 impl SectionalVerdict {
@@ -188,7 +208,9 @@ impl SectionalVerdict {
             unbounded_rows: counts.unbounded,
             scruton_assessed: assessed,
             scruton_with_viv: counts.viv_scruton,
-            amax_largest: counts.amax_largest,
+            // With a row of unbounded growth the largest peak is not a number (the largest
+            // finite one may be a 0 of no VIV).
+            amax_largest: counts.amax_largest.filter(|_| counts.unbounded == 0),
         }
     }
 }
@@ -509,10 +531,13 @@ fn sectional_words(
         }
     };
     let assessed = s.scruton_assessed.map(range).unwrap_or_default();
-    let largest = s
-        .amax_largest
-        .map(|a| format!(", largest peak A = {}", sig(a, 3)))
-        .unwrap_or_default();
+    let largest = match s.unbounded_rows {
+        0 => s
+            .amax_largest
+            .map(|a| format!(", largest peak A = {}", sig(a, 3)))
+            .unwrap_or_default(),
+        k => format!(", the peak unbounded at {k} of them (growth without limit: no largest peak)"),
+    };
     out.push(match s.scruton_with_viv {
         Some(v) if Some(v) == s.scruton_assessed => format!(
             "rigid section: VIV at every one of the {} Scruton numbers assessed ({assessed}){largest}",
@@ -528,6 +553,11 @@ fn sectional_words(
             s.rows
         ),
     });
+    if let (None, Some(d)) = (within, data) {
+        out.push(format!(
+            "the envelope's data ({d}) cover no Scruton number: no envelope peak lies within them (the envelope does not fall through their range of H1*: it grows without bound, or gives no VIV), so none of its answers is known from the data"
+        ));
+    }
     if let (Some(w), Some(d)) = (within, data) {
         let below = if w[0] > 0.0 {
             format!(
@@ -567,8 +597,13 @@ fn sectional_words(
     });
     if s.unbounded_rows > 0 {
         out.push(format!(
-            "{} sectional rows predict unbounded growth (below the envelope's limit P0·2πD/B)",
-            s.unbounded_rows
+            "{} sectional {} unbounded growth (below the envelope's limit P0·2πD/B)",
+            s.unbounded_rows,
+            if s.unbounded_rows == 1 {
+                "row predicts"
+            } else {
+                "rows predict"
+            }
         ));
     }
     out
