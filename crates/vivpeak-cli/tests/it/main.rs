@@ -6,6 +6,7 @@ mod beyond_data;
 mod bridge;
 mod cli;
 mod files;
+mod fit_checks;
 mod identify;
 mod report;
 mod simulate;
