@@ -80,6 +80,9 @@ pub fn boundary_points(family: &Family, steady: bool) -> Vec<EnvelopePoint> {
         .collect()
 }
 
+/// The most points [`not_falling`] checks.
+pub const MAX_NOT_FALLING: usize = 1000;
+
 /// A measured steady or peak amplitude that fails to fall as Sc rises, and the others it
 /// conflicts with ([`not_falling`]).
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -99,35 +102,41 @@ pub struct NotFalling {
 /// states (equal Sc are two tests of one level, not a conflict). The point in most conflicts
 /// is named and its conflicts set aside, until none is left: a single typo is named alone,
 /// not with every point it contradicts. Nothing is dropped: the caller warns.
+///
+/// Sets of more than [`MAX_NOT_FALLING`] points are not checked (empty answer): they are
+/// dense scans, whose neighbours conflict within their noise, not a table with typos; and
+/// the check costs n² in time and memory.
 pub fn not_falling(rows: &[(f64, f64)]) -> Vec<NotFalling> {
+    let n = rows.len();
+    if n > MAX_NOT_FALLING {
+        return Vec::new();
+    }
     let conflict = |i: usize, j: usize| {
         let ((si, ai), (sj, aj)) = (rows[i], rows[j]);
         (si < sj && ai <= aj) || (sj < si && aj <= ai)
     };
-    let mut left: Vec<bool> = vec![true; rows.len()];
+    let pairs: Vec<Vec<usize>> = (0..n)
+        .map(|i| (0..n).filter(|&j| j != i && conflict(i, j)).collect())
+        .collect();
+    let mut count: Vec<usize> = pairs.iter().map(Vec::len).collect();
+    let mut left = vec![true; n];
     let mut out = Vec::new();
     loop {
-        let against = |i: usize, left: &[bool]| -> Vec<usize> {
-            (0..rows.len())
-                .filter(|&j| j != i && left[j] && conflict(i, j))
-                .collect()
-        };
         // The first of equals, so the answer follows the file's order.
-        let worst = (0..rows.len())
-            .filter(|&i| left[i])
-            .map(|i| (i, against(i, &left)))
-            .filter(|(_, a)| !a.is_empty())
-            .fold(
-                None,
-                |best: Option<(usize, Vec<usize>)>, (i, a)| match best {
-                    Some(b) if b.1.len() >= a.len() => Some(b),
-                    _ => Some((i, a)),
-                },
-            );
-        let Some((index, against)) = worst else {
+        let mut worst: Option<usize> = None;
+        for i in (0..n).filter(|&i| left[i] && count[i] > 0) {
+            if worst.is_none_or(|w| count[i] > count[w]) {
+                worst = Some(i);
+            }
+        }
+        let Some(index) = worst else {
             return out;
         };
         left[index] = false;
+        let against: Vec<usize> = pairs[index].iter().copied().filter(|&j| left[j]).collect();
+        for &j in &against {
+            count[j] -= 1;
+        }
         out.push(NotFalling { index, against });
     }
 }
