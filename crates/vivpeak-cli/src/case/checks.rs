@@ -90,6 +90,17 @@ pub fn falling_with_scruton(t: &Table, idx: &[usize], what: &str, warnings: &mut
             more => format!("{} and {more} more", s.join(", ")),
         }
     };
+    // Many points: a dense scan whose neighbours cross within their scatter, not a typo;
+    // naming lines would not help (a 1 000-point scan with 5 % noise has 776 of them).
+    if rows.len() > 20 && 10 * named.len() > rows.len() {
+        warnings.push(format!(
+            "{}: the {what} scatter: {} of {} points do not fall as Sc rises against the others (noise of a dense scan, or columns swapped?); the fit runs through their middle, so its peaks are the data's mean, not their upper edge",
+            t.path.display(),
+            named.len(),
+            rows.len()
+        ));
+        return;
+    }
     let which = if named.len() == 1 {
         point(first.index)
     } else {

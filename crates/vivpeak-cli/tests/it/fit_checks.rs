@@ -256,3 +256,30 @@ fn a_flat_family_has_no_van_der_pol_amplitude_and_no_largest_peak() {
     );
     assert!(verdict["scruton_within_data"].is_null());
 }
+
+/// A dense scan whose points scatter about a falling curve (200 peaks, ±5 % noise by a
+/// fixed pseudo-random sequence) is said to scatter, in one warning, not named line by line
+/// as if every crossing pair held a typo.
+#[test]
+fn a_scattered_dense_scan_is_said_to_scatter_not_named_line_by_line() {
+    let mut csv = String::from("scruton,amplitude\n");
+    let mut state = 12345u64;
+    for i in 0..200 {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let noise = ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1;
+        let sc = 2.0 + 70.0 * i as f64 / 199.0;
+        csv.push_str(&format!(
+            "{sc},{}\n",
+            0.07 * (-sc / 30.0).exp() * (1.0 + noise)
+        ));
+    }
+    let d = Dir::new();
+    d.write("case.toml", CASE).write("peaks.csv", &csv);
+    let (_, err) = json(&d);
+    let lines: Vec<&str> = err.lines().filter(|l| l.contains("Sc rises")).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(lines[0].contains("peaks.csv: the peaks scatter: "), "{err}");
+    assert!(!lines[0].contains("line "), "{err}");
+}
