@@ -194,9 +194,9 @@ impl PyFamily {
     /// The describing-function (DF) model of the rigid section: at each Scruton number
     /// Sc = 4π m ξ0/(ρ B D) (B, D in m), the steady amplitudes of every curve at the damping
     /// level Sc·B/(2πD) (Eq. 11), and the largest stable one over Ur: the DF peak A = y/D
-    /// (0 without VIV at any Ur; where it lies above a curve's data, the top of the data, a
-    /// lower bound). With `return_ur=True`, also the Ur of the peak as a masked array (masked
-    /// where there is no VIV).
+    /// (0 without VIV at any Ur; `inf` where it lies above its curve's data: not known, the
+    /// command line's null). With `return_ur=True`, also the Ur of the peak as a masked array
+    /// (masked where there is no VIV or the peak is not known).
     #[pyo3(signature = (scruton, width, depth, return_ur=false))]
     fn peak_amplitude(
         &self,
@@ -210,9 +210,15 @@ impl PyFamily {
         let sc = Floats::new(scruton, "scruton")?.positive("scruton", "Scruton numbers")?;
         let solvers = self.solvers()?;
         let values = sc.values();
+        // A peak above its curve's data is not known (the command line's null with df_tail
+        // "above_range"): inf, as unbounded growth, never the top of the data, which is
+        // only a lower bound.
         let one = |s: f64| {
             let d = describing_function(solvers, section.damping_level(s));
-            (d.peak.amplitude, d.ur_peak)
+            match d.peak.settled() {
+                Some(a) => (a, d.ur_peak),
+                None => (f64::INFINITY, None),
+            }
         };
         let rows: Vec<(f64, Option<f64>)> = py.detach(|| {
             if values.len() < SERIAL / 16 {

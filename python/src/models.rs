@@ -83,12 +83,20 @@ fn sweep<M: AeroDamping + Sync>(
     solver: &SteadySolver<M>,
     section: &Section,
     scruton: &[f64],
+    below: Option<f64>,
 ) -> (Vec<f64>, Vec<bool>) {
     let mut a = vec![0.0; scruton.len()];
     let mut x = vec![false; scruton.len()];
     let run = |a: &mut [f64], x: &mut [bool], sc: &[f64], cursor: &mut Cursor| {
         for ((a, x), &sc) in a.iter_mut().zip(x.iter_mut()).zip(sc) {
             let (_, p) = solver.solve_near(section.damping_level(sc), cursor);
+            // A model not known below its data (the measured boundary): "no VIV" there is
+            // "below the data's smallest amplitude", given as that amplitude (an upper bound,
+            // flagged), as the command line's null with tail "below_range".
+            let p = match below {
+                Some(lo) => p.below_data(Some(lo)),
+                None => p,
+            };
             *a = amplitude(&p);
             *x = p.extrapolated;
         }
@@ -199,7 +207,11 @@ impl PyEnvelope {
         let section = convert::section(width, depth)?;
         let sc = scruton.values();
         let solver = self.solver()?;
-        let (a, x) = py.detach(|| sweep(solver, &section, sc));
+        let below = match &self.model {
+            EnvelopeModel::Boundary(_) => self.model.data_range().map(|r| r.0),
+            EnvelopeModel::Eq12(_) => None,
+        };
+        let (a, x) = py.detach(|| sweep(solver, &section, sc, below));
         no_nan(&a, "a peak amplitude")?;
         Ok((a, x))
     }
@@ -345,7 +357,9 @@ impl PyEnvelope {
     /// Sc = 4π m ξ0/(ρ B D) of `scruton` (any shape; a float for a float), for a section of
     /// width B and depth D in m: the largest stable root of H1*max(A) = Sc·B/(2πD) (Eq. 11).
     /// NaN-free: 0 where there is no VIV, `inf` where the envelope predicts unbounded growth
-    /// (Sc below P0·2πD/B). With `return_extrapolated=True`, also a boolean array: the answer
+    /// (Sc below P0·2πD/B); for the measured boundary (`fit="none"`), which is not known
+    /// below its data, the data's smallest amplitude where the peak lies below it (an upper
+    /// bound, flagged as extrapolated; the command line's null with tail "below_range"). With `return_extrapolated=True`, also a boolean array: the answer
     /// lies outside the data's amplitude range. Long sweeps run on every core, without the
     /// GIL.
     #[pyo3(signature = (scruton, width, depth, return_extrapolated=false))]

@@ -71,7 +71,14 @@ def test_other_fits_are_the_command_line_fits(cli, write_case, terms, fit):
     want = cli("run", case, "--json")
     env = marra_envelope(terms, fit)
     assert env.summary == want["envelope"]
-    assert inf_to_none(env.peak_amplitude(sc, B, D)) == [r["amax"] for r in want["sectional"]]
+    # Below the measured boundary's data the command line says null ("below_range"); the
+    # module gives the data's smallest amplitude, an upper bound, flagged as extrapolated.
+    lo = want["envelope"]["amplitude_range"][0]
+    a, x = env.peak_amplitude(sc, B, D, return_extrapolated=True)
+    rows = want["sectional"]
+    assert inf_to_none(a) == [lo if r["tail"] == "below_range" else r["amax"] for r in rows]
+    assert all(bool(x[i]) for i, r in enumerate(rows) if r["tail"] == "below_range")
+    assert (fit == "none") == any(r["tail"] == "below_range" for r in rows)
 
 
 def test_a_given_envelope_is_the_case_envelope(cli, write_case):

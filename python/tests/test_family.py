@@ -67,7 +67,9 @@ def test_the_df_peak_over_ur_is_the_command_line_one(family_json):
     fam = vivpeak.Family.from_csv(FAMILY)
     rows = family_json["sectional"]
     a, ur = fam.peak_amplitude(SC, 0.3, 0.075, return_ur=True)
-    assert a.tolist() == [r["amax_df"] for r in rows]
+    # A DF peak above its curve's data is not known: inf here, null on the command line.
+    assert inf_to_none(a) == [r["amax_df"] for r in rows]
+    assert any(r["df_tail"] == "above_range" for r in rows)
     assert masked_to_list(ur) == [r["ur_peak"] for r in rows]
     assert np.ma.is_masked(ur)  # no VIV at Sc = 200
     assert fam.peak_amplitude(SC, 0.3, 0.075).tolist() == a.tolist()

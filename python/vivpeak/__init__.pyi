@@ -75,7 +75,8 @@ class Envelope:
         self, scruton: ArrayLike, width: float, depth: float, return_extrapolated: Literal[True]
     ) -> Tuple[Floats, Bools]:
         """Peak A = y/D of the rigid section at each Sc (Eq. 10a) for a section B x D (m):
-        0 without VIV, inf for unbounded growth; optionally the extrapolation flags."""
+        0 without VIV, inf for unbounded growth (fit="none": the data's smallest amplitude
+        where the peak lies below it, flagged); optionally the extrapolation flags."""
     def extrapolated(self, scruton: ArrayLike, width: float, depth: float) -> Bools:
         """Whether each peak lies outside the data's amplitude range."""
 
@@ -122,7 +123,8 @@ class Family:
     def peak_amplitude(
         self, scruton: ArrayLike, width: float, depth: float, return_ur: Literal[True]
     ) -> Tuple[Floats, Masked]:
-        """The DF peak over Ur at each Sc (0 without VIV); optionally its Ur (masked where none)."""
+        """The DF peak over Ur at each Sc (0 without VIV, inf where it lies above its curve's
+        data: not known); optionally its Ur (masked where none)."""
 
 def fit_envelope(
     amplitude: ArrayLike,
