@@ -139,6 +139,20 @@ impl<'py> Floats<'py> {
         Ok(self)
     }
 
+    /// Refuses measured amplitudes A = y/D that are not in [0, 1]: above 1 the swing would
+    /// exceed the deck's depth, no VIV data do that, and every answer would be wrong by the
+    /// same factor (the command line refuses such files the same way).
+    pub fn amplitudes(self, name: &str) -> PyResult<Self> {
+        let s = self.non_negative(name)?;
+        if let Some(i) = s.values().iter().position(|&v| v > 1.0) {
+            return Err(value_error(format!(
+                "{name}[{i}]: A = {} is above 1; amplitudes are A = y/D, the vibration over the deck depth (were they given in mm instead of m, or as y instead of y/D?)",
+                s.values()[i]
+            )));
+        }
+        Ok(s)
+    }
+
     /// Number of values.
     pub fn len(&self) -> usize {
         self.values().len()

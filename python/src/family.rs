@@ -45,7 +45,7 @@ impl PyFamily {
     /// Family.from_arrays(ur, amplitude, h1) -> Family
     ///
     /// The curves of three equally long arrays, one row per point: the rows of one Ur
-    /// (reduced speed U/(f0 D), > 0) form one curve, its amplitudes A = y/D (≥ 0) strictly
+    /// (reduced speed U/(f0 D), > 0) form one curve, its amplitudes A = y/D (0 ≤ A ≤ 1: above 1 is refused, a unit mistake) strictly
     /// increasing, at least two points; h1 is the D-based H1* there. The checks and their
     /// messages are those of the command line's family file, rows named by index.
     #[staticmethod]
@@ -69,7 +69,7 @@ impl PyFamily {
             return Err(value_error("ur, amplitude and h1: no rows"));
         }
         let ur = ur.positive("ur", "Ur values")?;
-        let a = a.non_negative("amplitude")?;
+        let a = a.amplitudes("amplitude")?;
         let (u, a, h) = (ur.values(), a.values(), h.values());
         let mut curves = Vec::new();
         for (urk, rows) in vivpeak::aero::group_by_value(u) {

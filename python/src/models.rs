@@ -428,7 +428,7 @@ impl PyEnvelope {
 
 /// The points (A, H1*) of the arguments `amplitude` and `h1`, checked.
 pub fn points(amplitude: &Bound<'_, PyAny>, h1: &Bound<'_, PyAny>) -> PyResult<Vec<EnvelopePoint>> {
-    let a = Floats::vector(amplitude, "amplitude")?.non_negative("amplitude")?;
+    let a = Floats::vector(amplitude, "amplitude")?.amplitudes("amplitude")?;
     let h = Floats::vector(h1, "h1")?.finite("h1")?;
     if a.len() != h.len() {
         return Err(value_error(format!(

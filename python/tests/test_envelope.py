@@ -146,6 +146,8 @@ def test_nan_and_inf_inputs_are_refused():
         vivpeak.fit_envelope([0.01, 0.02, 0.03], [3.0, 2.0, np.nan])
     with pytest.raises(ValueError, match=r"amplitude\[0\]: NaN must be zero or positive"):
         vivpeak.fit_envelope([np.nan, 0.02, 0.03], [3.0, 2.0, 1.0])
+    with pytest.raises(ValueError, match=r"amplitude\[0\]: A = 10 is above 1; .* in mm"):
+        vivpeak.fit_envelope([10.0, 20.0, 30.0], [3.0, 2.0, 1.0])
     with pytest.raises(ValueError, match=r"a\[0\]: inf must be zero or positive"):
         env.h1([np.inf])
     with pytest.raises(ValueError, match="p0: must be a finite number, got NaN"):

@@ -92,6 +92,9 @@ def test_family_errors_are_the_command_line_messages(cli, write_case, tmp_path):
         vivpeak.Family.from_arrays([8, 9, 9], [0.01, 0.01, 0.02], [5, 4, 3])
     with pytest.raises(ValueError, match=r"h1\[1\]: must be a finite number, got NaN"):
         vivpeak.Family.from_arrays([8, 8], [0.01, 0.02], [5, np.nan])
+    # Amplitudes in mm (A = y/D above 1) are refused, as the command line refuses such files.
+    with pytest.raises(ValueError, match=r"amplitude\[0\]: A = 11 is above 1; .* in mm"):
+        vivpeak.Family.from_arrays([8, 8], [11, 20], [5, 4])
     with pytest.raises(ValueError, match=r"ur\[0\]: Ur values must be positive, got -8"):
         vivpeak.Family.from_arrays([-8, -8], [0.01, 0.02], [5, 4])
     with pytest.raises(ValueError, match="no such file"):
