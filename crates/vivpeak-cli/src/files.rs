@@ -47,9 +47,16 @@ fn remove_any(p: &Path) {
 
 /// Installs the handler of SIGINT, SIGTERM and SIGHUP: it removes every temporary file and
 /// folder still registered, then ends the process as the signal would have (so the exit
-/// status still says which signal it was). Called once by `main`; harmless if it fails (the
-/// signals then end the process as before, leaving the temporaries).
+/// status still says which signal it was). Installed once, before the first temporary is
+/// named (a run that writes only to standard output makes none, and starts no thread for
+/// it); harmless if it fails (the signals then end the process as before, leaving the
+/// temporaries).
 pub fn install_cleanup() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(install);
+}
+
+fn install() {
     #[cfg(unix)]
     {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
@@ -74,6 +81,8 @@ pub fn install_cleanup() {
 
 /// A unique hidden name beside `target`: `.NAME.PID-N.SUFFIX`.
 fn sibling(target: &Path, suffix: &str) -> PathBuf {
+    // Before anything exists to clean up.
+    install_cleanup();
     let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
@@ -453,6 +462,7 @@ impl Drop for StagedDir {
 
 /// `.NAME.SUFFIX` beside `target` (the same for every process: the lock).
 fn sibling_fixed(target: &Path, suffix: &str) -> PathBuf {
+    install_cleanup();
     let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -207,8 +207,6 @@ fn stdout_error(e: std::io::Error) -> anyhow::Error {
 
 fn main() -> ExitCode {
     threads_from_env();
-    // Temporary files and report folders are removed if the run is interrupted.
-    vivpeak_cli::files::install_cleanup();
     let cli = parse_cli();
     match execute(cli) {
         Ok(()) => ExitCode::SUCCESS,
