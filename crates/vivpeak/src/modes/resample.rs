@@ -70,21 +70,31 @@ fn natural_second_derivatives(x: &[f64], y: &[f64]) -> Vec<f64> {
     m
 }
 
-/// The shape (x, φ) resampled on `k` equal sub-intervals of each of its intervals (its own
+/// The equal sub-intervals each interval of a shape of `phi` is split into when it is
+/// resampled; `None` when it is fine enough already (no step in φ above [`COARSE_STEP`]).
+fn subdivisions(phi: &[f64]) -> Option<usize> {
+    let step = largest_step(phi);
+    if step.is_nan() || step <= COARSE_STEP || phi.len() < 3 {
+        return None;
+    }
+    let k = ((step / FINE_STEP).ceil() as usize)
+        .min((MAX_POINTS - 1) / (phi.len() - 1))
+        .max(1);
+    (k > 1).then_some(k)
+}
+
+/// The number of points of the shape of `phi` resampled (see [`resampled`]), without
+/// resampling it; `None` when it is not resampled.
+pub fn resampled_len(phi: &[f64]) -> Option<usize> {
+    subdivisions(phi).map(|k| (phi.len() - 1) * k + 1)
+}
+
+/// The shape (x, φ) resampled on equal sub-intervals of each of its intervals (its own
 /// points kept), φ from the natural cubic spline through the points; `None` when the
 /// shape is fine enough already (no step in φ above [`COARSE_STEP`]).
 pub fn resampled(x: &[f64], phi: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
-    let step = largest_step(phi);
-    if step.is_nan() || step <= COARSE_STEP || x.len() < 3 {
-        return None;
-    }
+    let k = subdivisions(phi)?;
     let intervals = x.len() - 1;
-    let k = ((step / FINE_STEP).ceil() as usize)
-        .min((MAX_POINTS - 1) / intervals)
-        .max(1);
-    if k == 1 {
-        return None;
-    }
     let m = natural_second_derivatives(x, phi);
     let mut xs = Vec::with_capacity(intervals * k + 1);
     let mut ys = Vec::with_capacity(intervals * k + 1);
@@ -123,6 +133,7 @@ mod tests {
         let len = x[10];
         let phi: Vec<f64> = x.iter().map(|&v| (PI * v / len).sin()).collect();
         let (xs, ys) = resampled(&x, &phi).expect("coarse");
+        assert_eq!(resampled_len(&phi), Some(xs.len()));
         // Steps of the chord's size: the spline is a little steeper than its chord in places.
         assert!(
             largest_step(&ys) <= FINE_STEP * 1.1,
@@ -157,5 +168,6 @@ mod tests {
         let x: Vec<f64> = (0..201).map(|i| i as f64).collect();
         let phi: Vec<f64> = x.iter().map(|&v| (PI * v / 200.0).sin()).collect();
         assert!(resampled(&x, &phi).is_none());
+        assert!(resampled_len(&phi).is_none());
     }
 }

@@ -664,15 +664,13 @@ fn bridge_mode(
     // A coarse shape's span averages are summed on its spline (`ModeShape::resampled`):
     // the answer then rests on that interpolation between the given points.
     let step = crate::modes::resample::largest_step(mode.shape.phi());
-    if let Some(fine) = mode
-        .shape
-        .resampled()
+    if let Some(points) = crate::modes::resample::resampled_len(mode.shape.phi())
         .filter(|_| step > crate::modes::resample::WARN_STEP)
     {
         warnings.push(format!(
             "{}: the mode shape's points are far apart (φ changes by up to {step:.3} between neighbours, max |φ| = 1): H̄ is summed on the natural cubic spline through them, at {} points; give the FE program's shape at more points (|Δφ| ≤ {}) to rest on its own values",
             mode.name,
-            fine.x().len(),
+            points,
             crate::modes::resample::WARN_STEP
         ));
     }
