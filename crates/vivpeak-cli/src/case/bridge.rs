@@ -191,38 +191,45 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
     })
 }
 
-/// Refuses two modes of the same name: the name heads a mode's table and keys its rows in
-/// the verdict, so two modes of one name were merged into one (the second's rows under the
-/// first's frequency and allowable amplitude, and its required damping lost).
+/// A blank mode name (refused as each mode is read, and by [`distinct_names`] after).
+const BLANK_NAME: &str =
+    "is empty; give each mode a name of its own (or leave the key out for \"mode N\")";
+
+/// Refuses two modes of the same name ([`vivpeak::study::bridge::name_problem`], at the
+/// lines of the case): the name heads a mode's table and keys its rows in the verdict, so
+/// two modes of one name were merged into one (the second's rows under the first's
+/// frequency and allowable amplitude, and its required damping lost).
 fn distinct_names(
     src: &Source,
     raw: &[Spanned<RawMode>],
     modes: &[BridgeMode],
 ) -> Result<(), InputError> {
-    for (j, m) in modes.iter().enumerate() {
-        if let Some(i) = modes[..j].iter().position(|p| p.name == m.name) {
-            // The name's own line, or the entry's when the name is the default one.
-            let at = |k: usize| {
-                let r = &raw[k];
-                r.get_ref()
-                    .name
-                    .as_ref()
-                    .map_or_else(|| r.span(), |n| n.span())
-            };
-            let span = at(j);
-            let first = src.line_of(at(i).start);
-            return Err(src.error(
-                Some(span),
+    // The name's own line, or the entry's when the name is the default one.
+    let at = |k: usize| {
+        let r = &raw[k];
+        r.get_ref()
+            .name
+            .as_ref()
+            .map_or_else(|| r.span(), |n| n.span())
+    };
+    match vivpeak::study::bridge::name_problem(modes) {
+        None => Ok(()),
+        Some(vivpeak::study::bridge::NameProblem::Blank(j)) => {
+            Err(src.error(Some(at(j)), "[[bridge.mode]] name", BLANK_NAME))
+        }
+        Some(vivpeak::study::bridge::NameProblem::Repeated { first, second }) => {
+            let line = src.line_of(at(first).start);
+            Err(src.error(
+                Some(at(second)),
                 "[[bridge.mode]] name",
                 format!(
-                    "\"{}\" is also the name of mode {} (line {first}); give each mode a name of its own",
-                    m.name,
-                    i + 1
+                    "\"{}\" is also the name of mode {} (line {line}); give each mode a name of its own",
+                    modes[second].name,
+                    first + 1
                 ),
-            ));
+            ))
         }
     }
-    Ok(())
 }
 
 /// Refuses a mode whose numbers, each positive and finite, overflow in what is computed from
@@ -344,17 +351,14 @@ fn load_mode(
 ) -> Result<BridgeMode, InputError> {
     let span = Some(m.span());
     let m = m.get_ref();
-    let name =
-        match &m.name {
-            // The name heads the mode's table and keys its rows in the verdict.
-            Some(n) if n.get_ref().trim().is_empty() => return Err(src.error(
-                Some(n.span()),
-                "[[bridge.mode]] name",
-                "is empty; give each mode a name of its own (or leave the key out for \"mode N\")",
-            )),
-            Some(n) => n.get_ref().clone(),
-            None => format!("mode {}", i + 1),
-        };
+    let name = match &m.name {
+        // The name heads the mode's table and keys its rows in the verdict.
+        Some(n) if n.get_ref().trim().is_empty() => {
+            return Err(src.error(Some(n.span()), "[[bridge.mode]] name", BLANK_NAME))
+        }
+        Some(n) => n.get_ref().clone(),
+        None => format!("mode {}", i + 1),
+    };
     let key = |k: &str| format!("[[bridge.mode]] {name}: {k}");
     let omega = match (&m.omega, &m.frequency) {
         (Some(_), Some(f)) => {

@@ -149,24 +149,50 @@ impl Bridge {
     }
 }
 
-/// Every mode's name is its own and not blank: the name keys a mode's rows (in the
-/// verdict, the tables, the Python module's frames), so two modes of one name would be
-/// assessed as one.
-fn check_names(modes: &[BridgeMode]) -> Result<(), String> {
-    for (j, m) in modes.iter().enumerate() {
+/// What is wrong with the names of a bridge's modes, by index into its modes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NameProblem {
+    /// Mode `j`'s name is blank.
+    Blank(usize),
+    /// Mode `second` has the name of the earlier mode `first`.
+    Repeated {
+        /// The earlier mode.
+        first: usize,
+        /// The mode that repeats its name.
+        second: usize,
+    },
+}
+
+/// The first problem with the modes' names, in the order of the modes: each must be its own
+/// and not blank, since the name keys a mode's rows (in the verdict, the tables, the Python
+/// module's frames) and two modes of one name would be assessed as one.
+pub fn name_problem(modes: &[BridgeMode]) -> Option<NameProblem> {
+    modes.iter().enumerate().find_map(|(j, m)| {
         if m.name.trim().is_empty() {
-            return Err(format!("mode {} has an empty name", j + 1));
+            return Some(NameProblem::Blank(j));
         }
-        if let Some(i) = modes[..j].iter().position(|p| p.name == m.name) {
-            return Err(format!(
-                "modes {} and {} are both named \"{}\"; give each mode a name of its own",
-                i + 1,
-                j + 1,
-                m.name
-            ));
-        }
+        modes[..j]
+            .iter()
+            .position(|p| p.name == m.name)
+            .map(|i| NameProblem::Repeated {
+                first: i,
+                second: j,
+            })
+    })
+}
+
+/// [`name_problem`] as a message.
+fn check_names(modes: &[BridgeMode]) -> Result<(), String> {
+    match name_problem(modes) {
+        None => Ok(()),
+        Some(NameProblem::Blank(j)) => Err(format!("mode {} has an empty name", j + 1)),
+        Some(NameProblem::Repeated { first, second }) => Err(format!(
+            "modes {} and {} are both named \"{}\"; give each mode a name of its own",
+            first + 1,
+            second + 1,
+            modes[second].name
+        )),
     }
-    Ok(())
 }
 
 /// Every mode of a bridge at every damping ratio.
