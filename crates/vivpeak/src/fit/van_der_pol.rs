@@ -20,8 +20,9 @@ pub struct VanDerPolFit {
 pub const ROUND_OFF: f64 = 1e-9;
 
 /// Fits the van der Pol describing function H1* = c0 + c2 A² (h0 = c0, ε = −4c2/c0) to the
-/// same points, by linear least squares. An A² term within [`ROUND_OFF`] of nothing is taken as none:
-/// ε = 0, no amplitude-limiting term.
+/// same points, by linear least squares. An A² term whose effect over the data is within
+/// 1e-9 of their largest |H1*| (`ROUND_OFF`) is taken as none: ε = 0, no amplitude-limiting
+/// term.
 pub fn fit_van_der_pol(points: &[EnvelopePoint]) -> Result<VanDerPolFit> {
     let (a, h) = check_points(points)?;
     let x = DMatrix::from_fn(a.len(), 2, |i, j| if j == 0 { 1.0 } else { a[i] * a[i] });
