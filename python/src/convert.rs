@@ -144,7 +144,11 @@ impl<'py> Floats<'py> {
     /// same factor (the command line refuses such files the same way).
     pub fn amplitudes(self, name: &str) -> PyResult<Self> {
         let s = self.non_negative(name)?;
-        if let Some(i) = s.values().iter().position(|&v| v > 1.0) {
+        if let Some(i) = s
+            .values()
+            .iter()
+            .position(|&v| v > vivpeak::fit::MAX_DATA_AMPLITUDE)
+        {
             return Err(value_error(format!(
                 "{name}[{i}]: A = {} is above 1; amplitudes are A = y/D, the vibration over the deck depth (were they given in mm instead of m, or as y instead of y/D?)",
                 s.values()[i]

@@ -4,18 +4,13 @@
 
 use crate::data::Table;
 use crate::diag::InputError;
-use vivpeak::fit::not_falling;
-
-/// The largest amplitude A = y/D accepted as VIV data: a deck that moves by more than its
-/// own depth is not in vortex-induced vibration (lock-in amplitudes of decks are a few
-/// tenths of D at most).
-pub const MAX_AMPLITUDE: f64 = 1.0;
+use vivpeak::fit::{not_falling, MAX_DATA_AMPLITUDE};
 
 /// The hint for amplitudes that are not y/D.
 const HINT: &str =
     "amplitudes are A = y/D (dimensionless): were they given in mm instead of m, or as y instead of y/D?";
 
-/// Refuses column `col` of `t` when a value is above [`MAX_AMPLITUDE`], naming the first such
+/// Refuses column `col` of `t` when a value is above [`MAX_DATA_AMPLITUDE`], naming the first such
 /// line, how many there are and the largest.
 ///
 /// Refused rather than warned: every answer made from such data is wrong by the same factor
@@ -23,16 +18,16 @@ const HINT: &str =
 /// or lost in a log while the numbers are used; no VIV data have A above 1.
 pub fn plausible_amplitudes(t: &Table, col: &str) -> Result<(), InputError> {
     let v = t.column(col);
-    let Some(first) = v.iter().position(|&a| a > MAX_AMPLITUDE) else {
+    let Some(first) = v.iter().position(|&a| a > MAX_DATA_AMPLITUDE) else {
         return Ok(());
     };
-    let above = v.iter().filter(|&&a| a > MAX_AMPLITUDE).count();
+    let above = v.iter().filter(|&&a| a > MAX_DATA_AMPLITUDE).count();
     let largest = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Err(t.error_at(
         first,
         col,
         format!(
-            "A = {} is above {MAX_AMPLITUDE}, a vibration larger than the deck depth: not vortex-induced vibration data ({above} of {} rows are above {MAX_AMPLITUDE}, the largest {largest}); {HINT}",
+            "A = {} is above {MAX_DATA_AMPLITUDE}, a vibration larger than the deck depth: not vortex-induced vibration data ({above} of {} rows are above {MAX_DATA_AMPLITUDE}, the largest {largest}); {HINT}",
             v[first],
             v.len()
         ),
@@ -41,7 +36,7 @@ pub fn plausible_amplitudes(t: &Table, col: &str) -> Result<(), InputError> {
 
 /// Refuses a record (`t` with columns t,y in s and m) whose displacement swings by more
 /// than the deck depth `depth` about its mean: its amplitude A = y/D would be above
-/// [`MAX_AMPLITUDE`] (see [`plausible_amplitudes`] for why it is refused).
+/// [`MAX_DATA_AMPLITUDE`] (see [`plausible_amplitudes`] for why it is refused).
 pub fn plausible_record(t: &Table, depth: f64) -> Result<(), InputError> {
     let y = t.column("y");
     if y.is_empty() {
@@ -53,7 +48,7 @@ pub fn plausible_record(t: &Table, depth: f64) -> Result<(), InputError> {
         .map(|v| (v - mean).abs())
         .enumerate()
         .fold((0, 0.0f64), |b, (i, s)| if s > b.1 { (i, s) } else { b });
-    if swing <= MAX_AMPLITUDE * depth {
+    if swing <= MAX_DATA_AMPLITUDE * depth {
         return Ok(());
     }
     Err(t.error_at(

@@ -24,7 +24,7 @@ mod tests;
 
 pub use points::{
     boundary_points, not_falling, peak_points, steady_family, EnvelopePoint, NotFalling, Source,
-    MAX_NOT_FALLING,
+    MAX_DATA_AMPLITUDE, MAX_NOT_FALLING,
 };
 pub use uncertainty::Uncertainty;
 pub use van_der_pol::{fit_van_der_pol, VanDerPolFit};

@@ -94,6 +94,12 @@ pub struct NotFalling {
     pub against: Vec<usize>,
 }
 
+/// The largest amplitude A = y/D that can be VIV data: a deck that moves by more than its
+/// own depth is not in vortex-induced vibration (lock-in amplitudes of decks are a few
+/// tenths of D at most). Readers of measured amplitudes refuse larger ones (a unit mistake:
+/// mm for m, or y for y/D).
+pub const MAX_DATA_AMPLITUDE: f64 = 1.0;
+
 /// The points (Sc, A) that break the fall of amplitude with Sc, fewest first.
 ///
 /// Measured peaks (or steady amplitudes at one Ur) are stable steady states of one curve:
