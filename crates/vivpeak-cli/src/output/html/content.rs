@@ -22,6 +22,16 @@ fn class(passes: Option<bool>) -> &'static str {
     }
 }
 
+/// The † of a row beyond the envelope's data (counted in `flagged`), or nothing.
+fn mark(extrapolated: bool, flagged: &mut usize) -> String {
+    if extrapolated {
+        *flagged += 1;
+        format!(" {MARK}")
+    } else {
+        String::new()
+    }
+}
+
 /// What comes before the page's navigation: the provenance line, the description and the
 /// verdict (`id="verdict"`, before any figure).
 pub fn head(case: &Case, report: &Report) -> String {
@@ -477,12 +487,7 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
         let rows: Vec<Row> = mine
             .iter()
             .map(|r| {
-                let mark = if r.extrapolated {
-                    flagged += 1;
-                    format!(" {MARK}")
-                } else {
-                    String::new()
-                };
+                let mark = mark(r.extrapolated, &mut flagged);
                 let mut cells = vec![
                     Cell::text(&format!("{}{mark}", sig(100.0 * r.damping, 3))),
                     Cell::text(&num(Some(r.scruton), 4)),
@@ -564,12 +569,7 @@ fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
     let cells: Vec<Row> = rows
         .iter()
         .map(|r| {
-            let mark = if r.extrapolated {
-                flagged += 1;
-                format!(" {MARK}")
-            } else {
-                String::new()
-            };
+            let mark = mark(r.extrapolated, &mut flagged);
             let mut c = vec![
                 Cell::text(&format!("{}{mark}", num(Some(r.scruton), 4))),
                 Cell::text(&num(Some(r.level), 4)),
