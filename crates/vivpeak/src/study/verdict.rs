@@ -142,26 +142,33 @@ pub fn percent(x: f64) -> String {
     format!("{} %", sig(100.0 * x, 3))
 }
 
-/// A damping ratio that is needed, in per cent to three digits rounded *up* ("1.19 %" for
-/// 1.1867 %; 2.3910 % is "2.40 %", not "2.39 %"): the printed value, used as the damping,
-/// meets the limit. Beyond 100 % (more than critical damping) it says so.
-pub fn percent_at_least(x: f64) -> String {
-    let v = 100.0 * x;
+/// `v` to three significant digits rounded *up*, trailing zeros kept ("2.40" for 2.391,
+/// where "2.39" is less than it), in powers of ten outside 1e-6 ≤ v < 1e9 (as [`sig`]); `v`
+/// not positive or not finite as [`sig`] writes it.
+pub fn sig_at_least(v: f64) -> String {
     if !(v.is_finite() && v > 0.0) {
-        return percent(x);
-    }
-    if x >= 1.0 {
-        return format!("{} % (more than critical damping)", sig(v, 3));
+        return sig(v, 3);
     }
     let mag = v.log10().floor() as i32;
     let scale = 10f64.powi(2 - mag);
     let up = (v * scale).ceil() / scale;
     if !(1e-6..1e9).contains(&up) {
-        return format!("{} %", sig(up, 3));
+        return sig(up, 3);
     }
-    // Three digits, trailing zeros kept ("2.40 %": 2.39 % would not do).
     let decimals = (2 - mag).max(0) as usize;
-    format!("{up:.decimals$} %")
+    format!("{up:.decimals$}")
+}
+
+/// A damping ratio that is needed, in per cent to three digits rounded *up* ("1.19 %" for
+/// 1.1867 %; 2.3910 % is "2.40 %", not "2.39 %"): the printed value, used as the damping,
+/// meets the limit. Beyond 100 % (more than critical damping) it says so.
+pub fn percent_at_least(x: f64) -> String {
+    let v = sig_at_least(100.0 * x);
+    if x >= 1.0 {
+        format!("{v} % (more than critical damping)")
+    } else {
+        format!("{v} %")
+    }
 }
 
 /// The Sc range whose envelope peaks lie within the data's amplitudes [lo, hi] (Eq. 11,
@@ -675,6 +682,7 @@ mod tests {
         assert_eq!(percent_at_least(0.000123), "0.0123 %");
         assert_eq!(percent_at_least(0.0), "0 %");
         assert_eq!(percent_at_least(3.5), "350 % (more than critical damping)");
+        assert_eq!(sig_at_least(2.3909742973726403), "2.40");
         // Extreme magnitudes in powers of ten, not 300 digits.
         assert_eq!(sig(3.5600232e300, 3), "3.56e300");
         assert_eq!(sig(-1e-12, 3), "-1e-12");

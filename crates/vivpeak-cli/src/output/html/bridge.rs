@@ -391,7 +391,10 @@ pub fn summary_html(rows: &[ModeRow]) -> String {
                     num(r.u_peak, 4),
                     num(Some(r.allowable_m), 4),
                     pass,
-                    num(r.damping_required.map(|x| 100.0 * x), 3),
+                    // Rounded up, as the verdict's "needs ξ0 ≥": it passes when used.
+                    r.damping_required.map_or("—".into(), |x| {
+                        vivpeak::study::verdict::sig_at_least(100.0 * x)
+                    }),
                 ]
             })
             .collect();

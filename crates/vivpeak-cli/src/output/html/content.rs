@@ -10,7 +10,7 @@ use crate::run::Report;
 use crate::table::num;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
-use vivpeak::study::verdict::{percent_at_least, sig};
+use vivpeak::study::verdict::{percent_at_least, sig, sig_at_least};
 use vivpeak::study::{ModeRow, Verdict};
 
 /// The class of a verdict: "pass", "fail" or "unknown".
@@ -110,7 +110,8 @@ fn mode_summary(v: &Verdict) -> String {
                     Cell::text(&m.damping_required.map_or("—".into(), |x| {
                         format!(
                             "{}{}",
-                            sig(100.0 * x, 3),
+                            // Rounded up, as the verdict's "needs ξ0 ≥": it passes when used.
+                            sig_at_least(100.0 * x),
                             if m.damping_required_extrapolated {
                                 format!(" {MARK}")
                             } else {
