@@ -15,7 +15,8 @@ use crate::response::{Peak, SteadySolver, Tail};
 use crate::section::{scruton, Air, Section};
 use std::collections::HashMap;
 use std::f64::consts::PI;
-use std::sync::OnceLock;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Mutex, OnceLock};
 
 /// The allowable amplitude of a mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -341,7 +342,7 @@ impl Bridge {
         let hold_envelope = bridge.below_data == BelowData::Hold;
         // One task per mode and model (DF tables first, the largest), and the rigid deck's
         // solvers and peaks as one more.
-        let built: Vec<Built> = in_order(3 * n + 1, |t| {
+        let build = |t: usize| -> Built {
             if t == n {
                 let rigid = (|| {
                     Ok(RigidSolvers {
@@ -391,40 +392,82 @@ impl Bridge {
                         .map(Box::new),
                 ),
             }
-        });
-        let mut tables: Vec<ModeTables> = (0..n)
-            .map(|_| ModeTables {
+        };
+        // Each mode's rows are computed as soon as its three tables and the rigid peaks are
+        // built, by the task that finished last, while the other tables are still being
+        // built (a barrier between the two phases left a core idle at the end of the first,
+        // and a thread gone to sleep there woke only after a millisecond or more).
+        let slots: Vec<Mutex<Option<Built>>> = (0..3 * n + 1).map(|_| Mutex::new(None)).collect();
+        let pending: Vec<AtomicUsize> = (0..n).map(|_| AtomicUsize::new(4)).collect();
+        let rigid: OnceLock<crate::Result<HashMap<u64, RigidPeaks>>> = OnceLock::new();
+        let results: Vec<OnceLock<crate::Result<ModeResult>>> =
+            (0..n).map(|_| OnceLock::new()).collect();
+        let take = |t: usize| {
+            slots[t]
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .take()
+                .expect("every table is built before its mode's rows")
+        };
+        let rows = |i: usize| -> crate::Result<ModeResult> {
+            let rigid = match rigid.get() {
+                Some(Ok(r)) => r,
+                Some(Err(e)) => return Err(e.clone()),
+                None => unreachable!("the rigid peaks are built before any mode's rows"),
+            };
+            let mut m = ModeTables {
                 df: None,
                 env: None,
                 other_env: None,
                 vdp: None,
-            })
-            .collect();
-        let mut rigid_peaks = HashMap::new();
-        for (t, b) in built.into_iter().enumerate() {
-            let i = if t < n { t } else { (t + n - 1) % n };
-            let m = &mut tables[i];
-            match b {
-                Built::Rigid(r) => rigid_peaks = r?,
-                Built::Df(x) => m.df = x?,
-                Built::Env(pair) => (m.env, m.other_env) = *pair?,
-                Built::Vdp(x) => m.vdp = *x?,
+            };
+            for t in [i, n + 1 + i, 2 * n + 1 + i] {
+                match take(t) {
+                    Built::Df(x) => m.df = x?,
+                    Built::Env(pair) => (m.env, m.other_env) = *pair?,
+                    Built::Vdp(x) => m.vdp = *x?,
+                    Built::Rigid(_) => unreachable!("task n is the rigid deck's"),
+                }
             }
-        }
-        let results: Vec<crate::Result<ModeResult>> = in_order(n, |i| {
-            bridge_mode(
-                models,
-                air,
-                section,
-                bridge,
-                &bridge.modes[i],
-                &tables[i],
-                &rigid_peaks,
-            )
+            bridge_mode(models, air, section, bridge, &bridge.modes[i], &m, rigid)
+        };
+        let (build, rows, slots, pending, done, rigid_slot) =
+            (&build, &rows, &slots, &pending, &results, &rigid);
+        // Handed out in order as threads come free, the largest (the DF tables) first: a
+        // greedy schedule, which a split of the index range in halves is not.
+        // Then the rigid deck, then mode by mode its Eq. 12 and van der Pol tables, so that
+        // the first modes' rows can start while the last modes' tables are being built.
+        let order = (0..=n).chain((0..n).flat_map(|i| [n + 1 + i, 2 * n + 1 + i]));
+        rayon::scope_fifo(|s| {
+            for t in order {
+                s.spawn_fifo(move |s| {
+                    match build(t) {
+                        Built::Rigid(r) => {
+                            let _ = rigid_slot.set(r);
+                        }
+                        built => *slots[t].lock().unwrap_or_else(|e| e.into_inner()) = Some(built),
+                    }
+                    let modes = if t == n {
+                        0..n
+                    } else {
+                        let i = if t < n { t } else { (t - 1) % n };
+                        i..i + 1
+                    };
+                    for i in modes {
+                        if pending[i].fetch_sub(1, Ordering::AcqRel) == 1 {
+                            s.spawn_fifo(move |_| {
+                                let _ = done[i].set(rows(i));
+                            });
+                        }
+                    }
+                });
+            }
         });
         let mut study = BridgeStudy::default();
         for result in results {
-            let (r, w) = result?;
+            let (r, w) = result
+                .into_inner()
+                .expect("every mode's rows are computed")?;
             study.rows.extend(r);
             study.warnings.extend(w);
         }
@@ -451,23 +494,6 @@ fn passing_damping(xi: f64, passes: impl Fn(f64) -> bool) -> f64 {
         step *= 2.0;
     }
     xi
-}
-
-/// `f(0..n)` on the threads of the rayon pool, handed out in index order as threads come
-/// free (the callers put the largest tasks first: a greedy schedule, which a split of the
-/// index range in halves is not), results in index order.
-fn in_order<T: Send>(n: usize, f: impl Fn(usize) -> T + Sync) -> Vec<T> {
-    let mut slots: Vec<Option<T>> = (0..n).map(|_| None).collect();
-    let f = &f;
-    rayon::scope_fifo(|s| {
-        for (t, slot) in slots.iter_mut().enumerate() {
-            s.spawn_fifo(move |_| *slot = Some(f(t)));
-        }
-    });
-    slots
-        .into_iter()
-        .map(|x| x.expect("every task ran"))
-        .collect()
 }
 
 /// The rigid-deck solvers of the case's models.
