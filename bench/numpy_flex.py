@@ -7,6 +7,8 @@ Same method, in array form: H̄(a) = Σ_j w_j φ_j² H(a|φ_j|) / Σ w φ² on a
 largest downward crossing of each damping level found on that grid. It is less accurate
 than vivpeak (linear interpolation, grid-resolution roots), so the comparison flatters NumPy.
 Run: python3 bench/numpy_flex.py   (prints the time of the computation, files read first)
+     python3 bench/numpy_flex.py --once   (the whole job once, as a process: what `vivpeak run
+     bench/case.toml` is timed against, whole process against whole process)
 """
 import math
 import time
@@ -83,7 +85,13 @@ def run(curves, shapes):
 
 
 if __name__ == "__main__":
+    import sys
+
     curves, shapes = load()
+    if "--once" in sys.argv[1:]:
+        a_env, a_rigid, a_df, a_dfr, a_vdp, _ = run(curves, shapes)[0]
+        print(f"mode 1, xi = {0.0005 + 0.0095 * 40 / 99:.5f}: A env {a_env[40]:.5f} rigid {a_rigid[40]:.5f} DF {a_df[40]:.5f}")
+        sys.exit(0)
     run(curves, shapes)  # warm up
     best = math.inf
     for _ in range(5):

@@ -1,0 +1,64 @@
+#!/usr/bin/env python3
+"""The speed ratios of bench/README.md, whole process against whole process, in one run:
+`vivpeak run` against the vectorised NumPy version of the same job, each run as a process
+with its stdout to a file (truncated before every run), the two alternating round by round
+so that both see the same load. Needs NumPy (`pip install numpy`) and a release build.
+
+    cargo build --release && python3 bench/ratios.py [--rounds 9] [--vivpeak PATH]
+
+Prints, for each job, the median wall time of each side and their ratio (goals in
+bench/README.md: the bridge case ≥ 50x, the sweep ≥ 20x in text and in JSON).
+"""
+import argparse
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parent
+
+
+def timed(cmd, out):
+    """Wall time of one process, stdout to the file `out`."""
+    with open(out, "wb") as f:
+        t = time.perf_counter()
+        subprocess.run(cmd, stdout=f, stderr=subprocess.DEVNULL, check=True, cwd=ROOT)
+        return time.perf_counter() - t
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rounds", type=int, default=9, help="NumPy runs per job (default 9)")
+    ap.add_argument("--per-round", type=int, default=10, help="vivpeak runs per round (default 10)")
+    ap.add_argument("--vivpeak", default=str(ROOT / "target/release/vivpeak"))
+    args = ap.parse_args()
+    py = sys.executable
+    peaks = str(ROOT / "examples/marra2015/peaks.csv")
+    jobs = [
+        ("bridge case (bench/case.toml)", [args.vivpeak, "run", "bench/case.toml"],
+         [py, "bench/numpy_flex.py", "--once"]),
+        ("10^5-value sweep, text", [args.vivpeak, "run", "bench/sweep.toml"],
+         [py, "bench/numpy_sweep.py", peaks, "100000"]),
+        ("10^5-value sweep, --json", [args.vivpeak, "run", "bench/sweep.toml", "--json"],
+         [py, "bench/numpy_sweep.py", peaks, "100000"]),
+    ]
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "stdout"
+        for name, ours, theirs in jobs:
+            timed(ours, out)  # warm the page cache
+            ts, tn = [], []
+            for _ in range(args.rounds):
+                ts.extend(timed(ours, out) for _ in range(args.per_round))
+                size = out.stat().st_size
+                tn.append(timed(theirs, out))
+            s, n = statistics.median(ts), statistics.median(tn)
+            print(f"{name}: vivpeak {1e3 * s:.2f} ms (median of {len(ts)}), "
+                  f"NumPy {1e3 * n:.1f} ms (median of {len(tn)}): {n / s:.1f}x "
+                  f"(vivpeak's stdout {size / 1e6:.1f} MB)")
+
+
+if __name__ == "__main__":
+    main()
