@@ -261,9 +261,12 @@ pub fn assumptions(case: &Case, report: &Report) -> Vec<String> {
             .unwrap_or_else(|| {
                 "; no data range is known: every answer is unchecked against data".into()
             });
-        out.push(format!(
-            "envelope H1*max(A): {how}{range}; above the data the envelope model is Eq. 12 extrapolated (such answers are flagged †)"
-        ));
+        let beyond = if e.fit == "none" {
+            "below the data it is held at its first value, above them (and where the curve on top ends inside them) a peak is not known (such answers are flagged †)"
+        } else {
+            "above the data the envelope model is Eq. 12 extrapolated (such answers are flagged †)"
+        };
+        out.push(format!("envelope H1*max(A): {how}{range}; {beyond}"));
     }
     if let Some(rows) = report.modes.as_deref().filter(|r| !r.is_empty()) {
         let rule = rows[0].below_data_rule;

@@ -67,12 +67,22 @@ pub fn data_reach(report: &Report) -> Option<String> {
                 Some(w) => format!(", Sc = {} to {} by Eq. 11", sig(w[0], 3), sig(w[1], 3)),
                 None => "; no Scruton number has its peak within them (Eq. 11)".to_string(),
             };
-            format!(
-                "its data span A = {} to {}{reach}; outside them the envelope is extrapolated (answers flagged {MARK}): H1*max(0) = {} lies beyond the data, not a finding",
-                sig(lo, 3),
-                sig(hi, 3),
-                sig(e.h1_at_zero, 5)
-            )
+            if e.fit == "none" {
+                format!(
+                    "its data span A = {} to {}{reach}; outside them a peak is not known from the data (answers flagged {MARK}): below them H1*max is held at H1*max({}) = {}",
+                    sig(lo, 3),
+                    sig(hi, 3),
+                    sig(lo, 3),
+                    sig(e.h1_at_zero, 5)
+                )
+            } else {
+                format!(
+                    "its data span A = {} to {}{reach}; outside them the envelope is extrapolated (answers flagged {MARK}): H1*max(0) = {} lies beyond the data, not a finding",
+                    sig(lo, 3),
+                    sig(hi, 3),
+                    sig(e.h1_at_zero, 5)
+                )
+            }
         }
         None => format!(
             "H1*max(0) = {}: no VIV above Sc = {} (the envelope's data range is not given: unchecked against data)",
@@ -380,7 +390,9 @@ pub fn footnote(report: &Report) -> String {
         .map(|[lo, hi]| format!(" (A = {} to {})", sig(lo, 3), sig(hi, 3)))
         .unwrap_or_default();
     let what = match report.envelope.as_ref().map(|e| e.fit) {
-        Some("none") => "the measured boundary (fit = \"none\") does not reach there",
+        Some("none") => {
+            "the measured boundary (fit = \"none\") does not reach there, or the curve on top ends there"
+        }
         _ => "an extrapolation of Eq. 12",
     };
     format!("{MARK} the envelope model's answer lies beyond its data{range}: {what}, not known from the data")

@@ -158,3 +158,38 @@ fn a_bundled_bridge_gives_no_wind_speed_for_a_df_peak_it_does_not_know() {
         assert_eq!(r["u_peak_source"], "df");
     }
 }
+
+#[test]
+fn with_fit_none_a_peak_where_the_curve_on_top_ends_is_above_its_data() {
+    // Ur 8 is measured to A = 0.03 only (10 → 8), Ur 9 below it to 0.05 (7 → 3).
+    let dir = Dir::new();
+    let mut csv = String::from("ur,amplitude,h1\n");
+    for k in 0..5 {
+        let a = 0.01 + 0.005 * k as f64;
+        csv += &format!("8,{a},{}\n", 10.0 - 100.0 * (a - 0.01));
+    }
+    for k in 0..5 {
+        let a = 0.01 + 0.01 * k as f64;
+        csv += &format!("9,{a},{}\n", 7.0 - 100.0 * (a - 0.01));
+    }
+    dir.write("family.csv", &csv);
+    // Level 6 lies between Ur 8's last value (8) and the boundary's next (Ur 9's 4 at 0.04).
+    let sc = 6.0 * 2.0 * std::f64::consts::PI * 0.075 / 0.3;
+    dir.write(
+        "case.toml",
+        &format!("[air]\ndensity = 1.22\n[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = \"family.csv\"\nfit = \"none\"\n[sectional]\nscruton = [{sc}]\n"),
+    );
+    let v = json(&dir.run(&["run", "case.toml", "--json"]));
+    let row = &v["sectional"][0];
+    assert_eq!(row["tail"], "above_range", "{row}");
+    assert_eq!(row["df_tail"], "above_range", "{row}");
+    assert_eq!(row["amax"], 0.03, "{row}");
+    assert_eq!(row["extrapolated"], true);
+    assert!(v["warnings"].as_array().unwrap().iter().any(|w| w
+        .as_str()
+        .unwrap()
+        .contains("joins the end of the curve on top")));
+    let text = dir.run(&["run", "case.toml"]).stdout;
+    assert!(text.contains("above the data"), "{text}");
+    assert!(!text.contains("Eq. 12 extrapolated"), "{text}");
+}

@@ -1,7 +1,7 @@
 //! The envelope model H1*max(A) as a case uses it: Eq. 12, or — when no Eq. 12 is wanted
 //! (`[aero] fit = "none"`) — the measured upper boundary itself, interpolated monotonically.
 
-use super::{AeroDamping, Curve, Envelope, SubGrid};
+use super::{AeroDamping, Curve, Envelope, Family, SubGrid};
 use crate::error::{Error, Result};
 
 /// H1*max(A): the fitted or given Eq. 12, or the data's upper boundary without a fit.
@@ -33,6 +33,42 @@ impl EnvelopeModel {
             ));
         }
         Ok(Self::Boundary(Curve::unlabelled(a, h)?))
+    }
+
+    /// The gaps (x0, x1] of the measured boundary of `family` (the points the boundary was
+    /// made of, [`crate::fit::boundary_points`], with any others): consecutive amplitudes of
+    /// the boundary where the curves on top at x0 end before x1 (their data stop there) and
+    /// the boundary falls to x1, joining them to a lower curve. Inside a gap the boundary is
+    /// not the data's: a peak there is the top curve's, above its data
+    /// ([`crate::response::Peak::beyond_gap`]). Empty for Eq. 12.
+    pub fn boundary_gaps(&self, family: &Family) -> Vec<(f64, f64)> {
+        let Self::Boundary(b) = self else {
+            return Vec::new();
+        };
+        let (a, h) = (b.amplitudes(), b.values());
+        let mut gaps = Vec::new();
+        for j in 1..a.len() {
+            let (x0, x1, top) = (a[j - 1], a[j], h[j - 1]);
+            if h[j] >= top {
+                continue;
+            }
+            // A curve whose data end in [x0, x1) gives the boundary its value at x0 (not a
+            // measured peak above every curve), and no curve that goes on to x1 does. (Only
+            // the curves ending there are evaluated before the test for the others.)
+            let ends_on_top = family
+                .curves()
+                .iter()
+                .any(|c| c.covers(x0) && !c.covers(x1) && c.h1(x0) >= top);
+            if ends_on_top
+                && !family
+                    .curves()
+                    .iter()
+                    .any(|c| c.covers(x0) && c.covers(x1) && c.h1(x0) >= top)
+            {
+                gaps.push((x0, x1));
+            }
+        }
+        gaps
     }
 
     /// The Eq. 12 envelope, if this is one.

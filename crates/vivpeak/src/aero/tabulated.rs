@@ -114,8 +114,9 @@ impl Curve {
         k.saturating_sub(1).min(self.a.len() - 2)
     }
 
+    /// Whether `a` lies within the curve's data (its first to its last amplitude).
     #[inline]
-    fn covers(&self, a: f64) -> bool {
+    pub(crate) fn covers(&self, a: f64) -> bool {
         a >= self.a[0] && a <= self.a[self.a.len() - 1]
     }
 }

@@ -339,6 +339,7 @@ impl Bridge {
         let dists: Vec<OnceLock<SpanDistribution>> = (0..n).map(|_| OnceLock::new()).collect();
         let dist = |i: usize| dists[i].get_or_init(|| bridge.modes[i].shape.distribution());
         let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+        let gaps = models.boundary_gaps();
         let hold_envelope = bridge.below_data == BelowData::Hold;
         // One task per mode and model (DF tables first, the largest), and the rigid deck's
         // solvers and peaks as one more.
@@ -348,6 +349,7 @@ impl Bridge {
                     Ok(RigidSolvers {
                         envelope: env.map(SteadySolver::new).transpose()?,
                         lo,
+                        gaps: &gaps,
                         df: models.family.as_ref().map(family_solvers).transpose()?,
                         vdp: vdp.map(SteadySolver::new).transpose()?,
                     })
@@ -429,7 +431,16 @@ impl Bridge {
                     Built::Rigid(_) => unreachable!("task n is the rigid deck's"),
                 }
             }
-            bridge_mode(models, air, section, bridge, &bridge.modes[i], &m, rigid)
+            bridge_mode(
+                models,
+                &gaps,
+                air,
+                section,
+                bridge,
+                &bridge.modes[i],
+                &m,
+                rigid,
+            )
         };
         let (build, rows, slots, pending, done, rigid_slot) =
             (&build, &rows, &slots, &pending, &results, &rigid);
@@ -501,6 +512,8 @@ struct RigidSolvers<'m> {
     envelope: Option<SteadySolver<&'m crate::aero::EnvelopeModel>>,
     /// The envelope's smallest data amplitude.
     lo: Option<f64>,
+    /// The measured boundary's gaps ([`Models::boundary_gaps`]).
+    gaps: &'m [(f64, f64)],
     df: Option<Vec<SteadySolver<crate::aero::Curve>>>,
     vdp: Option<SteadySolver<crate::aero::VanDerPol>>,
 }
@@ -512,7 +525,7 @@ impl RigidSolvers<'_> {
             // its extrapolation, flagged by the solver).
             envelope: self.envelope.as_ref().map(|s| match s.model().eq12() {
                 Some(_) => s.peak(level),
-                None => s.peak(level).below_data(self.lo),
+                None => s.peak(level).below_data(self.lo).beyond_gap(self.gaps),
             }),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
@@ -553,8 +566,10 @@ enum Built<'m> {
 type ModeResult = (Vec<ModeRow>, Vec<String>);
 
 /// One mode at every damping ratio: its span-average tables (built once), then the peaks.
+#[allow(clippy::too_many_arguments)]
 fn bridge_mode(
     models: &Models,
+    gaps: &[(f64, f64)],
     air: &Air,
     section: &Section,
     bridge: &Bridge,
@@ -582,8 +597,26 @@ fn bridge_mode(
         (None, Some(st)) => Some([0.8 * f * d / st, 1.2 * f * d / st]),
         _ => None,
     };
+    // A model not known above its data (the measured boundary) says nothing of a peak
+    // there: the damping needed is then the one that keeps the peak within them (not 0,
+    // which a level of -∞ beyond the table would give).
     let req_level = match flex_env.as_ref() {
-        Some(s) => required_level(s, allowable / d)?,
+        Some(s) => {
+            let a_allow = (allowable / d).min(s.model().domain().1);
+            let mut req = required_level(s, a_allow)?;
+            // Inside a gap of the measured boundary (x0, x1] a peak is known only to exceed
+            // x0. The levels whose peak falls in a gap below the allowable amplitude lie
+            // below the largest H̄ from x0 on: the damping needed (from which every larger
+            // one passes) keeps the peak at or below x0 when the required level is below it.
+            for &(x0, _) in gaps.iter().rev().filter(|g| g.0 < a_allow) {
+                if let (Some(r), Some(at_gap)) = (req, required_level(s, x0)?) {
+                    if at_gap > r {
+                        req = Some(at_gap);
+                    }
+                }
+            }
+            req
+        }
         None => None,
     };
     // A level at or below 0 needs no damping at all: the section's own aerodynamic damping
@@ -593,7 +626,7 @@ fn bridge_mode(
             (h * air.density * d * d / (2.0 * mode.mass)).max(0.0),
             |xi| {
                 let level = section.damping_level(scruton(mode.mass, xi, air, section));
-                settled(&s.peak(level)).is_some_and(|a| a * d <= allowable)
+                settled(&s.peak(level).beyond_gap(gaps)).is_some_and(|a| a * d <= allowable)
             },
         )),
         _ => None,
@@ -605,8 +638,9 @@ fn bridge_mode(
         let level = section.damping_level(sc);
         // A held table (hold rule, or the measured boundary) knows nothing below the data:
         // its "no VIV" says only that the deck's peak is below their smallest amplitude.
+        // Nor does the measured boundary know the peak where the curve on top ends.
         let held = |s: &EnvSolver, is_held: bool| {
-            let p = s.peak(level);
+            let p = s.peak(level).beyond_gap(gaps);
             if is_held {
                 p.below_data(lo)
             } else {

@@ -262,6 +262,17 @@ fn undershoot_warning(
 impl Models {
     /// The summary of the envelope model, with its warnings (`None` without an envelope).
     pub fn envelope_summary(&self, warnings: &mut Vec<String>) -> Option<EnvelopeSummary> {
+        let gaps = self.boundary_gaps();
+        if !gaps.is_empty() {
+            let list: Vec<String> = gaps
+                .iter()
+                .map(|(x0, x1)| format!("A = {x0:.5} to {x1:.5}"))
+                .collect();
+            warnings.push(format!(
+                "the measured boundary (fit = \"none\") joins the end of the curve on top to a lower curve at {}: a peak there is that curve's, above its data, and is given as \"above the data\" at the gap's start (as the DF model gives it)",
+                list.join(", ")
+            ));
+        }
         self.envelope
             .as_ref()
             .map(|(e, f)| summarize(e, f.as_ref(), &self.points, self.terms, warnings))

@@ -377,6 +377,32 @@ impl Models {
         self.envelope.as_ref().map(|(e, _)| e)
     }
 
+    /// The gaps (x0, x1] of the measured boundary (`fit = "none"`) of a family: consecutive
+    /// amplitudes of the boundary where the curves on top at x0 end before x1 (their data
+    /// stop there) and the boundary falls to x1, joining them to a lower curve. Inside a gap
+    /// the boundary is not the data's: a peak there is the top curve's, above its data
+    /// ([`crate::response::Peak::beyond_gap`]). Empty for Eq. 12 and without a family.
+    ///
+    /// ```
+    /// use vivpeak::aero::{Curve, Family};
+    /// use vivpeak::section::Section;
+    /// use vivpeak::study::{AeroData, FitChoice, Models};
+    /// // Ur 8 is measured to A = 0.04 only, Ur 9 (below it) to 0.08.
+    /// let high = Curve::new(8.0, vec![0.01, 0.02, 0.03, 0.04], vec![20.0, 17.0, 14.0, 11.0])?;
+    /// let low = Curve::new(9.0, vec![0.01, 0.05, 0.08], vec![5.0, 2.0, -1.0])?;
+    /// let mut aero = AeroData::from_family(Family::new(vec![high, low])?);
+    /// aero.fit = FitChoice::None;
+    /// let models = Models::build(&aero, &Section::new(0.3, 0.075)?)?;
+    /// assert_eq!(models.boundary_gaps(), vec![(0.04, 0.05)]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn boundary_gaps(&self) -> Vec<(f64, f64)> {
+        match (&self.envelope, &self.family) {
+            (Some((e, _)), Some(fam)) => e.boundary_gaps(fam),
+            _ => Vec::new(),
+        }
+    }
+
     /// The van der Pol model, if any.
     pub fn vdp_model(&self) -> Option<VanDerPol> {
         self.vdp.as_ref().map(|v| v.0)

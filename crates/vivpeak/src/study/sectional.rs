@@ -124,6 +124,8 @@ pub struct Sweeper<'m> {
     vdp: Option<VanDerPol>,
     bands: Vec<SteadySolver<&'m crate::aero::Envelope>>,
     data_range: Option<(f64, f64)>,
+    /// The measured boundary's gaps ([`Models::boundary_gaps`]).
+    gaps: Vec<(f64, f64)>,
 }
 
 /// How many rows of a sweep were extrapolated or unbounded, and where the envelope model
@@ -213,6 +215,7 @@ impl<'m> Sweeper<'m> {
             vdp: models.vdp_model(),
             bands: super::bands::band_solvers(&models.replicates, len)?,
             data_range: models.envelope_model().and_then(|e| e.data_range()),
+            gaps: models.boundary_gaps(),
         })
     }
 
@@ -222,11 +225,15 @@ impl<'m> Sweeper<'m> {
         let level = self.section.damping_level(sc);
         let (states, peak) = match (&self.env, cursor) {
             (Some(s), Some(c)) => {
-                let (st, p) = s.solve_near(level, c);
+                let (mut st, p) = s.solve_near(level, c);
                 // The measured boundary is not known below its data: "no VIV" there is not
-                // an answer (Eq. 12 gives one, flagged as an extrapolation).
+                // an answer (Eq. 12 gives one, flagged as an extrapolation). Nor is it where
+                // the curve on top ends: a root there is no steady state of the data.
                 let p = if self.boundary() {
+                    st.states
+                        .retain(|x| !crate::response::rigid::in_gap(&self.gaps, x.amplitude));
                     p.below_data(self.data_range.map(|r| r.0))
+                        .beyond_gap(&self.gaps)
                 } else {
                     p
                 };
@@ -326,7 +333,9 @@ impl<'m> Sweeper<'m> {
                 .data_range
                 .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
                 .unwrap_or_default();
-            let what = if self.boundary() {
+            let what = if self.boundary() && !self.gaps.is_empty() {
+                "they lie beyond the measured boundary's data (fit = \"none\"), or where the curve on top ends inside them, not known from the data"
+            } else if self.boundary() {
                 "they lie beyond the measured boundary's data (fit = \"none\"), not known from them"
             } else {
                 "those are extrapolations of Eq. 12"

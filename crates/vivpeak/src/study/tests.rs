@@ -320,3 +320,127 @@ fn the_measured_boundary_and_a_held_table_know_no_peak_below_their_data() {
         }
     }
 }
+
+/// Ur 8 measured to A = 0.03 only (10 → 8), Ur 9 below it to 0.05 (7 → 3): the measured
+/// boundary joins the end of Ur 8 to Ur 9 between 0.03 and 0.04.
+fn gap_models(s: &Section) -> Models {
+    let family = straight_family(&[(8.0, 0.01, 0.03, 10.0), (9.0, 0.01, 0.05, 7.0)]);
+    boundary_models(
+        AeroData {
+            family: Some(family),
+            ..AeroData::default()
+        },
+        s,
+    )
+}
+
+#[test]
+fn a_peak_where_the_curve_on_top_ends_is_above_its_data() {
+    let s = section();
+    let models = gap_models(&s);
+    assert_eq!(models.boundary_gaps(), vec![(0.03, 0.04)]);
+    let sc = |level: f64| s.scruton_at_level(level);
+    let sweep = sectional::sweep(&models, &s, &[sc(9.0), sc(6.0), sc(3.5)]).unwrap();
+    // Level 9: on Ur 8, 10 − 100 (A − 0.01) = 9 at A = 0.02, within its data.
+    let r = &sweep.rows[0];
+    assert!((r.amax.unwrap() - 0.02).abs() < 1e-9, "{r:?}");
+    assert_eq!((r.tail, r.extrapolated), (Tail::Settles, false));
+    // Level 6: the boundary falls through it only between Ur 8's last amplitude (where Ur 8
+    // is still at 8) and Ur 9's next one (4): Ur 8's peak lies above its data. The DF model
+    // says so of Ur 8; the envelope says the same, not a root of its interpolation.
+    let r = &sweep.rows[1];
+    assert_eq!(r.tail, Tail::AboveRange { hi: 0.03 }, "{r:?}");
+    assert_eq!((r.amax, r.extrapolated), (Some(0.03), true));
+    assert!(r.steady.iter().all(|x| x.amplitude <= 0.03), "{r:?}");
+    assert!(matches!(r.df_tail, Some(Tail::AboveRange { hi }) if hi == 0.03));
+    // Level 3.5: past the gap, on Ur 9 alone (the boundary there is its two last points).
+    let r = &sweep.rows[2];
+    assert!(r.amax.is_some_and(|a| a > 0.04 && a < 0.05), "{r:?}");
+    assert_eq!(r.tail, Tail::Settles);
+    let mut warnings = Vec::new();
+    models.envelope_summary(&mut warnings);
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("A = 0.03000 to 0.04000") && w.contains("above the data")),
+        "{warnings:?}"
+    );
+    // Eq. 12 has no gaps, whatever the data.
+    let fitted = Models::build(
+        &AeroData {
+            family: models.family.clone(),
+            ..AeroData::default()
+        },
+        &s,
+    )
+    .unwrap();
+    assert!(fitted.boundary_gaps().is_empty());
+}
+
+#[test]
+fn the_damping_required_keeps_a_mode_s_peak_out_of_a_gap_of_the_boundary() {
+    let s = Section::new(12.0, 3.0).unwrap();
+    let air = Air::new(1.225).unwrap();
+    let models = gap_models(&s);
+    let girder = crate::modes::girder::Girder::new(vec![80.0], &[2.0e11], &[2.0e4], 0.0).unwrap();
+    let mode = BridgeMode::from_girder(&girder, 1).unwrap();
+    let mass = mode.mass;
+    let xi = |level: f64| level * 1.225 * 9.0 / (2.0 * mass);
+    // Allowable A = 0.045 (y = 0.135 m), above the gap; and 0.06, above the data (which the
+    // boundary does not know: not a required damping of 0).
+    for allowable in [0.135, 0.18] {
+        let damping: Vec<f64> = (0..=80).map(|k| xi(2.0 + 0.1 * k as f64)).collect();
+        let study = Bridge::new(vec![mode.clone()], damping, Limit::Metres(allowable))
+            .unwrap()
+            .assess(&models, &air, &s)
+            .unwrap();
+        let req = study.rows[0].damping_required.unwrap();
+        assert!(req > xi(2.0), "{req}");
+        // Every damping ratio from the required one up passes, its peak known from the data
+        // (or below them); below it some does not.
+        for r in &study.rows {
+            if r.damping >= req {
+                assert_eq!(r.passes, Some(true), "{allowable}: {r:?}");
+                assert!(!matches!(r.tail, Tail::AboveRange { .. }), "{r:?}");
+            }
+        }
+        assert!(
+            study
+                .rows
+                .iter()
+                .any(|r| r.damping < req && r.passes != Some(true)),
+            "{allowable}"
+        );
+    }
+}
+
+#[test]
+fn the_measured_boundary_needs_damping_to_keep_a_peak_within_its_data() {
+    // An allowable amplitude above the data (A = 0.1 > 0.05): the boundary knows no peak
+    // there, so the damping needed is the one that keeps the peak within the data, not 0.
+    let s = Section::new(12.0, 3.0).unwrap();
+    let air = Air::new(1.225).unwrap();
+    let family = straight_family(&[(8.0, 0.01, 0.05, 10.0), (9.0, 0.01, 0.05, 8.0)]);
+    let models = boundary_models(
+        AeroData {
+            family: Some(family),
+            ..AeroData::default()
+        },
+        &s,
+    );
+    let girder = crate::modes::girder::Girder::new(vec![80.0], &[2.0e11], &[2.0e4], 0.0).unwrap();
+    let mode = BridgeMode::from_girder(&girder, 1).unwrap();
+    let xi = |level: f64| level * 1.225 * 9.0 / (2.0 * mode.mass);
+    let damping: Vec<f64> = (0..=60).map(|k| xi(3.0 + 0.1 * k as f64)).collect();
+    let study = Bridge::new(vec![mode.clone()], damping, Limit::Metres(0.3))
+        .unwrap()
+        .assess(&models, &air, &s)
+        .unwrap();
+    let req = study.rows[0].damping_required.unwrap();
+    // H̄ of Ur 8 is at least its value at the top, 6, over the whole span at a = 0.05.
+    assert!(req >= xi(6.0) * (1.0 - 1e-9), "{req} against {}", xi(6.0));
+    for r in &study.rows {
+        let known = !matches!(r.tail, Tail::AboveRange { .. });
+        assert_eq!(known, r.damping >= req, "{req}: {r:?}");
+    }
+}

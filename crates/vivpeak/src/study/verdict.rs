@@ -492,7 +492,7 @@ impl Verdict {
                     sig(g.frequency_hz, 3),
                     percent_at_least(req),
                     if g.damping_required_extrapolated {
-                        "; the allowable amplitude lies beyond the envelope's data: this damping is an extrapolation"
+                        "; the allowable amplitude lies beyond the envelope's data: this damping is not checked against them (Eq. 12 extrapolated; with fit = \"none\", the damping that keeps the peak within the data)"
                     } else {
                         ""
                     }
@@ -767,7 +767,11 @@ mod tests {
         let rows = vec![row("m1", 0.08, 0.01, Some(0.6), 0.5, 0.02)];
         let v = Verdict::new(&rows, None, 6.0, Some([0.011, 0.065]), None);
         assert!(v.modes[0].damping_required_extrapolated);
-        assert!(v.summary[1].contains("extrapolation"), "{:?}", v.summary);
+        assert!(
+            v.summary[1].contains("not checked against them"),
+            "{:?}",
+            v.summary
+        );
     }
 
     #[test]

@@ -33,9 +33,10 @@ pub enum Tail {
     /// The net damping is positive above the largest root: the response settles.
     Settles,
     /// H1* is still above the level at the top of the model's data: the steady amplitude, if
-    /// any, lies above `hi` and is not known from the data.
+    /// any, lies above `hi` and is not known from the data. (For a measured boundary, also
+    /// where the data of the curve on top end inside the boundary: [`Peak::beyond_gap`].)
     AboveRange {
-        /// Upper end of the model's amplitude range.
+        /// Upper end of the model's amplitude range (or of the curve on top).
         hi: f64,
     },
     /// H1* stays above the level at every amplitude: unbounded growth.
@@ -97,4 +98,28 @@ impl Peak {
             _ => self,
         }
     }
+
+    /// This peak, or — when it is a settled amplitude in one of `gaps` (x0, x1] of a
+    /// measured boundary, where the data of the curve on top end at x0 and the boundary only
+    /// joins it to a lower curve at x1 ([`crate::study::Models::boundary_gaps`]) — a
+    /// [`Tail::AboveRange`] peak at x0: the boundary falls through the level inside the
+    /// gap, so the curve on top is still above it where its data end, and its steady
+    /// amplitude lies above x0, not known from the data (as the DF model says of that curve).
+    pub fn beyond_gap(self, gaps: &[(f64, f64)]) -> Peak {
+        match gaps.iter().find(|&&(x0, x1)| {
+            self.tail == Tail::Settles && self.amplitude > x0 && self.amplitude <= x1
+        }) {
+            Some(&(x0, _)) => Peak {
+                amplitude: x0,
+                tail: Tail::AboveRange { hi: x0 },
+                extrapolated: true,
+            },
+            None => self,
+        }
+    }
+}
+
+/// Whether the amplitude `a` lies in one of `gaps` (x0, x1] ([`Peak::beyond_gap`]).
+pub fn in_gap(gaps: &[(f64, f64)], a: f64) -> bool {
+    gaps.iter().any(|&(x0, x1)| a > x0 && a <= x1)
 }
