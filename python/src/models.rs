@@ -84,6 +84,7 @@ fn sweep<M: AeroDamping + Sync>(
     section: &Section,
     scruton: &[f64],
     below: Option<f64>,
+    gaps: &[(f64, f64)],
 ) -> (Vec<f64>, Vec<bool>) {
     let mut a = vec![0.0; scruton.len()];
     let mut x = vec![false; scruton.len()];
@@ -93,8 +94,10 @@ fn sweep<M: AeroDamping + Sync>(
             // A model not known below its data (the measured boundary): "no VIV" there is
             // "below the data's smallest amplitude", given as that amplitude (an upper bound,
             // flagged), as the command line's null with tail "below_range".
+            // Nor where the curve on top of a family's boundary ends: there the peak lies
+            // above that curve's data, given as where they end (a lower bound, flagged).
             let p = match below {
-                Some(lo) => p.below_data(Some(lo)),
+                Some(lo) => p.below_data(Some(lo)).beyond_gap(gaps),
                 None => p,
             };
             *a = amplitude(&p);
@@ -155,6 +158,8 @@ pub struct PyEnvelope {
     pub points: Vec<EnvelopePoint>,
     /// The number of terms asked for (for the summary's `criterion`).
     pub terms: Terms,
+    /// The gaps of a family's measured boundary (`EnvelopeModel::boundary_gaps`).
+    pub gaps: Vec<(f64, f64)>,
     solver: OnceLock<SteadySolver<EnvelopeModel>>,
 }
 
@@ -171,6 +176,7 @@ impl PyEnvelope {
             fit,
             points,
             terms,
+            gaps: Vec::new(),
             solver: OnceLock::new(),
         }
     }
@@ -211,7 +217,8 @@ impl PyEnvelope {
             EnvelopeModel::Boundary(_) => self.model.data_range().map(|r| r.0),
             EnvelopeModel::Eq12(_) => None,
         };
-        let (a, x) = py.detach(|| sweep(solver, &section, sc, below));
+        let gaps = &self.gaps;
+        let (a, x) = py.detach(|| sweep(solver, &section, sc, below, gaps));
         no_nan(&a, "a peak amplitude")?;
         Ok((a, x))
     }
@@ -470,7 +477,11 @@ pub fn make_envelope(
                     e,
                 )
             })?;
-            Ok(PyEnvelope::new(model, None, points, terms))
+            let mut env = PyEnvelope::new(model, None, points, terms);
+            if let Some(u) = upper {
+                env.gaps = env.model.boundary_gaps(u.family());
+            }
+            Ok(env)
         }
         FitArg::Eq12(kind) => {
             let f = py

@@ -99,3 +99,29 @@ def test_family_errors_are_the_command_line_messages(cli, write_case, tmp_path):
         vivpeak.Family.from_arrays([-8, -8], [0.01, 0.02], [5, 4])
     with pytest.raises(ValueError, match="no such file"):
         vivpeak.Family.from_csv(tmp_path / "missing.csv")
+
+
+def test_a_peak_where_the_curve_on_top_ends_is_the_command_line_s(cli, tmp_path):
+    # Ur 8 measured to A = 0.03 only (10 -> 8), Ur 9 below it to 0.05 (7 -> 3): with
+    # fit="none" the boundary joins the end of Ur 8 to Ur 9 between 0.03 and 0.04, and a
+    # peak there is Ur 8's, above its data: 0.03 flagged, as the command line says.
+    a8 = 0.01 + 0.005 * np.arange(5)
+    a9 = 0.01 + 0.01 * np.arange(5)
+    ur = np.r_[np.full(5, 8.0), np.full(5, 9.0)]
+    amp = np.r_[a8, a9]
+    h1 = np.r_[10 - 100 * (a8 - 0.01), 7 - 100 * (a9 - 0.01)]
+    csv = tmp_path / "family.csv"
+    csv.write_text("ur,amplitude,h1\n" + "".join(f"{u},{a},{h}\n" for u, a, h in zip(ur, amp, h1)))
+    levels = np.array([9.0, 6.0, 3.5])
+    sc = levels * 2 * np.pi * 0.075 / 0.3
+    case = tmp_path / "case.toml"
+    case.write_text(
+        f'[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = "{csv}"\nfit = "none"\n'
+        f"[sectional]\nscruton = {sc.tolist()}\n"
+    )
+    rows = cli("run", case, "--json")["sectional"]
+    assert [r["tail"] for r in rows] == ["settles", "above_range", "settles"]
+    env = vivpeak.Family.from_arrays(ur, amp, h1).fit_envelope(fit="none")
+    a, x = env.peak_amplitude(sc, 0.3, 0.075, return_extrapolated=True)
+    assert a.tolist() == [r["amax"] for r in rows]
+    assert a[1] == 0.03 and x.tolist() == [False, True, False]
