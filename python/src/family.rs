@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::OnceLock;
 use vivpeak::aero::{Curve, Family, UpperEnvelope};
 use vivpeak::response::rigid::{describing_function, family_solvers};
-use vivpeak::response::SteadySolver;
+use vivpeak::response::{SteadySolver, Tail};
 
 /// A family of H1*(A, K) curves (D-based H1*, A = y/D), one per reduced speed
 /// Ur = U/(f0 D): `Family.from_arrays(ur, amplitude, h1)` or `Family.from_csv(path)`
@@ -131,6 +131,14 @@ impl PyFamily {
         convert::array(py, self.family.curves().iter().map(Curve::ur).collect())
     }
 
+    /// The amplitude below which not every curve is known: the largest of the curves' first
+    /// amplitudes (where every curve is below the damping level over its data, any DF peak
+    /// lies below it).
+    #[getter]
+    fn known_from(&self) -> f64 {
+        self.family.known_from()
+    }
+
     /// The curves as (ur, amplitude, h1) tuples of a float and two arrays, by increasing Ur.
     #[getter]
     fn curves(&self, py: Python<'_>) -> Vec<(f64, Py<PyAny>, Py<PyAny>)> {
@@ -194,9 +202,12 @@ impl PyFamily {
     /// The describing-function (DF) model of the rigid section: at each Scruton number
     /// Sc = 4π m ξ0/(ρ B D) (B, D in m), the steady amplitudes of every curve at the damping
     /// level Sc·B/(2πD) (Eq. 11), and the largest stable one over Ur: the DF peak A = y/D
-    /// (0 without VIV at any Ur; `inf` where it lies above its curve's data: not known, the
-    /// command line's null). With `return_ur=True`, also the Ur of the peak as a masked array
-    /// (masked where there is no VIV or the peak is not known).
+    /// (`inf` where it lies above its curve's data: not known, the command line's null; where
+    /// every curve is below the level over its data, the curves' first amplitude
+    /// `Family.known_from`: any peak lies below it, an upper bound, the command line's null
+    /// with df_tail "below_range"; 0 only for curves that start at A = 0). With
+    /// `return_ur=True`, also the Ur of the peak as a masked array (masked where there is no
+    /// VIV or the peak is not known).
     #[pyo3(signature = (scruton, width, depth, return_ur=false))]
     fn peak_amplitude(
         &self,
@@ -213,11 +224,13 @@ impl PyFamily {
         // A peak above its curve's data is not known (the command line's null with df_tail
         // "above_range"): inf, as unbounded growth, never the top of the data, which is
         // only a lower bound.
+        let lo = self.family.known_from();
         let one = |s: f64| {
             let d = describing_function(solvers, section.damping_level(s));
-            match d.peak.settled() {
-                Some(a) => (a, d.ur_peak),
-                None => (f64::INFINITY, None),
+            match d.peak.below_data(Some(lo)) {
+                p if p.tail == Tail::Settles => (p.amplitude, p.settled().and(d.ur_peak)),
+                p if matches!(p.tail, Tail::BelowRange { .. }) => (lo, None),
+                _ => (f64::INFINITY, None),
             }
         };
         let rows: Vec<(f64, Option<f64>)> = py.detach(|| {

@@ -67,11 +67,16 @@ def test_the_df_peak_over_ur_is_the_command_line_one(family_json):
     fam = vivpeak.Family.from_csv(FAMILY)
     rows = family_json["sectional"]
     a, ur = fam.peak_amplitude(SC, 0.3, 0.075, return_ur=True)
-    # A DF peak above its curve's data is not known: inf here, null on the command line.
-    assert inf_to_none(a) == [r["amax_df"] for r in rows]
+    # A DF peak above its curve's data is not known: inf here, null on the command line;
+    # below every curve's data (at Sc = 80 and 200 each curve is below the level over its
+    # amplitudes), the curves' first amplitude, an upper bound, null on the command line.
+    want = [fam.known_from if r["df_tail"] == "below_range" else r["amax_df"] for r in rows]
+    assert inf_to_none(a) == want
+    assert fam.known_from == 0.011
     assert any(r["df_tail"] == "above_range" for r in rows)
+    assert [r["df_tail"] for r in rows][-2:] == ["below_range", "below_range"]
     assert masked_to_list(ur) == [r["ur_peak"] for r in rows]
-    assert np.ma.is_masked(ur)  # no VIV at Sc = 200
+    assert np.ma.is_masked(ur)  # nothing known at Sc = 200
     assert fam.peak_amplitude(SC, 0.3, 0.075).tolist() == a.tolist()
     # A long sweep (split over the threads) gives the same rows as a short one.
     many = np.repeat(SC, 2000)

@@ -108,6 +108,9 @@ class Family:
     def ur(self) -> Floats:
         """The curves' Ur, increasing."""
     @property
+    def known_from(self) -> float:
+        """The largest of the curves' first amplitudes: below it not every curve is known."""
+    @property
     def curves(self) -> list[Tuple[float, Floats, Floats]]:
         """(ur, amplitude, h1) of each curve."""
     def __len__(self) -> int: ...
@@ -123,8 +126,9 @@ class Family:
     def peak_amplitude(
         self, scruton: ArrayLike, width: float, depth: float, return_ur: Literal[True]
     ) -> Tuple[Floats, Masked]:
-        """The DF peak over Ur at each Sc (0 without VIV, inf where it lies above its curve's
-        data: not known); optionally its Ur (masked where none)."""
+        """The DF peak over Ur at each Sc (inf where it lies above its curve's data: not
+        known; `known_from`, an upper bound, where every curve is below the level over its
+        data); optionally its Ur (masked where none)."""
 
 def fit_envelope(
     amplitude: ArrayLike,

@@ -368,6 +368,12 @@ fn render_sweep(
     {
         para(out, "  ", DF_ABOVE_NOTE);
     }
+    if shown
+        .iter()
+        .any(|r| matches!(r.df_tail, Some(Tail::BelowRange { .. })))
+    {
+        para(out, "  ", DF_BELOW_NOTE);
+    }
     if step > 1 {
         let _ = writeln!(
             out,
@@ -418,16 +424,21 @@ pub fn envelope_cell(r: &vivpeak::study::SectionalRow) -> String {
     }
 }
 
-/// The DF peak of a sectional row: "> data" when it lies above its curve's data.
+/// The DF peak of a sectional row: "> data" when it lies above its curve's data, "< data"
+/// when every curve is below the damping level over its data.
 pub fn df_cell(r: &vivpeak::study::SectionalRow) -> String {
     match r.df_tail {
         Some(Tail::AboveRange { .. }) => "> data".into(),
+        Some(Tail::BelowRange { .. }) => "< data".into(),
         _ => num(r.amax_df, 4),
     }
 }
 
 /// The note under a table with an envelope answer below the data.
 pub const BELOW_DATA_NOTE: &str = "A envelope \"< data\": the envelope is below the damping level down to the data's smallest amplitude and not known below it: any peak lies below the data, not known (\"no VIV\" would be a guess)";
+
+/// The note under a table with a DF peak below the data.
+pub const DF_BELOW_NOTE: &str = "A DF \"< data\": at every Ur the curve is below the damping level over its data: any DF peak lies below the curves' first amplitudes, not known (\"no VIV\" would be a guess)";
 
 /// The note under a sectional table with a DF peak above the data.
 pub const DF_ABOVE_NOTE: &str = "A DF \"> data\": some Ur is still excited at the largest amplitude of its curve, so the DF peak lies above the family's data (not known from them)";
@@ -539,7 +550,7 @@ fn render_mode(
             allowable_by(m.allowable_rule)
         ),
     );
-    let has_df = mode.iter().any(|r| r.amax_df.is_some());
+    let has_df = mode.iter().any(|r| r.df_tail.is_some());
     let marked = mode.iter().filter(|r| r.extrapolated).count();
     let mut head = vec!["ξ0 [%]"];
     if marked > 0 {
@@ -572,7 +583,10 @@ fn render_mode(
             t.num(v, 4);
         }
         if has_df {
-            t.num(r.amax_df, 4);
+            match r.df_tail {
+                Some(Tail::BelowRange { .. }) => t.cell("< data"),
+                _ => t.num(r.amax_df, 4),
+            }
             t.num(r.lambda_df, 4);
             match (r.amax, r.amax_df) {
                 (Some(a), Some(b)) if b > 0.0 => t.cell(&pct(Some(a / b - 1.0))),
@@ -611,7 +625,18 @@ fn render_mode(
             "A flex \"< data\": the mode's H̄ is below the damping level down to the envelope's smallest data amplitude: its peak lies below the data, not known (check: pass when even that amplitude × D is within the allowable amplitude, else \"—\")",
         );
     }
-    if has_df && mode.iter().any(|r| r.amax_df.is_none()) {
+    if has_df
+        && mode
+            .iter()
+            .any(|r| matches!(r.df_tail, Some(Tail::BelowRange { .. })))
+    {
+        para(&mut out, "  ", DF_BELOW_NOTE);
+    }
+    if has_df
+        && mode
+            .iter()
+            .any(|r| r.amax_df.is_none() && !matches!(r.df_tail, Some(Tail::BelowRange { .. })))
+    {
         para(
             &mut out,
             "  ",

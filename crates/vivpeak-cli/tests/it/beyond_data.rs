@@ -193,3 +193,33 @@ fn with_fit_none_a_peak_where_the_curve_on_top_ends_is_above_its_data() {
     assert!(text.contains("above the data"), "{text}");
     assert!(!text.contains("Eq. 12 extrapolated"), "{text}");
 }
+
+#[test]
+fn a_df_model_below_the_level_over_its_data_is_below_them_not_no_viv() {
+    // The synthetic family's curves start at A = 0.011, where the largest H1* is that of the
+    // boundary (Eq. 12 at 0.011, ≈ 50): at Sc = 200 (level ≈ 127) every curve is below the
+    // level over its data.
+    let family = util::root().join("examples/synthetic-b4/family.csv");
+    let data = rows(&family);
+    let level = 200.0 * 0.3 / (2.0 * std::f64::consts::PI * 0.075);
+    assert!(data.iter().all(|r| r[2] < level));
+    let dir = Dir::new();
+    dir.write(
+        "case.toml",
+        &format!(
+            "[air]\ndensity = 1.22\n[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nfamily = {:?}\n[sectional]\nscruton = [200.0]\n",
+            family.to_str().unwrap()
+        ),
+    );
+    let v = json(&dir.run(&["run", "case.toml", "--json"]));
+    let row = &v["sectional"][0];
+    assert!(row["amax_df"].is_null(), "{row}");
+    assert_eq!(row["df_tail"], "below_range");
+    let text = dir.run(&["run", "case.toml"]).stdout;
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("200.0"))
+        .unwrap();
+    assert!(line.contains("< data"), "{line}");
+    assert!(text.contains("A DF \"< data\""), "{text}");
+}

@@ -263,6 +263,14 @@ impl Family {
         &self.curves
     }
 
+    /// The amplitude below which not every curve is known: the largest of the curves' first
+    /// amplitudes (0 when every curve starts at A = 0). A DF model whose curves are all
+    /// below the damping level over their data knows only that any steady amplitude lies
+    /// below it ([`crate::response::Peak::below_data`]), not that there is no VIV.
+    pub fn known_from(&self) -> f64 {
+        self.curves.iter().map(|c| c.a[0]).fold(0.0, f64::max)
+    }
+
     /// The sorted union of all curves' amplitude grids.
     pub fn amplitude_grid(&self) -> Vec<f64> {
         let mut g: Vec<f64> = self

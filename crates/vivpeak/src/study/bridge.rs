@@ -262,7 +262,7 @@ pub struct ModeRow {
     pub amax_rigid_df: Option<f64>,
     /// Rigid van der Pol peak.
     pub amax_rigid_vdp: Option<f64>,
-    /// Ur of the flexible DF peak (null when `amax_df` is: a peak above the data).
+    /// Ur of the flexible DF peak (null when `amax_df` is: a peak above or below the data).
     pub ur_peak: Option<f64>,
     /// "df" (the Ur of the DF peak), "strouhal" (1/St, when the DF model gives no Ur) or
     /// null.
@@ -287,6 +287,11 @@ pub struct ModeRow {
     pub shape_points: usize,
     /// √(∫φ²/∫φ⁴) of the shape.
     pub lambda_vdp_closed_form: f64,
+    /// The flexible DF peak's tail: "settles", "above_range" (above its curve's data) or
+    /// "below_range" (every curve's H̄ below the damping level over the data: any peak lies
+    /// below them); null without a family. `amax_df` is null unless "settles".
+    #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::opt_tail"))]
+    pub df_tail: Option<Tail>,
 }
 
 fn settled(p: &crate::response::Peak) -> Option<f64> {
@@ -350,6 +355,7 @@ impl Bridge {
                         envelope: env.map(SteadySolver::new).transpose()?,
                         lo,
                         gaps: &gaps,
+                        df_lo: models.family.as_ref().map(|f| f.known_from()),
                         df: models.family.as_ref().map(family_solvers).transpose()?,
                         vdp: vdp.map(SteadySolver::new).transpose()?,
                     })
@@ -514,6 +520,8 @@ struct RigidSolvers<'m> {
     lo: Option<f64>,
     /// The measured boundary's gaps ([`Models::boundary_gaps`]).
     gaps: &'m [(f64, f64)],
+    /// The family's [`crate::aero::Family::known_from`].
+    df_lo: Option<f64>,
     df: Option<Vec<SteadySolver<crate::aero::Curve>>>,
     vdp: Option<SteadySolver<crate::aero::VanDerPol>>,
 }
@@ -529,14 +537,16 @@ impl RigidSolvers<'_> {
             }),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
-                crate::response::rigid::largest_peak(s, level).map_or(
-                    Peak {
-                        amplitude: 0.0,
-                        tail: Tail::Settles,
-                        extrapolated: false,
-                    },
-                    |b| b.1,
-                )
+                crate::response::rigid::largest_peak(s, level)
+                    .map_or(
+                        Peak {
+                            amplitude: 0.0,
+                            tail: Tail::Settles,
+                            extrapolated: false,
+                        },
+                        |b| b.1,
+                    )
+                    .below_data(self.df_lo)
             }),
             vdp: self.vdp.as_ref().map(|s| s.peak(level)),
         }
@@ -586,6 +596,7 @@ fn bridge_mode(
     // The measured boundary (fit = "none") is not defined below its data: always held.
     let hold = bridge.below_data == BelowData::Hold || env.is_some_and(|e| e.eq12().is_none());
     let (flex_df, flex_vdp) = (&tables.df, &tables.vdp);
+    let df_lo = models.family.as_ref().map(|f| f.known_from());
     let f = mode.omega / (2.0 * PI);
     let lambda_vdp_closed_form = mode.shape.vdp_correction();
     let allowable = bridge.limit.metres(mode.omega);
@@ -650,9 +661,13 @@ fn bridge_mode(
         let pe = flex_env.as_ref().map(|s| held(s, hold));
         let rigid = rigid[&level.to_bits()];
         let pr = rigid.envelope;
-        let df = flex_df
-            .as_ref()
-            .map(|s| describing_function_flexible(s, level));
+        // "No VIV" at every Ur within the curves' data (held below them near the nodes)
+        // says only that any peak lies below them.
+        let df = flex_df.as_ref().map(|s| {
+            let mut x = describing_function_flexible(s, level);
+            x.peak = x.peak.below_data(df_lo);
+            x
+        });
         let dfr = rigid.df;
         let pv = flex_vdp.as_ref().map(|s| s.peak(level));
         let rv = rigid.vdp;
@@ -745,6 +760,7 @@ fn bridge_mode(
             shape_source: mode.source.clone(),
             shape_points: mode.shape.x().len(),
             lambda_vdp_closed_form,
+            df_tail: df.map(|x| x.peak.tail),
         });
     }
     // A coarse shape's span averages are summed on its spline (`ModeShape::resampled`):

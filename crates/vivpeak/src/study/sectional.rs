@@ -59,8 +59,9 @@ pub struct SectionalRow {
     pub tail: Tail,
     /// The DF model's steady states at every Ur (null without a family).
     pub lock_in: Option<Vec<LockIn>>,
-    /// The DF peak's tail: "settles", or "above_range" when it lies above its curve's data
-    /// (null without a family).
+    /// The DF peak's tail: "settles", "above_range" when it lies above its curve's data, or
+    /// "below_range" when every curve is below the damping level over its data (any peak
+    /// lies below them; `amax_df` null); null without a family.
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::opt_tail"))]
     pub df_tail: Option<Tail>,
 }
@@ -126,6 +127,8 @@ pub struct Sweeper<'m> {
     data_range: Option<(f64, f64)>,
     /// The measured boundary's gaps ([`Models::boundary_gaps`]).
     gaps: Vec<(f64, f64)>,
+    /// The family's [`crate::aero::Family::known_from`].
+    df_lo: Option<f64>,
 }
 
 /// How many rows of a sweep were extrapolated or unbounded, and where the envelope model
@@ -140,6 +143,9 @@ pub struct Counts {
     pub unbounded: usize,
     /// Rows whose DF peak lies above the family's data (not known).
     pub df_above: usize,
+    /// Rows whose DF model is below the damping level over the family's data at every Ur:
+    /// any peak lies below the data (not known).
+    pub df_below: usize,
     /// Rows whose envelope peak lies below the data of a model not known below them.
     pub below_data: usize,
     /// The smallest and largest Sc whose envelope answer is VIV (a peak above 0, or
@@ -178,6 +184,7 @@ impl Counts {
             let unbounded = r.tail == Tail::Unbounded;
             c.unbounded += usize::from(unbounded);
             c.df_above += usize::from(matches!(r.df_tail, Some(Tail::AboveRange { .. })));
+            c.df_below += usize::from(matches!(r.df_tail, Some(Tail::BelowRange { .. })));
             c.below_data += usize::from(matches!(r.tail, Tail::BelowRange { .. }));
             if unbounded || r.amax.is_some_and(|a| a > 0.0) {
                 c.viv_scruton = union(c.viv_scruton, Some([r.scruton, r.scruton]));
@@ -198,6 +205,7 @@ impl Counts {
         self.extrapolated += other.extrapolated;
         self.unbounded += other.unbounded;
         self.df_above += other.df_above;
+        self.df_below += other.df_below;
         self.below_data += other.below_data;
         self.viv_scruton = union(self.viv_scruton, other.viv_scruton);
         self.amax_largest = larger(self.amax_largest, other.amax_largest);
@@ -216,6 +224,7 @@ impl<'m> Sweeper<'m> {
             bands: super::bands::band_solvers(&models.replicates, len)?,
             data_range: models.envelope_model().and_then(|e| e.data_range()),
             gaps: models.boundary_gaps(),
+            df_lo: models.family.as_ref().map(|f| f.known_from()),
         })
     }
 
@@ -242,6 +251,9 @@ impl<'m> Sweeper<'m> {
             _ => (States::new(), None),
         };
         let df = self.df.as_ref().map(|s| describing_function(s, level));
+        // "No VIV" at every Ur within the curves' data says only that any peak lies below
+        // them (the curves are not known below their first amplitudes).
+        let df_peak = df.as_ref().map(|d| d.peak.below_data(self.df_lo));
         SectionalRow {
             scruton: sc,
             level,
@@ -249,9 +261,11 @@ impl<'m> Sweeper<'m> {
             amax_low: None,
             amax_high: None,
             // The top of the data is no DF peak: the peak lies above it, not known.
-            amax_df: df.as_ref().and_then(|d| d.peak.settled()),
-            ur_peak: df.as_ref().and_then(|d| d.peak.settled().and(d.ur_peak)),
-            df_tail: df.as_ref().map(|d| d.peak.tail),
+            amax_df: df_peak.and_then(|p| p.settled()),
+            ur_peak: df
+                .as_ref()
+                .and_then(|d| df_peak.and_then(|p| p.settled()).and(d.ur_peak)),
+            df_tail: df_peak.map(|p| p.tail),
             amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
             extrapolated: peak.is_some_and(|p| p.extrapolated),
             steady: states,
@@ -365,6 +379,16 @@ impl<'m> Sweeper<'m> {
             warnings.push(format!(
                 "{} of {} Scruton numbers have a DF peak above the family's data (some Ur is still excited at the largest amplitude of its curve): the DF peak there is not known (A DF \"> data\", null in JSON)",
                 counts.df_above, counts.rows
+            ));
+        }
+        if counts.df_below > 0 {
+            let lo = self
+                .df_lo
+                .map(|lo| format!(" (A = {lo:.5})"))
+                .unwrap_or_default();
+            warnings.push(format!(
+                "{} of {} Scruton numbers have the DF model below the damping level over the family's data at every Ur: any DF peak there lies below the curves' first amplitudes{lo} and is not known (A DF \"< data\", null in JSON), not \"no VIV\"",
+                counts.df_below, counts.rows
             ));
         }
         warnings

@@ -444,3 +444,46 @@ fn the_measured_boundary_needs_damping_to_keep_a_peak_within_its_data() {
         assert_eq!(known, r.damping >= req, "{req}: {r:?}");
     }
 }
+
+#[test]
+fn a_df_model_below_the_level_over_the_family_s_data_knows_no_peak_below_them() {
+    // Both curves start at A = 0.01 (at 10 and 8) and fall: at level 12 each is below it over
+    // all its data, so any steady amplitude lies below 0.01 (not known), not "no VIV".
+    let s = Section::new(12.0, 3.0).unwrap();
+    let air = Air::new(1.225).unwrap();
+    let family = straight_family(&[(8.0, 0.01, 0.05, 10.0), (9.0, 0.01, 0.05, 8.0)]);
+    assert_eq!(family.known_from(), 0.01);
+    let models = Models::build(&AeroData::from_family(family), &s).unwrap();
+    let sweep = sectional::sweep(&models, &s, &[s.scruton_at_level(12.0)]).unwrap();
+    let r = &sweep.rows[0];
+    assert_eq!(
+        (r.amax_df, r.ur_peak, r.df_tail),
+        (None, None, Some(Tail::BelowRange { lo: 0.01 })),
+        "{r:?}"
+    );
+    assert_eq!(Counts::of(&sweep.rows).df_below, 1);
+    assert!(
+        sweep.warnings.iter().any(|w| w.contains("DF model below")),
+        "{:?}",
+        sweep.warnings
+    );
+    // A bridge mode at the same level: the span averages hold each curve at its first value
+    // below its data, so H̄ ≤ 10 < 12 at every a; the DF row says the same.
+    let girder = crate::modes::girder::Girder::new(vec![80.0], &[2.0e11], &[2.0e4], 0.0).unwrap();
+    let mode = BridgeMode::from_girder(&girder, 1).unwrap();
+    let xi = 12.0 * 1.225 * 9.0 / (2.0 * mode.mass);
+    let study = Bridge::new(vec![mode], vec![xi, 0.75 * xi], Limit::Code)
+        .unwrap()
+        .assess(&models, &air, &s)
+        .unwrap();
+    let r = &study.rows[0];
+    assert_eq!(
+        (r.amax_df, r.lambda_df, r.amax_rigid_df, r.df_tail),
+        (None, None, None, Some(Tail::BelowRange { lo: 0.01 })),
+        "{r:?}"
+    );
+    // Level 9 is within the data: a number, settled.
+    let r = &study.rows[1];
+    assert!(r.amax_df.is_some_and(|a| a > 0.01 && a < 0.05), "{r:?}");
+    assert_eq!(r.df_tail, Some(Tail::Settles));
+}

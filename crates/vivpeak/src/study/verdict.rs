@@ -660,6 +660,7 @@ mod tests {
             shape_source: String::new(),
             shape_points: 0,
             lambda_vdp_closed_form: 1.0,
+            df_tail: None,
         }
     }
 

@@ -447,7 +447,7 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
     for name in names {
         let mine: Vec<&ModeRow> = modes.iter().filter(|r| r.name == name).collect();
         let m = mine[0];
-        let has_df = mine.iter().any(|r| r.amax_df.is_some());
+        let has_df = mine.iter().any(|r| r.df_tail.is_some());
         let v = verdict.modes.iter().find(|v| v.name == name);
         let _ = write!(
             out,
@@ -500,7 +500,10 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
                     Cell::text(&num(r.lambda, 4)),
                 ];
                 if has_df {
-                    cells.push(Cell::text(&num(r.amax_df, 4)));
+                    cells.push(Cell::text(&match r.df_tail {
+                        Some(vivpeak::response::Tail::BelowRange { .. }) => "< data".to_string(),
+                        _ => num(r.amax_df, 4),
+                    }));
                     cells.push(Cell::text(&num(r.lambda_df, 4)));
                 }
                 cells.extend([
@@ -529,8 +532,17 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
                 markup(&footnote(report))
             );
         }
-        if has_df && mine.iter().any(|r| r.amax_df.is_none()) {
+        let df_below =
+            |r: &&&ModeRow| matches!(r.df_tail, Some(vivpeak::response::Tail::BelowRange { .. }));
+        if has_df && mine.iter().any(|r| r.amax_df.is_none() && !df_below(&r)) {
             out.push_str("<p class=\"footnote\">A DF “—”: the DF peak lies above the family's largest amplitude (not known from the data, nor its wind speed).</p>");
+        }
+        if has_df && mine.iter().any(|r| df_below(&r)) {
+            let _ = write!(
+                out,
+                "<p class=\"footnote\">{}</p>",
+                markup(crate::output::text::DF_BELOW_NOTE)
+            );
         }
         if mine
             .iter()
@@ -614,6 +626,11 @@ fn sweep_html(report: &Report, sweep: &crate::run::SectionalRows) -> String {
             rows.iter()
                 .any(|r| matches!(r.df_tail, Some(vivpeak::response::Tail::AboveRange { .. }))),
             crate::output::text::DF_ABOVE_NOTE,
+        ),
+        (
+            rows.iter()
+                .any(|r| matches!(r.df_tail, Some(vivpeak::response::Tail::BelowRange { .. }))),
+            crate::output::text::DF_BELOW_NOTE,
         ),
     ] {
         if any {
