@@ -608,10 +608,38 @@ fn bridge_mode(
         (None, Some(st)) => Some([0.8 * f * d / st, 1.2 * f * d / st]),
         _ => None,
     };
+    // The envelope's peak at a damping level as the rows give it: a held table (hold rule,
+    // or the measured boundary) knows nothing below the data: its "no VIV" says only that
+    // the deck's peak is below their smallest amplitude. Nor does the measured boundary
+    // know the peak where the curve on top ends.
+    let held = |s: &EnvSolver, is_held: bool, level: f64| {
+        let p = s.peak(level).beyond_gap(gaps);
+        if is_held {
+            p.below_data(lo)
+        } else {
+            p
+        }
+    };
+    // Whether a peak meets the limit: below the data it is not known, but y < lo·D, which
+    // passes when within the limit.
+    let passes = |p: &Peak| match p.tail {
+        Tail::BelowRange { lo } => (lo * d <= allowable).then_some(true),
+        _ => settled(p).map(|a| a * d <= allowable),
+    };
     // A model not known above its data (the measured boundary) says nothing of a peak
     // there: the damping needed is then the one that keeps the peak within them (not 0,
-    // which a level of -∞ beyond the table would give).
-    let req_level = match flex_env.as_ref() {
+    // which a level of -∞ beyond the table would give). A held one knows nothing below
+    // them: an allowable amplitude below the data's smallest is met by no damping it knows.
+    let below_reach = hold && lo.is_some_and(|lo| allowable < lo * d);
+    if below_reach && flex_env.is_some() {
+        warnings.push(format!(
+            "{}: the allowable amplitude {allowable:.4} m (A = {:.5}) is below the envelope's data (A ≥ {:.5}): with H1*max held below them no damping is known to meet it (no required damping; below_data = \"extrapolate\" uses Eq. 12 there, or give data at smaller amplitudes)",
+            mode.name,
+            allowable / d,
+            lo.unwrap_or(0.0)
+        ));
+    }
+    let req_level = match flex_env.as_ref().filter(|_| !below_reach) {
         Some(s) => {
             let a_allow = (allowable / d).min(s.model().domain().1);
             let mut req = required_level(s, a_allow)?;
@@ -637,7 +665,7 @@ fn bridge_mode(
             (h * air.density * d * d / (2.0 * mode.mass)).max(0.0),
             |xi| {
                 let level = section.damping_level(scruton(mode.mass, xi, air, section));
-                settled(&s.peak(level).beyond_gap(gaps)).is_some_and(|a| a * d <= allowable)
+                passes(&held(s, hold, level)) == Some(true)
             },
         )),
         _ => None,
@@ -647,18 +675,7 @@ fn bridge_mode(
     for &xi in &bridge.damping {
         let sc = scruton(mode.mass, xi, air, section);
         let level = section.damping_level(sc);
-        // A held table (hold rule, or the measured boundary) knows nothing below the data:
-        // its "no VIV" says only that the deck's peak is below their smallest amplitude.
-        // Nor does the measured boundary know the peak where the curve on top ends.
-        let held = |s: &EnvSolver, is_held: bool| {
-            let p = s.peak(level).beyond_gap(gaps);
-            if is_held {
-                p.below_data(lo)
-            } else {
-                p
-            }
-        };
-        let pe = flex_env.as_ref().map(|s| held(s, hold));
+        let pe = flex_env.as_ref().map(|s| held(s, hold, level));
         let rigid = rigid[&level.to_bits()];
         let pr = rigid.envelope;
         // "No VIV" at every Ur within the curves' data (held below them near the nodes)
@@ -672,7 +689,9 @@ fn bridge_mode(
         let pv = flex_vdp.as_ref().map(|s| s.peak(level));
         let rv = rigid.vdp;
         let amax = pe.as_ref().and_then(settled);
-        let amax_other = other_env.as_ref().and_then(|s| settled(&held(s, !hold)));
+        let amax_other = other_env
+            .as_ref()
+            .and_then(|s| settled(&held(s, !hold, level)));
         let (amax_hold, amax_extrapolate) = match (lo, hold) {
             (None, _) => (None, amax),
             (Some(_), true) => (amax, amax_other),
@@ -740,10 +759,7 @@ fn bridge_mode(
             allowable_m: allowable,
             // Below the data the peak is not known, but y < lo·D: that passes when within
             // the limit.
-            passes: match pe.map(|p| p.tail) {
-                Some(Tail::BelowRange { lo }) => (lo * d <= allowable).then_some(true),
-                _ => amax.map(|a| a * d <= allowable),
-            },
+            passes: pe.as_ref().and_then(passes),
             damping_required,
             mass: mode.mass,
             level,

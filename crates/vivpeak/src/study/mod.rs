@@ -33,7 +33,8 @@
 //! // The first vertical mode of a 60 m simply supported girder, from finite elements.
 //! let girder = Girder::new(vec![60.0], &[2.0e11], &[2.0e4], 0.0)?;
 //! let mode = BridgeMode::from_girder(&girder, 1)?;
-//! let bridge = Bridge::new(vec![mode], vec![0.003], Limit::Code)?;
+//! // A 0.1 m limit: A = 0.033, within the data (the code's 0.04/f would be below them).
+//! let bridge = Bridge::new(vec![mode], vec![0.003], Limit::Metres(0.1))?;
 //! let study = bridge.assess(&models, &Air::new(1.225)?, &section)?;
 //! let row = &study.rows[0];
 //! // Van der Pol's mode-shape factor of a sine is √(∫φ²/∫φ⁴) = 2/√3 in closed form.

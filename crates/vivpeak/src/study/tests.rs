@@ -487,3 +487,47 @@ fn a_df_model_below_the_level_over_the_family_s_data_knows_no_peak_below_them() 
     assert!(r.amax_df.is_some_and(|a| a > 0.01 && a < 0.05), "{r:?}");
     assert_eq!(r.df_tail, Some(Tail::Settles));
 }
+
+#[test]
+fn no_damping_is_required_of_a_limit_below_the_data_of_a_held_envelope() {
+    // The peaks' smallest amplitude is 0.013 (y = 0.039 m on D = 3 m): a 0.02 m limit
+    // (A = 0.0067) is below the data, where the held envelope knows no peak. No damping is
+    // known to meet it: none is required (a number would be met only by a peak the rows call
+    // "< data"), and a warning says why; Eq. 12 used as it is below the data gives one.
+    let s = Section::new(12.0, 3.0).unwrap();
+    let air = Air::new(1.225).unwrap();
+    let girder = crate::modes::girder::Girder::new(vec![80.0], &[2.0e11], &[2.0e4], 0.0).unwrap();
+    let mode = BridgeMode::from_girder(&girder, 1).unwrap();
+    let xi = |sc: f64| sc * 1.225 * 12.0 * 3.0 / (4.0 * std::f64::consts::PI * mode.mass);
+    let models = Models::build(&AeroData::from_peaks(PEAKS.to_vec()), &s).unwrap();
+    let damping = vec![xi(5.0), xi(40.0), xi(80.0)];
+    for (rule, required) in [(BelowData::Hold, false), (BelowData::Extrapolate, true)] {
+        let study = Bridge::new(vec![mode.clone()], damping.clone(), Limit::Metres(0.02))
+            .unwrap()
+            .with_below_data(rule)
+            .assess(&models, &air, &s)
+            .unwrap();
+        assert_eq!(
+            study.rows[0].damping_required.is_some(),
+            required,
+            "{rule:?}"
+        );
+        assert_eq!(
+            study
+                .warnings
+                .iter()
+                .any(|w| w.contains("no damping is known")),
+            !required,
+            "{:?}",
+            study.warnings
+        );
+        // Held, no row passes (the largest damping's peak is below the data, not known);
+        // as it is, Eq. 12 extrapolated below the data passes at Sc = 80, flagged.
+        let last = &study.rows[2];
+        if required {
+            assert_eq!((last.passes, last.extrapolated), (Some(true), true));
+        } else {
+            assert!(study.rows.iter().all(|r| r.passes != Some(true)));
+        }
+    }
+}

@@ -430,10 +430,24 @@ impl Verdict {
                 ))
             }
             Some(false) => {
+                // Failing at every ξ0 assessed: up to the largest (a mode that fails up to
+                // some ξ0 and is not known above it does not).
+                let top_xi = self.damping_assessed.map(|r| r[1]);
                 let always: Vec<&str> = failing
                     .iter()
-                    .filter(|m| m.passes_from.is_none())
+                    .filter(|m| m.passes_from.is_none() && m.fails_up_to == top_xi)
                     .map(|m| m.name.as_str())
+                    .collect();
+                let unknown_above: Vec<String> = failing
+                    .iter()
+                    .filter(|m| m.passes_from.is_none() && m.fails_up_to != top_xi)
+                    .filter_map(|m| {
+                        Some(format!(
+                            "{} fails for ξ0 ≤ {}, not known above",
+                            m.name,
+                            percent(m.fails_up_to?)
+                        ))
+                    })
                     .collect();
                 if always.len() == n {
                     let top = self.damping_assessed.map_or(String::new(), |r| percent(r[1]));
@@ -463,6 +477,12 @@ impl Verdict {
                         })
                         .collect();
                     let mut detail = from.join(", ");
+                    for u in &unknown_above {
+                        if !detail.is_empty() {
+                            detail.push_str("; ");
+                        }
+                        detail.push_str(u);
+                    }
                     if !always.is_empty() {
                         if !detail.is_empty() {
                             detail.push_str("; ");
@@ -738,6 +758,32 @@ mod tests {
             "{:?}",
             v.summary
         );
+    }
+
+    #[test]
+    fn a_mode_that_fails_and_then_is_not_known_does_not_fail_everywhere() {
+        // Fails at 0.1 % and 0.5 %; at 1 % its peak is not known (below the data, the limit
+        // below their smallest amplitude): no row passes, yet not every row fails.
+        let mut rows = vec![
+            row("m1", 1.0, 0.001, Some(0.18), 0.04, 0.0),
+            row("m1", 1.0, 0.005, Some(0.07), 0.04, 0.0),
+            row("m1", 1.0, 0.01, None, 0.04, 0.0),
+        ];
+        for r in &mut rows {
+            r.damping_required = None;
+        }
+        let v = Verdict::new(&rows, None, 6.0, None, None);
+        assert_eq!(v.passes, Some(false));
+        assert_eq!(
+            (v.modes[0].fails_up_to, v.modes[0].passes_from),
+            (Some(0.005), None)
+        );
+        assert!(
+            !v.summary[0].contains("every ξ0 assessed:"),
+            "{:?}",
+            v.summary
+        );
+        assert_eq!(v.summary[1], "m1 fails for ξ0 ≤ 0.5 %, not known above");
     }
 
     #[test]
