@@ -90,14 +90,17 @@ fn sweep<M: AeroDamping + Sync>(
     let mut x = vec![false; scruton.len()];
     let run = |a: &mut [f64], x: &mut [bool], sc: &[f64], cursor: &mut Cursor| {
         for ((a, x), &sc) in a.iter_mut().zip(x.iter_mut()).zip(sc) {
-            let (_, p) = solver.solve_near(section.damping_level(sc), cursor);
+            let level = section.damping_level(sc);
+            let (_, p) = solver.solve_near(level, cursor);
             // A model not known below its data (the measured boundary): "no VIV" there is
             // "below the data's smallest amplitude", given as that amplitude (an upper bound,
             // flagged), as the command line's null with tail "below_range".
-            // Nor where the curve on top of a family's boundary ends: there the peak lies
-            // above that curve's data, given as where they end (a lower bound, flagged).
+            // Nor where the curve on top of a family's boundary ends above the level: the
+            // peak there is not known, given as a lower bound (flagged).
             let p = match below {
-                Some(lo) => p.below_data(Some(lo)).beyond_gap(gaps),
+                Some(lo) => p
+                    .below_data(Some(lo))
+                    .beyond_gap(gaps, |x| solver.model().h1(x) > level),
                 None => p,
             };
             *a = amplitude(&p);

@@ -180,8 +180,10 @@ fn a_family_gives_the_df_model_beside_the_envelope() {
     for r in v["sectional"].as_array().unwrap() {
         let lock = r["lock_in"].as_array().unwrap();
         assert_eq!(lock.len(), 3);
-        // The DF peak is the maximum over Ur of the per-curve peaks, unless that one lies
-        // above its curve's data (its "peak" is then the top of the data, no answer).
+        // The DF peak is the maximum over Ur of the per-curve peaks, unless some curve is
+        // above the level where its data end (its steady amplitude, above them, may be the
+        // largest: no answer).
+        let above = lock.iter().any(|l| l["tail"] == "above_range");
         let best = lock
             .iter()
             .filter(|l| l["peak"].is_number())
@@ -192,7 +194,7 @@ fn a_family_gives_the_df_model_beside_the_envelope() {
                     .total_cmp(&b["peak"].as_f64().unwrap())
             })
             .unwrap();
-        if best["tail"] == "above_range" {
+        if above {
             assert!(r["amax_df"].is_null() && r["ur_peak"].is_null(), "{r}");
             assert_eq!(r["df_tail"], "above_range");
         } else {

@@ -533,7 +533,10 @@ impl RigidSolvers<'_> {
             // its extrapolation, flagged by the solver).
             envelope: self.envelope.as_ref().map(|s| match s.model().eq12() {
                 Some(_) => s.peak(level),
-                None => s.peak(level).below_data(self.lo).beyond_gap(self.gaps),
+                None => s
+                    .peak(level)
+                    .below_data(self.lo)
+                    .beyond_gap(self.gaps, |x| s.model().h1(x) > level),
             }),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
@@ -613,7 +616,7 @@ fn bridge_mode(
     // the deck's peak is below their smallest amplitude. Nor does the measured boundary
     // know the peak where the curve on top ends.
     let held = |s: &EnvSolver, is_held: bool, level: f64| {
-        let p = s.peak(level).beyond_gap(gaps);
+        let p = s.peak(level).beyond_gap(gaps, |x| s.model().h1(x) > level);
         if is_held {
             p.below_data(lo)
         } else {

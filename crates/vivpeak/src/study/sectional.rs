@@ -242,7 +242,7 @@ impl<'m> Sweeper<'m> {
                     st.states
                         .retain(|x| !crate::response::rigid::in_gap(&self.gaps, x.amplitude));
                     p.below_data(self.data_range.map(|r| r.0))
-                        .beyond_gap(&self.gaps)
+                        .beyond_gap(&self.gaps, |x| s.model().h1(x) > level)
                 } else {
                     p
                 };

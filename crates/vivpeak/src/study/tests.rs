@@ -353,10 +353,16 @@ fn a_peak_where_the_curve_on_top_ends_is_above_its_data() {
     assert_eq!((r.amax, r.extrapolated), (Some(0.03), true));
     assert!(r.steady.iter().all(|x| x.amplitude <= 0.03), "{r:?}");
     assert!(matches!(r.df_tail, Some(Tail::AboveRange { hi }) if hi == 0.03));
-    // Level 3.5: past the gap, on Ur 9 alone (the boundary there is its two last points).
+    // Level 3.5: past the gap, on Ur 9 (the boundary there is its two last points), but
+    // Ur 8 is still above the level where its data end: the maximum over Ur is not known,
+    // at least Ur 9's root. The DF model says the same.
     let r = &sweep.rows[2];
     assert!(r.amax.is_some_and(|a| a > 0.04 && a < 0.05), "{r:?}");
-    assert_eq!(r.tail, Tail::Settles);
+    assert_eq!(
+        (r.tail, r.extrapolated),
+        (Tail::AboveRange { hi: 0.03 }, true)
+    );
+    assert_eq!(r.df_tail, Some(Tail::AboveRange { hi: 0.03 }));
     let mut warnings = Vec::new();
     models.envelope_summary(&mut warnings);
     assert!(
@@ -530,4 +536,33 @@ fn no_damping_is_required_of_a_limit_below_the_data_of_a_held_envelope() {
             assert!(study.rows.iter().all(|r| r.passes != Some(true)));
         }
     }
+}
+
+#[test]
+fn the_df_maximum_is_not_known_while_a_curve_is_excited_where_its_data_end() {
+    // Ur 8 from 12 at A = 0.01 to 10 at 0.03 (its end), Ur 9 from 11.5 to 7.5 at 0.05. At
+    // level 9, Ur 9 settles at 0.035 (11.5 − 100 (A − 0.01) = 9), beyond the end of Ur 8,
+    // which is still at 10 > 9 there: its steady amplitude, above 0.03, may be the larger.
+    let s = section();
+    let family = straight_family(&[(8.0, 0.01, 0.03, 12.0), (9.0, 0.01, 0.05, 11.5)]);
+    let solvers = crate::response::rigid::family_solvers(&family).unwrap();
+    let (i, p) = crate::response::rigid::largest_peak(&solvers, 9.0).unwrap();
+    assert_eq!(
+        (i, p.tail, p.extrapolated),
+        (0, Tail::AboveRange { hi: 0.03 }, true)
+    );
+    assert!((p.amplitude - 0.035).abs() < 1e-12, "{p:?}");
+    let d = crate::response::rigid::describing_function(&solvers, 9.0);
+    assert_eq!(d.peak, p);
+    let models = Models::build(&AeroData::from_family(family), &s).unwrap();
+    let r = &sectional::sweep(&models, &s, &[s.scruton_at_level(9.0)])
+        .unwrap()
+        .rows[0];
+    assert_eq!((r.amax_df, r.ur_peak), (None, None), "{r:?}");
+    assert_eq!(r.df_tail, Some(Tail::AboveRange { hi: 0.03 }));
+    // At level 10.5 Ur 8 settles within its data (at 0.025) and is known; Ur 9 settles at
+    // 0.02: the maximum is Ur 8's.
+    let (i, p) = crate::response::rigid::largest_peak(&solvers, 10.5).unwrap();
+    assert_eq!((i, p.tail), (0, Tail::Settles));
+    assert!((p.amplitude - 0.025).abs() < 1e-12, "{p:?}");
 }

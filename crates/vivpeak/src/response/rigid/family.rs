@@ -19,7 +19,8 @@ pub struct LockIn {
 
 /// The largest positive peak of several solvers at damping `level` (the DF model's maximum
 /// over Ur) and the index of its solver: the first, in order, if several tie; `None` when
-/// no peak is positive. The solvers are visited by decreasing `SteadySolver::peak_bound`,
+/// no peak is positive. When some solver's peak lies above its data, the maximum is not
+/// known: that solver's, [`Tail::AboveRange`], at the largest lower bound. The solvers are visited by decreasing `SteadySolver::peak_bound`,
 /// and once the bound falls below the best peak so far the rest are skipped unsolved (most
 /// curves' roots were solved only to lose the maximum).
 pub(crate) fn largest_peak<M: AeroDamping>(
@@ -33,22 +34,49 @@ pub(crate) fn largest_peak<M: AeroDamping>(
         .collect();
     order.sort_unstable_by(|x, y| y.0.total_cmp(&x.0).then(x.1.cmp(&y.1)));
     let mut best: Option<(usize, Peak)> = None;
+    let mut above: Option<(usize, Peak)> = None;
+    let better = |p: &Peak, i: usize, than: Option<(usize, Peak)>| match than {
+        None => p.amplitude > 0.0,
+        Some((j, b)) => p.amplitude > b.amplitude || (p.amplitude == b.amplitude && i < j),
+    };
     for (bound, i) in order {
+        // (A curve above its data has an infinite bound: every one is visited.)
         let floor = best.map_or(0.0, |b| b.1.amplitude);
         if !(bound >= floor && bound > 0.0) {
             break;
         }
         let p = solvers[i].peak(level);
-        let a = p.amplitude;
-        let better = match best {
-            None => a > 0.0,
-            Some((j, b)) => a > b.amplitude || (a == b.amplitude && i < j),
-        };
-        if better {
+        if matches!(p.tail, Tail::AboveRange { .. }) && better(&p, i, above) {
+            above = Some((i, p));
+        }
+        if better(&p, i, best) {
             best = Some((i, p));
         }
     }
-    best
+    not_known_above(best, above)
+}
+
+/// The maximum over Ur from the largest peak `best` and the largest of those above their
+/// curve's data `above` (each with its curve's index): a curve still above the level at the
+/// end of its data has a steady amplitude known only to exceed that end, so when there is
+/// one the maximum over Ur is not known, even if another curve settles higher: a
+/// [`Tail::AboveRange`] peak at the largest lower bound, of the curve above its data.
+fn not_known_above(
+    best: Option<(usize, Peak)>,
+    above: Option<(usize, Peak)>,
+) -> Option<(usize, Peak)> {
+    match (best, above) {
+        (Some((_, b)), Some((i, a))) => Some((
+            i,
+            Peak {
+                amplitude: a.amplitude.max(b.amplitude),
+                tail: a.tail,
+                extrapolated: true,
+            },
+        )),
+        (best, None) => best,
+        (None, above) => above,
+    }
 }
 
 /// The describing-function model of a rigid section at one damping level.
@@ -78,12 +106,20 @@ pub fn describing_function(
         .collect();
     let best = lock_in
         .iter()
-        .filter(|l| l.peak.amplitude > 0.0)
-        .max_by(|x, y| x.peak.amplitude.total_cmp(&y.peak.amplitude));
-    match best {
-        Some(l) => DescribingFunctionResult {
-            peak: l.peak,
-            ur_peak: Some(l.ur),
+        .enumerate()
+        .filter(|(_, l)| l.peak.amplitude > 0.0)
+        .max_by(|x, y| x.1.peak.amplitude.total_cmp(&y.1.peak.amplitude))
+        .map(|(i, l)| (i, l.peak));
+    let above = lock_in
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| matches!(l.peak.tail, Tail::AboveRange { .. }))
+        .max_by(|x, y| x.1.peak.amplitude.total_cmp(&y.1.peak.amplitude))
+        .map(|(i, l)| (i, l.peak));
+    match not_known_above(best, above) {
+        Some((i, peak)) => DescribingFunctionResult {
+            peak,
+            ur_peak: Some(lock_in[i].ur),
             lock_in,
         },
         None => DescribingFunctionResult {

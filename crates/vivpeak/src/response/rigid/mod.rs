@@ -99,18 +99,25 @@ impl Peak {
         }
     }
 
-    /// This peak, or — when it is a settled amplitude in one of `gaps` (x0, x1] of a
-    /// measured boundary, where the data of the curve on top end at x0 and the boundary only
-    /// joins it to a lower curve at x1 ([`crate::study::Models::boundary_gaps`]) — a
-    /// [`Tail::AboveRange`] peak at x0: the boundary falls through the level inside the
-    /// gap, so the curve on top is still above it where its data end, and its steady
-    /// amplitude lies above x0, not known from the data (as the DF model says of that curve).
-    pub fn beyond_gap(self, gaps: &[(f64, f64)]) -> Peak {
-        match gaps.iter().find(|&&(x0, x1)| {
-            self.tail == Tail::Settles && self.amplitude > x0 && self.amplitude <= x1
-        }) {
-            Some(&(x0, _)) => Peak {
-                amplitude: x0,
+    /// This peak, or — when the data of the curve on top of a measured boundary end inside
+    /// it — a [`Tail::AboveRange`] peak. `gaps` are the boundary's (x0, x1], where the
+    /// curves on top at x0 end and the boundary only joins them to a lower curve at x1
+    /// ([`crate::study::Models::boundary_gaps`]); `above_at(x0)` says whether the model is
+    /// above the damping level at x0. A settled peak in a gap is no steady state of the
+    /// data: the boundary falls through the level only on its way to the lower curve, and
+    /// the curve on top is still above it where its data end, its steady amplitude known
+    /// only to exceed x0 (the peak: at x0). A settled peak beyond a gap whose start is above
+    /// the level is another curve's, but the one that ended there may go higher: the
+    /// maximum over Ur is not known (the peak: at its own amplitude, a lower bound). The DF
+    /// model says the same of those curves.
+    pub fn beyond_gap(self, gaps: &[(f64, f64)], above_at: impl Fn(f64) -> bool) -> Peak {
+        if self.tail != Tail::Settles {
+            return self;
+        }
+        let a = self.amplitude;
+        match gaps.iter().find(|&&(x0, _)| a > x0 && above_at(x0)) {
+            Some(&(x0, x1)) => Peak {
+                amplitude: if a <= x1 { x0 } else { a },
                 tail: Tail::AboveRange { hi: x0 },
                 extrapolated: true,
             },
