@@ -493,7 +493,8 @@ pub fn mode_outcome(v: &vivpeak::study::ModeVerdict) -> String {
     match (v.passes, v.fails_up_to, v.passes_from) {
         (Some(true), _, _) => "passes at every ξ0 assessed".to_string(),
         (Some(false), Some(f), Some(p)) => {
-            format!("FAILS for ξ0 ≤ {}, passes from {}", percent(f), percent(p))
+            let (f, p) = vivpeak::study::verdict::percent_pair(f, p);
+            format!("FAILS for ξ0 ≤ {f}, passes from {p}")
         }
         (Some(false), Some(f), None) => format!("FAILS for ξ0 ≤ {}", percent(f)),
         _ => "not known at some ξ0".to_string(),
@@ -569,8 +570,12 @@ fn render_mode(
         "check",
     ]);
     let mut t = Table::new(head).keep(if marked > 0 { 2 } else { 1 });
+    // Digits enough to tell every row's ξ0 from its neighbours'.
+    let digits = vivpeak::study::verdict::distinct_digits(
+        &mode.iter().map(|r| 100.0 * r.damping).collect::<Vec<_>>(),
+    );
     for r in &mode {
-        t.cell(&sig(100.0 * r.damping, 3));
+        t.cell(&sig(100.0 * r.damping, digits));
         if marked > 0 {
             t.cell(if r.extrapolated { MARK } else { "" });
         }

@@ -142,6 +142,28 @@ pub fn percent(x: f64) -> String {
     format!("{} %", sig(100.0 * x, 3))
 }
 
+/// The significant digits, 3 at least (12 at most), at which the distinct values of `xs`
+/// print distinctly with [`sig`]: damping ratios of neighbouring rows (0.81 % and 0.8102 %)
+/// must not read as the same.
+pub fn distinct_digits(xs: &[f64]) -> usize {
+    let mut v: Vec<f64> = xs.iter().copied().filter(|x| x.is_finite()).collect();
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    (3..=12)
+        .find(|&n| v.windows(2).all(|w| sig(w[0], n) != sig(w[1], n)))
+        .unwrap_or(12)
+}
+
+/// Two damping ratios in per cent, with the digits to tell them apart ("0.81 %" and
+/// "0.8102 %", not "0.81 %" twice).
+pub fn percent_pair(a: f64, b: f64) -> (String, String) {
+    let n = distinct_digits(&[100.0 * a, 100.0 * b]);
+    (
+        format!("{} %", sig(100.0 * a, n)),
+        format!("{} %", sig(100.0 * b, n)),
+    )
+}
+
 /// `v` to three significant digits rounded *up*, trailing zeros kept ("2.40" for 2.391,
 /// where "2.39" is less than it), in powers of ten outside 1e-6 ≤ v < 1e9 (as [`sig`]); `v`
 /// not positive or not finite as [`sig`] writes it.
@@ -412,7 +434,8 @@ impl Verdict {
                 if a == b {
                     percent(a)
                 } else {
-                    format!("{} to {}", percent(a), percent(b))
+                    let (a, b) = percent_pair(a, b);
+                    format!("{a} to {b}")
                 }
             })
             .unwrap_or_default();
@@ -450,7 +473,9 @@ impl Verdict {
                     })
                     .collect();
                 if always.len() == n {
-                    let top = self.damping_assessed.map_or(String::new(), |r| percent(r[1]));
+                    let top = self
+                        .damping_assessed
+                        .map_or(String::new(), |r| percent_pair(r[0], r[1]).1);
                     let (who, s) = all(n);
                     out.push(format!(
                         "FAILS: {who} fail{s} for ξ0 ≤ {top} (every ξ0 assessed: {range})"
@@ -469,10 +494,15 @@ impl Verdict {
                         .filter_map(|m| Some((m, m.passes_from?)))
                         .enumerate()
                         .map(|(i, (m, p))| {
+                            // With the digits that tell it from the largest failing ξ0.
+                            let p = match m.fails_up_to {
+                                Some(f) => percent_pair(f, p).1,
+                                None => percent(p),
+                            };
                             if i == 0 {
-                                format!("{} passes from ξ0 = {}", m.name, percent(p))
+                                format!("{} passes from ξ0 = {p}", m.name)
                             } else {
-                                format!("{} from {}", m.name, percent(p))
+                                format!("{} from {p}", m.name)
                             }
                         })
                         .collect();
@@ -694,6 +724,12 @@ mod tests {
         assert_eq!(percent(0.001), "0.1 %");
         assert_eq!(percent(0.02389), "2.39 %");
         assert_eq!(percent(0.01), "1 %");
+        assert_eq!(distinct_digits(&[0.81, 0.8102166309161697, 1.0]), 4);
+        assert_eq!(distinct_digits(&[0.1, 0.2, 0.2]), 3);
+        assert_eq!(
+            percent_pair(0.0081, 0.008102166309161697),
+            ("0.81 %".to_string(), "0.8102 %".to_string())
+        );
         // Needed damping is rounded up, so that the printed value passes when used.
         assert_eq!(percent_at_least(0.011867), "1.19 %");
         assert_eq!(percent_at_least(0.021049), "2.11 %");

@@ -485,12 +485,15 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
             "check",
         ]);
         let mut flagged = 0;
+        let digits = vivpeak::study::verdict::distinct_digits(
+            &mine.iter().map(|r| 100.0 * r.damping).collect::<Vec<_>>(),
+        );
         let rows: Vec<Row> = mine
             .iter()
             .map(|r| {
                 let mark = mark(r.extrapolated, &mut flagged);
                 let mut cells = vec![
-                    Cell::text(&format!("{}{mark}", sig(100.0 * r.damping, 3))),
+                    Cell::text(&format!("{}{mark}", sig(100.0 * r.damping, digits))),
                     Cell::text(&num(Some(r.scruton), 4)),
                     Cell::text(&match r.tail {
                         vivpeak::response::Tail::BelowRange { .. } => "< data".to_string(),
