@@ -474,7 +474,12 @@ pub fn make_envelope(
     match fit {
         FitArg::None => {
             let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.amplitude, p.h1)).collect();
-            let model = EnvelopeModel::boundary(&pts).map_err(|e| {
+            // A family's boundary is its curves' exact maximum, as the command line's.
+            let model = match upper {
+                Some(u) => EnvelopeModel::boundary_over(&pts, u),
+                None => EnvelopeModel::boundary(&pts),
+            }
+            .map_err(|e| {
                 library_error(
                     &format!("fit = \"none\": the {n} envelope point(s) of {sources}"),
                     e,

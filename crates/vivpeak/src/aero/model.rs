@@ -35,6 +35,51 @@ impl EnvelopeModel {
         Ok(Self::Boundary(Curve::unlabelled(a, h)?))
     }
 
+    /// The boundary model through envelope points (as [`Self::boundary`]) that is nowhere
+    /// below `upper`, the exact upper boundary of the family the points came from (the
+    /// maximum over its PCHIP curves, Eq. 9, which the DF model uses). PCHIP through the
+    /// points alone dips below that maximum where the curve on top changes (its slope at a
+    /// point there blends both curves'): the boundary's kinks are added as points, then the
+    /// exact value wherever the interpolant misses it by more than 1e-9 of its size, pass by
+    /// pass (the data's own points stay points).
+    pub fn boundary_over(points: &[(f64, f64)], upper: &super::UpperEnvelope) -> Result<Self> {
+        /// Relative undershoot allowed; passes and added points at most.
+        const TOL: f64 = 1e-9;
+        const PASSES: usize = 40;
+        const MAX_ADDED: usize = 4096;
+        let mut pts = points.to_vec();
+        pts.extend(
+            upper
+                .monotone_breaks()
+                .into_iter()
+                .map(|b| (b, upper.h1(b)))
+                .filter(|p| p.1.is_finite()),
+        );
+        let mut added = 0;
+        for _ in 0..PASSES {
+            let model = Self::boundary(&pts)?;
+            let Self::Boundary(c) = &model else {
+                unreachable!("Self::boundary gives a boundary")
+            };
+            let mut more = Vec::new();
+            for w in c.amplitudes().windows(2) {
+                // The worst miss of seven points inside the piece, if any misses.
+                let worst = (1..8)
+                    .map(|k| w[0] + (w[1] - w[0]) * k as f64 / 8.0)
+                    .map(|x| (x, upper.h1(x)))
+                    .filter(|&(x, e)| e.is_finite() && e - c.h1(x) > TOL * e.abs().max(1.0))
+                    .max_by(|p, q| (p.1 - c.h1(p.0)).total_cmp(&(q.1 - c.h1(q.0))));
+                more.extend(worst);
+            }
+            if more.is_empty() || added + more.len() > MAX_ADDED {
+                return Ok(model);
+            }
+            added += more.len();
+            pts.extend(more);
+        }
+        Self::boundary(&pts)
+    }
+
     /// The gaps (x0, x1] of the measured boundary of `family` (the points the boundary was
     /// made of, [`crate::fit::boundary_points`], with any others): consecutive amplitudes of
     /// the boundary where the curves on top at x0 end before x1 (their data stop there) and

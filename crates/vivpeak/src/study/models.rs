@@ -331,11 +331,15 @@ impl Models {
             _ if points.is_empty() => None,
             (None, FitChoice::None) => {
                 let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.amplitude, p.h1)).collect();
-                let model =
-                    EnvelopeModel::boundary(&pts).map_err(|source| ModelsError::Boundary {
-                        points: points.len(),
-                        source,
-                    })?;
+                // A family's boundary is its curves' exact maximum, as the DF model's.
+                let model = match &family {
+                    Some(f) => EnvelopeModel::boundary_over(&pts, &UpperEnvelope::new(f.clone())),
+                    None => EnvelopeModel::boundary(&pts),
+                }
+                .map_err(|source| ModelsError::Boundary {
+                    points: points.len(),
+                    source,
+                })?;
                 Some((model, None))
             }
             (None, FitChoice::Eq12(kind)) => {

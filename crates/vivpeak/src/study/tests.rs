@@ -566,3 +566,39 @@ fn the_df_maximum_is_not_known_while_a_curve_is_excited_where_its_data_end() {
     assert_eq!((i, p.tail), (0, Tail::Settles));
     assert!((p.amplitude - 0.025).abs() < 1e-12, "{p:?}");
 }
+
+#[test]
+fn the_measured_boundary_of_a_family_is_the_maximum_over_its_curves() {
+    use crate::aero::AeroDamping;
+    // Ur 8: 40 − 800 A and Ur 9: 26 − 200 A on A = 0.01 … 0.04 cross at A = 0.02333 (between
+    // grid points): PCHIP through the boundary's grid points alone dips below the maximum
+    // there. With fit = "none" the envelope's rigid peak is the DF model's, the maximum over
+    // Ur of the closed-form roots.
+    let s = section();
+    let a: Vec<f64> = (0..7).map(|k| 0.01 + 0.005 * k as f64).collect();
+    let curve = |ur: f64, h0: f64, slope: f64| {
+        let h = a.iter().map(|x| h0 - slope * x).collect();
+        crate::aero::Curve::new(ur, a.clone(), h).unwrap()
+    };
+    let family =
+        crate::aero::Family::new(vec![curve(8.0, 40.0, 800.0), curve(9.0, 26.0, 200.0)]).unwrap();
+    let upper = crate::aero::UpperEnvelope::new(family.clone());
+    let models = boundary_models(AeroData::from_family(family), &s);
+    let (model, _) = models.envelope.as_ref().unwrap();
+    for k in 0..=3000 {
+        let x = 0.01 + 0.03 * k as f64 / 3000.0;
+        let (b, e) = (model.h1(x), upper.h1(x));
+        assert!(
+            b >= e - 1e-9 * e.abs().max(1.0),
+            "at A = {x}: {b} below {e}"
+        );
+    }
+    for level in [24.0, 22.0, 21.4, 20.0, 19.0] {
+        let want = ((40.0 - level) / 800.0f64).max((26.0 - level) / 200.0);
+        let r = &sectional::sweep(&models, &s, &[s.scruton_at_level(level)])
+            .unwrap()
+            .rows[0];
+        assert!((r.amax.unwrap() - want).abs() < 1e-9, "{level}: {r:?}");
+        assert!((r.amax_df.unwrap() - want).abs() < 1e-9, "{level}: {r:?}");
+    }
+}
