@@ -20,9 +20,10 @@ pub struct LockIn {
 /// The largest positive peak of several solvers at damping `level` (the DF model's maximum
 /// over Ur) and the index of its solver: the first, in order, if several tie; `None` when
 /// no peak is positive. When some solver's peak lies above its data, the maximum is not
-/// known: that solver's, [`Tail::AboveRange`], at the largest lower bound. The solvers are visited by decreasing `SteadySolver::peak_bound`,
-/// and once the bound falls below the best peak so far the rest are skipped unsolved (most
-/// curves' roots were solved only to lose the maximum).
+/// known: that solver's, [`Tail::AboveRange`], at the largest lower bound. The solvers are
+/// visited by decreasing `SteadySolver::peak_bound`, and once the bound falls below the best
+/// peak so far the rest are skipped unsolved (most curves' roots were solved only to lose
+/// the maximum).
 pub(crate) fn largest_peak<M: AeroDamping>(
     solvers: &[SteadySolver<M>],
     level: f64,
