@@ -195,7 +195,10 @@ impl PyEnvelope {
 
     /// The summary (the JSON's `envelope` object) and its warnings.
     pub fn summary_with_warnings(&self) -> (vivpeak::study::EnvelopeSummary, Vec<String>) {
-        let mut warnings = Vec::new();
+        // In the command line's order: the boundary's gaps, then the summary's own.
+        let mut warnings: Vec<String> = vivpeak::study::envelope::gap_warning(&self.gaps)
+            .into_iter()
+            .collect();
         let s = vivpeak::study::envelope::summarize(
             &self.model,
             self.fit.as_ref(),

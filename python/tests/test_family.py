@@ -128,7 +128,8 @@ def test_a_peak_where_the_curve_on_top_ends_is_the_command_line_s(cli, tmp_path)
     # Level 3.5 settles on Ur 9 past the gap, but Ur 8 is above it where its data end: the
     # maximum over Ur is not known (a lower bound, flagged).
     assert [r["tail"] for r in rows] == ["settles", "above_range", "above_range"]
-    env = vivpeak.Family.from_arrays(ur, amp, h1).fit_envelope(fit="none")
+    with pytest.warns(vivpeak.VivpeakWarning, match="joins the end of the curve on top"):
+        env = vivpeak.Family.from_arrays(ur, amp, h1).fit_envelope(fit="none")
     a, x = env.peak_amplitude(sc, 0.3, 0.075, return_extrapolated=True)
     assert a.tolist() == [r["amax"] for r in rows]
     assert a[1] == 0.03 and x.tolist() == [False, True, True]

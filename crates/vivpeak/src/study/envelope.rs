@@ -259,20 +259,25 @@ fn undershoot_warning(
     )
 }
 
+/// The warning on the gaps of a measured boundary ([`Models::boundary_gaps`]), if any.
+pub fn gap_warning(gaps: &[(f64, f64)]) -> Option<String> {
+    if gaps.is_empty() {
+        return None;
+    }
+    let list: Vec<String> = gaps
+        .iter()
+        .map(|(x0, x1)| format!("A = {x0:.5} to {x1:.5}"))
+        .collect();
+    Some(format!(
+        "the measured boundary (fit = \"none\") joins the end of the curve on top to a lower curve at {}: a peak there is that curve's, above its data, and is given as \"above the data\" at the gap's start (as the DF model gives it)",
+        list.join(", ")
+    ))
+}
+
 impl Models {
     /// The summary of the envelope model, with its warnings (`None` without an envelope).
     pub fn envelope_summary(&self, warnings: &mut Vec<String>) -> Option<EnvelopeSummary> {
-        let gaps = self.boundary_gaps();
-        if !gaps.is_empty() {
-            let list: Vec<String> = gaps
-                .iter()
-                .map(|(x0, x1)| format!("A = {x0:.5} to {x1:.5}"))
-                .collect();
-            warnings.push(format!(
-                "the measured boundary (fit = \"none\") joins the end of the curve on top to a lower curve at {}: a peak there is that curve's, above its data, and is given as \"above the data\" at the gap's start (as the DF model gives it)",
-                list.join(", ")
-            ));
-        }
+        warnings.extend(gap_warning(&self.boundary_gaps()));
         self.envelope
             .as_ref()
             .map(|(e, f)| summarize(e, f.as_ref(), &self.points, self.terms, warnings))
