@@ -63,12 +63,25 @@ impl EnvelopeModel {
             };
             let mut more = Vec::new();
             for w in c.amplitudes().windows(2) {
+                // Where every curve covers both ends or neither, the maximum is continuous
+                // there and the interpolant must follow it from above and from below; where
+                // a curve's data end (a gap, [`Self::boundary_gaps`]) or start, it only joins
+                // two curves, and must not dip below the maximum.
+                let same = family_covers_alike(upper.family(), w[0], w[1]);
                 // The worst miss of seven points inside the piece, if any misses.
+                let miss = |x: f64, e: f64| {
+                    let d = e - c.h1(x);
+                    if same {
+                        d.abs()
+                    } else {
+                        d
+                    }
+                };
                 let worst = (1..8)
                     .map(|k| w[0] + (w[1] - w[0]) * k as f64 / 8.0)
                     .map(|x| (x, upper.h1(x)))
-                    .filter(|&(x, e)| e.is_finite() && e - c.h1(x) > TOL * e.abs().max(1.0))
-                    .max_by(|p, q| (p.1 - c.h1(p.0)).total_cmp(&(q.1 - c.h1(q.0))));
+                    .filter(|&(x, e)| e.is_finite() && miss(x, e) > TOL * e.abs().max(1.0))
+                    .max_by(|p, q| miss(p.0, p.1).total_cmp(&miss(q.0, q.1)));
                 more.extend(worst);
             }
             if more.is_empty() || added + more.len() > MAX_ADDED {
@@ -180,6 +193,12 @@ impl AeroDamping for EnvelopeModel {
             Self::Boundary(c) => c.sub_grid(),
         }
     }
+}
+
+/// Whether every curve of `family` covers both of x0 < x1 or neither: no curve's data start
+/// or end at either (the boundary's knots include every curve's ends, so none does inside).
+fn family_covers_alike(family: &Family, x0: f64, x1: f64) -> bool {
+    family.curves().iter().all(|c| c.covers(x0) == c.covers(x1))
 }
 
 #[cfg(test)]

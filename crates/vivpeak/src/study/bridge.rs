@@ -636,10 +636,15 @@ fn bridge_mode(
     let below_reach = hold && lo.is_some_and(|lo| allowable < lo * d);
     if below_reach && flex_env.is_some() {
         warnings.push(format!(
-            "{}: the allowable amplitude {allowable:.4} m (A = {:.5}) is below the envelope's data (A ≥ {:.5}): with H1*max held below them no damping is known to meet it (no required damping; below_data = \"extrapolate\" uses Eq. 12 there, or give data at smaller amplitudes)",
+            "{}: the allowable amplitude {allowable:.4} m (A = {:.5}) is below the envelope's data (A ≥ {:.5}): with H1*max held below them no damping is known to meet it (no required damping; {}give data at smaller amplitudes)",
             mode.name,
             allowable / d,
-            lo.unwrap_or(0.0)
+            lo.unwrap_or(0.0),
+            if env.is_some_and(|e| e.eq12().is_some()) {
+                "below_data = \"extrapolate\" uses Eq. 12 there, or "
+            } else {
+                ""
+            }
         ));
     }
     let req_level = match flex_env.as_ref().filter(|_| !below_reach) {

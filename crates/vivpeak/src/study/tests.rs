@@ -602,3 +602,48 @@ fn the_measured_boundary_of_a_family_is_the_maximum_over_its_curves() {
         assert!((r.amax_df.unwrap() - want).abs() < 1e-9, "{level}: {r:?}");
     }
 }
+
+#[test]
+fn the_measured_boundary_does_not_rise_above_a_curve_that_starts_or_ends_beside_it() {
+    // Next to a curve whose data start or end inside the range, PCHIP through the grid points
+    // overshoots the maximum over the curves (its slopes blend the join's): the boundary now
+    // follows the curve on top from above as well. Ur 8 (0.02, 7)–(0.04, 3) over Ur 9
+    // (0.01, 5)–(0.05, 1): at level 6, Ur 8's root 0.025; Ur 8 (0.005, 9)–(0.01, 8) beside
+    // Ur 9 from 0.02: at level 8.5, 0.0075.
+    let s = section();
+    let family = |rows: &[(f64, &[(f64, f64)])]| {
+        let curves = rows
+            .iter()
+            .map(|(ur, p)| {
+                let (a, h) = p.iter().copied().unzip();
+                crate::aero::Curve::new(*ur, a, h).unwrap()
+            })
+            .collect();
+        crate::aero::Family::new(curves).unwrap()
+    };
+    for (fam, level, want) in [
+        (
+            family(&[
+                (8.0, &[(0.02, 7.0), (0.04, 3.0)]),
+                (9.0, &[(0.01, 5.0), (0.03, 3.0), (0.05, 1.0)]),
+            ]),
+            6.0,
+            0.025,
+        ),
+        (
+            family(&[
+                (8.0, &[(0.005, 9.0), (0.01, 8.0)]),
+                (9.0, &[(0.02, 5.0), (0.03, 3.0), (0.05, 1.0)]),
+            ]),
+            8.5,
+            0.0075,
+        ),
+    ] {
+        let models = boundary_models(AeroData::from_family(fam), &s);
+        let r = &sectional::sweep(&models, &s, &[s.scruton_at_level(level)])
+            .unwrap()
+            .rows[0];
+        assert!((r.amax.unwrap() - want).abs() < 1e-9, "{level}: {r:?}");
+        assert_eq!(r.tail, Tail::Settles);
+    }
+}

@@ -115,9 +115,17 @@ impl Peak {
             return self;
         }
         let a = self.amplitude;
+        // In a gap: the start of that gap (wherever else the peak might be).
+        if let Some(&(x0, _)) = gaps.iter().find(|&&(x0, x1)| a > x0 && a <= x1) {
+            return Peak {
+                amplitude: x0,
+                tail: Tail::AboveRange { hi: x0 },
+                extrapolated: true,
+            };
+        }
         match gaps.iter().find(|&&(x0, _)| a > x0 && above_at(x0)) {
-            Some(&(x0, x1)) => Peak {
-                amplitude: if a <= x1 { x0 } else { a },
+            Some(&(x0, _)) => Peak {
+                amplitude: a,
                 tail: Tail::AboveRange { hi: x0 },
                 extrapolated: true,
             },

@@ -258,3 +258,25 @@ proptest! {
             "envelope {} vs DF {}", e.amplitude, df.peak.amplitude);
     }
 }
+
+#[test]
+fn a_peak_in_the_second_of_two_gaps_is_that_gap_s_start() {
+    let gaps = [(0.03, 0.0475), (0.05, 0.0625)];
+    let settled = |a: f64| Peak {
+        amplitude: a,
+        tail: Tail::Settles,
+        extrapolated: false,
+    };
+    // In the second gap: its start, whatever the first says.
+    let p = settled(0.0515).beyond_gap(&gaps, |_| true);
+    assert_eq!((p.amplitude, p.tail), (0.05, Tail::AboveRange { hi: 0.05 }));
+    // Between the gaps, past a start above the level: not known, at least the root.
+    let p = settled(0.049).beyond_gap(&gaps, |_| true);
+    assert_eq!(
+        (p.amplitude, p.tail),
+        (0.049, Tail::AboveRange { hi: 0.03 })
+    );
+    // Past a start below the level, or below every gap: as it is.
+    assert_eq!(settled(0.049).beyond_gap(&gaps, |_| false), settled(0.049));
+    assert_eq!(settled(0.02).beyond_gap(&gaps, |_| true), settled(0.02));
+}
