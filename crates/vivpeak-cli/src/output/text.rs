@@ -497,6 +497,11 @@ pub fn mode_outcome(v: &vivpeak::study::ModeVerdict) -> String {
             format!("FAILS for ξ0 ≤ {f}, passes from {p}")
         }
         (Some(false), Some(f), None) => format!("FAILS for ξ0 ≤ {}", percent(f)),
+        // None fails, some are not known: all from `p` on pass.
+        (None, _, Some(p)) => format!(
+            "not known at some ξ0 below {0}, passes from {0}",
+            percent(p)
+        ),
         _ => "not known at some ξ0".to_string(),
     }
 }

@@ -67,7 +67,11 @@ impl EnvelopeModel {
                 // there and the interpolant must follow it from above and from below; where
                 // a curve's data end (a gap, [`Self::boundary_gaps`]) or start, it only joins
                 // two curves, and must not dip below the maximum.
-                let same = family_covers_alike(upper.family(), w[0], w[1]);
+                // (Not next to a measured peak above every curve: a point of the envelope.)
+                let on_curves = |x: f64| upper.h1(x) >= c.h1(x);
+                let same = family_covers_alike(upper.family(), w[0], w[1])
+                    && on_curves(w[0])
+                    && on_curves(w[1]);
                 // The worst miss of seven points inside the piece, if any misses.
                 let miss = |x: f64, e: f64| {
                     let d = e - c.h1(x);
@@ -117,11 +121,17 @@ impl EnvelopeModel {
                 .curves()
                 .iter()
                 .any(|c| c.covers(x0) && !c.covers(x1) && c.h1(x0) >= top);
+            // The boundary's value at x1 is a curve's too: a measured peak there (above
+            // every curve) is a point of the envelope itself, and the join to it no gap.
             if ends_on_top
                 && !family
                     .curves()
                     .iter()
                     .any(|c| c.covers(x0) && c.covers(x1) && c.h1(x0) >= top)
+                && family
+                    .curves()
+                    .iter()
+                    .any(|c| c.covers(x1) && c.h1(x1) >= h[j])
             {
                 gaps.push((x0, x1));
             }

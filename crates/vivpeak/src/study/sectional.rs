@@ -439,12 +439,29 @@ pub fn compare(
 ) -> crate::Result<Vec<Comparison>> {
     let env = models.envelope_model().map(SteadySolver::new).transpose()?;
     let vdp = models.vdp_model();
+    // The measured boundary's answer as the sweep's rows give it: none where it is not known
+    // (below its data, above them, or where the curve on top ends).
+    let boundary = models.envelope_model().is_some_and(|e| e.eq12().is_none());
+    let lo = models
+        .envelope_model()
+        .and_then(|e| e.data_range())
+        .map(|r| r.0);
+    let gaps = models.boundary_gaps();
     Ok(peaks
         .iter()
         .enumerate()
         .map(|(i, &(sc, measured))| {
             let level = section.damping_level(sc);
-            let amax = env.as_ref().and_then(|s| finite_peak(&s.peak(level)));
+            let amax = env.as_ref().and_then(|s| {
+                let p = s.peak(level);
+                if boundary {
+                    p.below_data(lo)
+                        .beyond_gap(&gaps, |x| s.model().h1(x) > level)
+                        .settled()
+                } else {
+                    finite_peak(&p)
+                }
+            });
             let amax_vdp = vdp.and_then(|v| v.rigid_amplitude(level));
             Comparison {
                 scruton: sc,

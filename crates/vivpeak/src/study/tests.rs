@@ -647,3 +647,40 @@ fn the_measured_boundary_does_not_rise_above_a_curve_that_starts_or_ends_beside_
         assert_eq!(r.tail, Tail::Settles);
     }
 }
+
+#[test]
+fn a_measured_peak_fills_a_gap_and_the_comparison_reads_the_boundary_as_the_rows_do() {
+    // Ur 8 (0.01, 8)–(0.03, 4) ends above Ur 9 (0.01, 5)–(0.05, 1); a measured peak (A = 0.04
+    // at level 3.5) is a point of the envelope between them: no gap there, and the boundary
+    // passes through it.
+    let s = section();
+    let a8 = [0.01, 0.02, 0.03];
+    let a9 = [0.01, 0.03, 0.05];
+    let family = crate::aero::Family::new(vec![
+        crate::aero::Curve::new(8.0, a8.to_vec(), vec![8.0, 6.0, 4.0]).unwrap(),
+        crate::aero::Curve::new(9.0, a9.to_vec(), vec![5.0, 3.0, 1.0]).unwrap(),
+    ])
+    .unwrap();
+    let sc = s.scruton_at_level(3.5);
+    let with_peak = boundary_models(
+        AeroData {
+            family: Some(family.clone()),
+            peaks: Some(PeakData {
+                rows: vec![(sc, 0.04)],
+                ur: None,
+            }),
+            ..AeroData::default()
+        },
+        &s,
+    );
+    assert!(with_peak.boundary_gaps().is_empty());
+    let c = sectional::compare(&with_peak, &s, &[(sc, 0.04)], None).unwrap();
+    assert!((c[0].amax.unwrap() - 0.04).abs() < 1e-12, "{c:?}");
+    // Without it, the join is a gap: the comparison, like the row, knows no peak there.
+    let alone = boundary_models(AeroData::from_family(family), &s);
+    assert_eq!(alone.boundary_gaps(), vec![(0.03, 0.05)]);
+    let c = sectional::compare(&alone, &s, &[(sc, 0.04)], None).unwrap();
+    let row = &sectional::sweep(&alone, &s, &[sc]).unwrap().rows[0];
+    assert_eq!((c[0].amax, c[0].error), (None, None), "{c:?}");
+    assert_eq!(row.tail, Tail::AboveRange { hi: 0.03 });
+}

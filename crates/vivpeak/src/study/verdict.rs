@@ -526,9 +526,26 @@ impl Verdict {
                     out.push(detail);
                 }
             }
-            None => out.push(format!(
-                "NOT KNOWN: some peaks are not known from the models (no envelope, or unbounded growth) at ξ0 = {range}"
-            )),
+            None => {
+                out.push(format!(
+                    "NOT KNOWN: some peaks are not known from the models (no envelope, unbounded growth, or a peak the data do not give) within ξ0 = {range}"
+                ));
+                let from: Vec<String> = self
+                    .modes
+                    .iter()
+                    .filter(|m| m.passes.is_none())
+                    .filter_map(|m| {
+                        Some(format!(
+                            "{} passes from ξ0 = {}",
+                            m.name,
+                            percent(m.passes_from?)
+                        ))
+                    })
+                    .collect();
+                if !from.is_empty() {
+                    out.push(from.join(", "));
+                }
+            }
         }
         if let Some(g) = self
             .governing_mode
