@@ -840,6 +840,19 @@ mod tests {
     }
 
     #[test]
+    fn a_mode_not_known_at_low_damping_that_passes_above_says_from_where() {
+        let rows = vec![
+            row("m1", 1.0, 0.001, None, 0.04, 0.002),
+            row("m1", 1.0, 0.002, Some(0.03), 0.04, 0.002),
+            row("m1", 1.0, 0.005, Some(0.01), 0.04, 0.002),
+        ];
+        let v = Verdict::new(&rows, None, 6.0, None, None);
+        assert_eq!((v.passes, v.modes[0].passes_from), (None, Some(0.002)));
+        assert!(v.summary[0].starts_with("NOT KNOWN"), "{:?}", v.summary);
+        assert_eq!(v.summary[1], "m1 passes from ξ0 = 0.2 %");
+    }
+
+    #[test]
     fn a_bridge_that_fails_everywhere_says_so_and_one_that_passes_too() {
         let fail = vec![
             row("m1", 0.2, 0.001, Some(0.5), 0.2, 0.012),
