@@ -56,13 +56,33 @@ impl EnvelopeModel {
                 .filter(|p| p.1.is_finite()),
         );
         let mut added = 0;
+        // The points added by the last pass (none before the first, which looks at every
+        // piece): a point moves the interpolant only on the pieces within two knots of it.
+        let mut last: Option<Vec<f64>> = None;
         for _ in 0..PASSES {
             let model = Self::boundary(&pts)?;
             let Self::Boundary(c) = &model else {
                 unreachable!("Self::boundary gives a boundary")
             };
+            let knots = c.amplitudes();
+            let look: Vec<bool> = match &last {
+                None => vec![true; knots.len()],
+                Some(xs) => {
+                    let mut look = vec![false; knots.len()];
+                    for &x in xs {
+                        let p = knots.partition_point(|&k| k < x);
+                        for j in p.saturating_sub(3)..(p + 3).min(knots.len()) {
+                            look[j] = true;
+                        }
+                    }
+                    look
+                }
+            };
             let mut more = Vec::new();
-            for w in c.amplitudes().windows(2) {
+            for (j, w) in knots.windows(2).enumerate() {
+                if !look[j] {
+                    continue;
+                }
                 // Where every curve covers both ends or neither, the maximum is continuous
                 // there and the interpolant must follow it from above and from below; where
                 // a curve's data end (a gap, [`Self::boundary_gaps`]) or start, it only joins
@@ -81,9 +101,20 @@ impl EnvelopeModel {
                         d
                     }
                 };
+                // Every switch of the curve on top is a knot: inside a piece it is one curve,
+                // among those covering the whole piece (a curve's data end at knots), found
+                // once at the middle instead of the maximum at every sample.
+                let mid = 0.5 * (w[0] + w[1]);
+                let top = upper
+                    .family()
+                    .curves()
+                    .iter()
+                    .filter(|q| q.covers(w[0]) && q.covers(w[1]))
+                    .max_by(|p, q| p.h1(mid).total_cmp(&q.h1(mid)));
+                let Some(top) = top else { continue };
                 let worst = (1..8)
                     .map(|k| w[0] + (w[1] - w[0]) * k as f64 / 8.0)
-                    .map(|x| (x, upper.h1(x)))
+                    .map(|x| (x, top.h1(x)))
                     .filter(|&(x, e)| e.is_finite() && miss(x, e) > TOL * e.abs().max(1.0))
                     .max_by(|p, q| miss(p.0, p.1).total_cmp(&miss(q.0, q.1)));
                 more.extend(worst);
@@ -92,6 +123,7 @@ impl EnvelopeModel {
                 return Ok(model);
             }
             added += more.len();
+            last = Some(more.iter().map(|p| p.0).collect());
             pts.extend(more);
         }
         Self::boundary(&pts)
