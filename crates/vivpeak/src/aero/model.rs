@@ -71,9 +71,8 @@ impl EnvelopeModel {
                     let mut look = vec![false; knots.len()];
                     for &x in xs {
                         let p = knots.partition_point(|&k| k < x);
-                        for j in p.saturating_sub(3)..(p + 3).min(knots.len()) {
-                            look[j] = true;
-                        }
+                        let near = p.saturating_sub(3)..(p + 3).min(knots.len());
+                        look[near].fill(true);
                     }
                     look
                 }
