@@ -529,14 +529,8 @@ struct RigidSolvers<'m> {
 impl RigidSolvers<'_> {
     fn peaks(&self, level: f64) -> RigidPeaks {
         RigidPeaks {
-            // The measured boundary is not known below its data (Eq. 12's answer there is
-            // its extrapolation, flagged by the solver).
-            envelope: self.envelope.as_ref().map(|s| match s.model().eq12() {
-                Some(_) => s.peak(level),
-                None => s
-                    .peak(level)
-                    .below_data(self.lo)
-                    .beyond_gap(self.gaps, |x| s.model().h1(x) > level),
+            envelope: self.envelope.as_ref().map(|s| {
+                super::sectional::known_envelope_peak(s, s.peak(level), level, self.lo, self.gaps)
             }),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {

@@ -112,6 +112,24 @@ fn envelope_amax(p: &Peak) -> Option<f64> {
     }
 }
 
+/// The envelope's peak `p` at damping `level` as the rows give it: the measured boundary
+/// (`fit = "none"`) is not known below its data (from `data_lo`), where "no VIV" is not an
+/// answer, nor where the curve on top ends inside them (`gaps`, [`Models::boundary_gaps`]);
+/// Eq. 12 answers as it is (the solver flags its extrapolations).
+pub(crate) fn known_envelope_peak(
+    s: &SteadySolver<&EnvelopeModel>,
+    p: Peak,
+    level: f64,
+    data_lo: Option<f64>,
+    gaps: &[(f64, f64)],
+) -> Peak {
+    if s.model().eq12().is_some() {
+        return p;
+    }
+    p.below_data(data_lo)
+        .beyond_gap(gaps, |x| s.model().h1(x) > level)
+}
+
 /// Scruton numbers per thread below which a sweep stays on one thread (handing a chunk to
 /// another thread and collecting its rows cost tens of µs; 4 096 envelope solves ≈ 0.4 ms).
 const PER_THREAD: usize = 4_096;
@@ -235,18 +253,17 @@ impl<'m> Sweeper<'m> {
         let (states, peak) = match (&self.env, cursor) {
             (Some(s), Some(c)) => {
                 let (mut st, p) = s.solve_near(level, c);
-                // The measured boundary is not known below its data: "no VIV" there is not
-                // an answer (Eq. 12 gives one, flagged as an extrapolation). Nor is it where
-                // the curve on top ends: a root there is no steady state of the data.
-                let p = if self.boundary() {
+                // A root where the curve on top of the measured boundary ends is no steady
+                // state of the data.
+                if self.boundary() {
                     st.states
                         .retain(|x| !crate::response::rigid::in_gap(&self.gaps, x.amplitude));
-                    p.below_data(self.data_range.map(|r| r.0))
-                        .beyond_gap(&self.gaps, |x| s.model().h1(x) > level)
-                } else {
-                    p
-                };
-                (st.states, Some(p))
+                }
+                let lo = self.data_range.map(|r| r.0);
+                (
+                    st.states,
+                    Some(known_envelope_peak(s, p, level, lo, &self.gaps)),
+                )
             }
             _ => (States::new(), None),
         };
@@ -439,8 +456,8 @@ pub fn compare(
 ) -> crate::Result<Vec<Comparison>> {
     let env = models.envelope_model().map(SteadySolver::new).transpose()?;
     let vdp = models.vdp_model();
-    // The measured boundary's answer as the sweep's rows give it: none where it is not known
-    // (below its data, above them, or where the curve on top ends).
+    // The envelope's answer as the sweep's rows give it: for the measured boundary none
+    // where it is not known (below its data, above them, or where the curve on top ends).
     let boundary = models.envelope_model().is_some_and(|e| e.eq12().is_none());
     let lo = models
         .envelope_model()
@@ -453,11 +470,9 @@ pub fn compare(
         .map(|(i, &(sc, measured))| {
             let level = section.damping_level(sc);
             let amax = env.as_ref().and_then(|s| {
-                let p = s.peak(level);
+                let p = known_envelope_peak(s, s.peak(level), level, lo, &gaps);
                 if boundary {
-                    p.below_data(lo)
-                        .beyond_gap(&gaps, |x| s.model().h1(x) > level)
-                        .settled()
+                    p.settled()
                 } else {
                     finite_peak(&p)
                 }
