@@ -252,7 +252,7 @@ pub fn check_magnitudes(
                 &format!("{key}: mass"),
                 format!(
                     "an equivalent mass of {} kg/m gives an infinite Scruton number 4πmξ0/(ρBD) at ξ0 = {top}; check its units",
-                    vivpeak::study::verdict::sig(m.mass, 4)
+                    vivpeak::study::digits::sig(m.mass, 4)
                 ),
             ));
         }
@@ -262,7 +262,7 @@ pub fn check_magnitudes(
                 &format!("{key}: omega"),
                 format!(
                     "ω = {} rad/s overflows the acceleration ω²·A·D; check its units",
-                    vivpeak::study::verdict::sig(m.omega, 4)
+                    vivpeak::study::digits::sig(m.omega, 4)
                 ),
             ));
         }

@@ -7,7 +7,7 @@
 use crate::case::Case;
 use crate::run::Report;
 use std::path::{Path, PathBuf};
-use vivpeak::study::verdict::{percent, sig};
+use vivpeak::study::digits::{percent, sig};
 
 /// The version of vivpeak and, when it was built from a git checkout, the commit
 /// ("vivpeak 0.1.0 (commit 0123456789ab)").

@@ -9,7 +9,7 @@ use crate::run::Report;
 use crate::table::{num, pct, wrap, Table, WIDTH};
 use std::fmt::Write;
 use vivpeak::response::Tail;
-use vivpeak::study::verdict::{percent, percent_at_least, sig};
+use vivpeak::study::digits::{percent, percent_at_least, sig};
 
 /// Largest number of Scruton rows printed in full; longer sweeps are thinned for the terminal
 /// (the JSON always has every row).
@@ -493,7 +493,7 @@ pub fn mode_outcome(v: &vivpeak::study::ModeVerdict) -> String {
     match (v.passes, v.fails_up_to, v.passes_from) {
         (Some(true), _, _) => "passes at every ξ0 assessed".to_string(),
         (Some(false), Some(f), Some(p)) => {
-            let (f, p) = vivpeak::study::verdict::percent_pair(f, p);
+            let (f, p) = vivpeak::study::digits::percent_pair(f, p);
             format!("FAILS for ξ0 ≤ {f}, passes from {p}")
         }
         (Some(false), Some(f), None) => format!("FAILS for ξ0 ≤ {}", percent(f)),
@@ -576,7 +576,7 @@ fn render_mode(
     ]);
     let mut t = Table::new(head).keep(if marked > 0 { 2 } else { 1 });
     // Digits enough to tell every row's ξ0 from its neighbours'.
-    let digits = vivpeak::study::verdict::distinct_digits(
+    let digits = vivpeak::study::digits::distinct_digits(
         &mode.iter().map(|r| 100.0 * r.damping).collect::<Vec<_>>(),
     );
     for r in &mode {

@@ -125,7 +125,7 @@ pub fn render(r: &SimulationReport) -> String {
     row("Scruton number Sc", num(Some(s.scruton), 4));
     row(
         "damping ratio ξ0 [%]",
-        vivpeak::study::verdict::sig(100.0 * s.damping, 4),
+        vivpeak::study::digits::sig(100.0 * s.damping, 4),
     );
     row("damping level Sc·B/(2πD)", num(Some(s.level), 4));
     row("initial amplitude A0", num(Some(s.initial_amplitude), 5));

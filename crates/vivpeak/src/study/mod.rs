@@ -47,6 +47,7 @@
 
 mod bands;
 pub mod bridge;
+pub mod digits;
 pub mod envelope;
 mod models;
 pub mod records;

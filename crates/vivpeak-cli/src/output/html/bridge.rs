@@ -118,7 +118,7 @@ fn mode_entry(rows: &[ModeRow], mode: &str, c: Colour) -> Entry {
         .find(|r| r.name == mode)
         .map_or(0.0, |r| r.frequency_hz);
     Entry {
-        text: format!("{mode} ({} Hz)", vivpeak::study::verdict::sig(f, 3)),
+        text: format!("{mode} ({} Hz)", vivpeak::study::digits::sig(f, 3)),
         swatch: Swatch::Series(c, Style::Line),
     }
 }
@@ -225,7 +225,7 @@ pub fn shapes_figure(bridge: &crate::case::bridge::Bridge) -> Option<Figure> {
                 format!(
                     "{} ({} Hz)",
                     m.name,
-                    vivpeak::study::verdict::sig(m.omega / (2.0 * std::f64::consts::PI), 3)
+                    vivpeak::study::digits::sig(m.omega / (2.0 * std::f64::consts::PI), 3)
                 ),
                 x.iter().copied().zip(phi.iter().copied()).collect(),
                 Style::Line,
@@ -393,7 +393,7 @@ pub fn summary_html(rows: &[ModeRow]) -> String {
                     pass,
                     // Rounded up, as the verdict's "needs ξ0 ≥": it passes when used.
                     r.damping_required.map_or("—".into(), |x| {
-                        vivpeak::study::verdict::sig_at_least(100.0 * x)
+                        vivpeak::study::digits::sig_at_least(100.0 * x)
                     }),
                 ]
             })

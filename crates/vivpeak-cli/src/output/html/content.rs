@@ -10,7 +10,7 @@ use crate::run::Report;
 use crate::table::num;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
-use vivpeak::study::verdict::{percent_at_least, sig, sig_at_least};
+use vivpeak::study::digits::{percent_at_least, sig, sig_at_least};
 use vivpeak::study::{ModeRow, Verdict};
 
 /// The class of a verdict: "pass", "fail" or "unknown".
@@ -485,7 +485,7 @@ fn modes_html(report: &Report, modes: &[ModeRow]) -> String {
             "check",
         ]);
         let mut flagged = 0;
-        let digits = vivpeak::study::verdict::distinct_digits(
+        let digits = vivpeak::study::digits::distinct_digits(
             &mine.iter().map(|r| 100.0 * r.damping).collect::<Vec<_>>(),
         );
         let rows: Vec<Row> = mine

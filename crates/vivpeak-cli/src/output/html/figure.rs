@@ -520,7 +520,7 @@ impl Figure {
                 .map_err(|e| e.to_string())?;
             self.fill(
                 chart,
-                &|v: &f64| vivpeak::study::verdict::sig(*v, 3),
+                &|v: &f64| vivpeak::study::digits::sig(*v, 3),
                 ystep,
                 draw,
             )

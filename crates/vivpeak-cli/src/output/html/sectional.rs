@@ -10,7 +10,7 @@ use crate::run::{Models, Report};
 use vivpeak::aero::AeroDamping;
 use vivpeak::response::rigid::{describing_function, family_solvers};
 use vivpeak::response::{SteadySolver, Tail};
-use vivpeak::study::verdict::sig;
+use vivpeak::study::digits::sig;
 
 /// Points of `model` on `n` amplitudes across [lo, hi], skipping where it is undefined.
 fn sample(model: &impl AeroDamping, lo: f64, hi: f64, n: usize) -> Vec<(f64, f64)> {
