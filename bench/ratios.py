@@ -7,7 +7,10 @@ so that both see the same load. Needs NumPy (`pip install numpy`) and a release 
     cargo build --release && python3 bench/ratios.py [--rounds 9] [--vivpeak PATH]
 
 Prints, for each job, the median wall time of each side and their ratio (goals in
-bench/README.md: the bridge case ≥ 50x, the sweep ≥ 20x in text and in JSON).
+bench/README.md: the bridge case ≥ 50x, the sweep ≥ 20x in text and in JSON). Last, the
+floor of the JSON job: `dd` writing as many bytes as `--json` did (from /dev/zero, 1 MiB
+blocks) and nothing else, against the same NumPy job: no program that writes those bytes
+to a file on this machine can do better than that ratio.
 """
 import argparse
 import statistics
@@ -44,10 +47,18 @@ def main():
          [py, "bench/numpy_sweep.py", peaks, "100000"]),
         ("10^5-value sweep, --json", [args.vivpeak, "run", "bench/sweep.toml", "--json"],
          [py, "bench/numpy_sweep.py", peaks, "100000"]),
+        ("floor of --json: dd writing its bytes alone", None,
+         [py, "bench/numpy_sweep.py", peaks, "100000"]),
     ]
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "stdout"
+        size = 0
         for name, ours, theirs in jobs:
+            who = "vivpeak"
+            if ours is None:  # the floor: as many bytes as the job before wrote
+                who = "dd"
+                ours = ["dd", "if=/dev/zero", "bs=1M", f"count={size}", "iflag=count_bytes",
+                        "status=none"]
             timed(ours, out)  # warm the page cache
             ts, tn = [], []
             for _ in range(args.rounds):
@@ -55,9 +66,9 @@ def main():
                 size = out.stat().st_size
                 tn.append(timed(theirs, out))
             s, n = statistics.median(ts), statistics.median(tn)
-            print(f"{name}: vivpeak {1e3 * s:.2f} ms (median of {len(ts)}), "
+            print(f"{name}: {who} {1e3 * s:.2f} ms (median of {len(ts)}), "
                   f"NumPy {1e3 * n:.1f} ms (median of {len(tn)}): {n / s:.1f}x "
-                  f"(vivpeak's stdout {size / 1e6:.1f} MB)")
+                  f"({who}'s stdout {size / 1e6:.1f} MB)")
 
 
 if __name__ == "__main__":

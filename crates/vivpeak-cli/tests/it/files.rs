@@ -399,12 +399,21 @@ fn two_reports_into_one_folder_never_mix() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(d.path("r/results.json")).unwrap()).unwrap();
     let rows = json["sectional"].as_array().unwrap().len();
-    let csv_rows = std::fs::read_to_string(d.path("r/sectional.csv"))
-        .unwrap()
+    let csv = std::fs::read_to_string(d.path("r/sectional.csv")).unwrap();
+    assert_eq!(rows, csv.lines().count() - 1);
+    // Each row's tails as the JSON's (why a peak cell is empty).
+    let header = csv.lines().next().unwrap();
+    assert!(header.ends_with(",tail,df_tail"), "{header}");
+    for (line, row) in csv
         .lines()
-        .count()
-        - 1;
-    assert_eq!(rows, csv_rows);
+        .skip(1)
+        .zip(json["sectional"].as_array().unwrap())
+        .step_by(997)
+    {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells[7], row["tail"].as_str().unwrap(), "{line}");
+        assert_eq!(cells[8], row["df_tail"].as_str().unwrap_or(""), "{line}");
+    }
     assert_eq!(
         rows,
         if json["case"] == "a.toml" {

@@ -435,6 +435,22 @@ fn example_writes_every_bundled_report_and_an_index() {
         // The designer's table as CSV: a row per mode and damping ratio.
         let csv = std::fs::read_to_string(dir.join("modes.csv")).unwrap();
         assert_eq!(csv.lines().count(), rows.len() + 1);
+        // Its last two columns say why a peak cell is empty, as the JSON's tails do.
+        let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+        assert_eq!(header[header.len() - 2..], ["tail", "df_tail"]);
+        for (line, row) in csv.lines().skip(1).zip(rows) {
+            let cells: Vec<&str> = line.split(',').collect();
+            assert_eq!(
+                cells[cells.len() - 2],
+                row["tail"].as_str().unwrap(),
+                "{line}"
+            );
+            assert_eq!(
+                cells[cells.len() - 1],
+                row["df_tail"].as_str().unwrap_or(""),
+                "{line}"
+            );
+        }
         // The Files section links only what was written: no sweep, no comparison here.
         assert!(!html.contains("href=\"sectional.csv\""));
         assert!(!html.contains("href=\"comparison.csv\""));

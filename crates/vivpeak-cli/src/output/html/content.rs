@@ -718,6 +718,10 @@ fn modes_csv(rows: &[ModeRow], depth: f64) -> String {
         "passes",
         "damping_required_percent",
         "extrapolated",
+        // Why a peak cell is empty: "below_range" (below the data), "above_range",
+        // "unbounded"; "settles" otherwise (the JSON's keys of the same name).
+        "tail",
+        "df_tail",
     ]);
     for r in rows {
         let b = |x: Option<bool>| x.map_or(String::new(), |b| b.to_string());
@@ -741,6 +745,9 @@ fn modes_csv(rows: &[ModeRow], depth: f64) -> String {
             b(r.passes),
             opt(r.damping_required.map(|x| 100.0 * x)),
             r.extrapolated.to_string(),
+            vivpeak::study::tail_name(r.tail).to_string(),
+            r.df_tail
+                .map_or(String::new(), |t| vivpeak::study::tail_name(t).to_string()),
         ]);
     }
     w.into_inner()

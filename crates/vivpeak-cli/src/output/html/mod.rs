@@ -244,12 +244,12 @@ fn opt(v: Option<f64>) -> String {
 
 /// `sectional.csv`: every row of the sweep, streamed chunk by chunk.
 fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-    w.write_all(b"scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail\n")?;
+    w.write_all(b"scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail,df_tail\n")?;
     sweep.for_each_chunk(|rows| {
         for r in rows {
             writeln!(
                 w,
-                "{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{}",
                 r.scruton,
                 r.level,
                 opt(r.amax),
@@ -257,7 +257,8 @@ fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::
                 opt(r.ur_peak),
                 opt(r.amax_vdp),
                 r.extrapolated,
-                vivpeak::study::tail_name(r.tail)
+                vivpeak::study::tail_name(r.tail),
+                r.df_tail.map_or("", vivpeak::study::tail_name)
             )?;
         }
         Ok::<(), std::io::Error>(())
