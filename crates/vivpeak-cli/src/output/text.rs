@@ -496,6 +496,9 @@ pub fn mode_outcome(v: &vivpeak::study::ModeVerdict) -> String {
             let (f, p) = vivpeak::study::digits::percent_pair(f, p);
             format!("FAILS for ξ0 ≤ {f}, passes from {p}")
         }
+        (Some(false), Some(f), None) if v.not_known_above() => {
+            format!("FAILS for ξ0 ≤ {}, not known above", percent(f))
+        }
         (Some(false), Some(f), None) => format!("FAILS for ξ0 ≤ {}", percent(f)),
         // None fails, some are not known: all from `p` on pass.
         (None, _, Some(p)) => format!(
@@ -846,6 +849,41 @@ pub fn report_closing(w: &crate::output::html::Written) -> String {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn a_mode_line_says_where_the_mode_is_not_known() {
+        let mut v = vivpeak::study::ModeVerdict {
+            name: "m1".into(),
+            frequency_hz: 1.0,
+            mass: 1e4,
+            allowable_m: 0.04,
+            allowable_rule: "metres",
+            u_lock_in: None,
+            passes: Some(false),
+            fails_up_to: Some(0.005),
+            passes_from: None,
+            damping_required: None,
+            damping_required_extrapolated: false,
+            amax_m_largest: Some(0.18),
+            rows: 3,
+            extrapolated_rows: 0,
+            damping_assessed: [0.001, 0.01],
+        };
+        // Fails up to 0.5 %; at 1 % not known (below the data).
+        assert_eq!(
+            super::mode_outcome(&v),
+            "FAILS for ξ0 ≤ 0.5 %, not known above"
+        );
+        // Fails at the largest ξ0 assessed: fails at every one.
+        v.damping_assessed = [0.001, 0.005];
+        assert_eq!(super::mode_outcome(&v), "FAILS for ξ0 ≤ 0.5 %");
+        v.passes_from = Some(0.01);
+        v.damping_assessed = [0.001, 0.01];
+        assert_eq!(
+            super::mode_outcome(&v),
+            "FAILS for ξ0 ≤ 0.5 %, passes from 1 %"
+        );
+    }
+
     #[test]
     fn a_long_warning_wraps_within_100_columns_and_loses_no_word() {
         let w = "the Eq. 12 fit passes below 5 of its 9 points (at most ΔH1* = 0.3735, at A = 0.04642); its predicted amplitude is up to 2.4 % below the data there, so the envelope model is not conservative at those points";

@@ -50,6 +50,22 @@ pub struct ModeVerdict {
     pub rows: usize,
     /// Rows whose envelope answer lies outside the data's amplitude range.
     pub extrapolated_rows: usize,
+    /// The smallest and the largest damping ratio assessed for this mode: a mode that fails
+    /// up to `fails_up_to` below the largest, and does not pass from anywhere, is not known
+    /// above it.
+    pub damping_assessed: [f64; 2],
+}
+
+impl ModeVerdict {
+    /// The mode fails up to some damping ratio and is not known at every one above it (its
+    /// peaks there lie below the data, or beyond them): neither "fails everywhere" nor
+    /// "passes from".
+    pub fn not_known_above(&self) -> bool {
+        self.passes_from.is_none()
+            && self
+                .fails_up_to
+                .is_some_and(|f| f < self.damping_assessed[1])
+    }
 }
 
 /// The verdict on a sweep of the rigid section over Scruton numbers.
@@ -219,6 +235,7 @@ fn mode_verdict(
             .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x)))),
         rows: sorted.len(),
         extrapolated_rows: sorted.iter().filter(|r| r.extrapolated).count(),
+        damping_assessed: [sorted[0].damping, sorted[sorted.len() - 1].damping],
     })
 }
 
@@ -365,15 +382,14 @@ impl Verdict {
             Some(false) => {
                 // Failing at every ξ0 assessed: up to the largest (a mode that fails up to
                 // some ξ0 and is not known above it does not).
-                let top_xi = self.damping_assessed.map(|r| r[1]);
                 let always: Vec<&str> = failing
                     .iter()
-                    .filter(|m| m.passes_from.is_none() && m.fails_up_to == top_xi)
+                    .filter(|m| m.passes_from.is_none() && !m.not_known_above())
                     .map(|m| m.name.as_str())
                     .collect();
                 let unknown_above: Vec<String> = failing
                     .iter()
-                    .filter(|m| m.passes_from.is_none() && m.fails_up_to != top_xi)
+                    .filter(|m| m.not_known_above())
                     .filter_map(|m| {
                         Some(format!(
                             "{} fails for ξ0 ≤ {}, not known above",
@@ -715,6 +731,27 @@ mod tests {
             v.summary
         );
         assert_eq!(v.summary[1], "m1 fails for ξ0 ≤ 0.5 %, not known above");
+        assert!(v.modes[0].not_known_above());
+        assert_eq!(v.modes[0].damping_assessed, [0.001, 0.01]);
+        // A mode assessed only up to 0.5 % that fails there fails at every ξ0 it was
+        // assessed at, whatever the other modes' damping ratios.
+        let mut rows2 = rows.clone();
+        rows2.extend([
+            row("m2", 2.0, 0.001, Some(0.18), 0.02, 0.0),
+            row("m2", 2.0, 0.005, Some(0.07), 0.02, 0.0),
+        ]);
+        for r in &mut rows2 {
+            r.damping_required = None;
+        }
+        let v = Verdict::new(&rows2, None, 6.0, None, None);
+        assert!(v.modes[0].not_known_above());
+        assert!(!v.modes[1].not_known_above());
+        assert_eq!(v.modes[1].damping_assessed, [0.001, 0.005]);
+        assert!(
+            v.summary.iter().any(|l| l.ends_with("; 1 at every one")),
+            "{:?}",
+            v.summary
+        );
     }
 
     #[test]
