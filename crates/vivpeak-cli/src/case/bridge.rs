@@ -13,8 +13,9 @@
 //! [[bridge.mode]]
 //! name = "mode 1"                # optional (default "mode N"); distinct, not blank
 //! omega = 1.245                   # rad/s, or frequency (Hz)
-//! mass = 30.70e3                  # equivalent mass per length (kg/m), or modal_mass (kg),
-//!                                 # or a `mass` column in the shape file
+//! mass = 30.70e3                  # equivalent mass per length (kg/m), or modal_mass (kg,
+//!                                 # ∫mφ²dx of the shape as the file gives it; of max |φ| = 1
+//!                                 # for a girder_mode), or a `mass` column in the shape file
 //! shape = "mode1.csv"             # columns x,phi[,mass]; or girder_mode = N (a mode of
 //!                                 # [bridge.girder], with this entry's omega and mass)
 //! [bridge.girder]                 # alone: the tool computes the modes, ω and m included
@@ -435,6 +436,11 @@ fn load_mode(
             ))
         }
         (Some(a), None) => positive(src, a, &key("mass"))?,
+        // The modal mass of the shape as the file gives it (an FE export's generalised
+        // mass); a girder mode's is that of its shape scaled to max |φ| = 1.
+        (None, Some(b)) if m.girder_mode.is_none() => {
+            shape.equivalent_mass_of_modal(positive(src, b, &key("modal_mass"))?)
+        }
         (None, Some(b)) => positive(src, b, &key("modal_mass"))? / shape.phi2_integral(),
         (None, None) => shape.equivalent_mass().ok_or_else(|| {
             src.error(

@@ -511,3 +511,53 @@ fn a_coarse_fe_export_answers_as_the_fine_shape() {
         }
     }
 }
+
+/// `modal_mass` is the generalised mass ∫ m φ² dx of the shape as the file gives it, as an
+/// FE program reports the two: a shape of amplitude 2 (∫φ² = 4·L/2) and one normalised to
+/// unit modal mass (M = 1) both give m_eq = m (it was read against the shape scaled to
+/// max |φ| = 1: 4 times m for the first, an unconservative peak; 1/(m·4·L/2) for the second).
+#[test]
+fn a_modal_mass_belongs_to_the_shape_as_the_file_gives_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (len, m) = (1000.0, 30.0e3);
+    write(dir.path(), "two.csv", &sine_csv(401, len));
+    // Mass-normalised: φ/√M with M = m·∫(2 sin)² dx = m·4·L/2.
+    let big_m = m * 4.0 * len / 2.0;
+    let mut unit = String::from("x,phi\n");
+    for r in sine_csv(401, len).lines().skip(1) {
+        let (x, p) = r.split_once(',').unwrap();
+        unit.push_str(&format!(
+            "{x},{:e}\n",
+            p.parse::<f64>().unwrap() / big_m.sqrt()
+        ));
+    }
+    write(dir.path(), "unit.csv", &unit);
+    let mut rows = Vec::new();
+    for (shape, mass) in [
+        ("two.csv", format!("mass = {m:e}")),
+        ("two.csv", format!("modal_mass = {big_m:e}")),
+        ("unit.csv", "modal_mass = 1.0".to_string()),
+    ] {
+        write(
+            dir.path(),
+            "case.toml",
+            &format!(
+                "{HEAD}\n[bridge]\ndamping = [0.001, 0.003]\nallowable = 0.2\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.2\n{mass}\nshape = \"{shape}\"\n"
+            ),
+        );
+        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+        assert!(ok, "{shape} {mass}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let row = v["modes"][0].clone();
+        let got = row["mass"].as_f64().unwrap();
+        assert!((got / m - 1.0).abs() < 1e-6, "{shape} {mass}: m_eq = {got}");
+        rows.push(row);
+    }
+    for r in &rows[1..] {
+        let (a, b) = (
+            rows[0]["amax_m"].as_f64().unwrap(),
+            r["amax_m"].as_f64().unwrap(),
+        );
+        assert!((a - b).abs() <= 1e-6 * a, "{a} vs {b}");
+    }
+}

@@ -234,6 +234,27 @@ impl ModeShape {
         self.modal_mass().map(|m| m / self.phi2_integral())
     }
 
+    /// The equivalent mass per unit length m_eq = M / ∫φ_given² dx (kg/m) from the modal
+    /// (generalised) mass M = ∫ m φ_given² dx of the shape *as given*, before it was divided
+    /// by [`Self::input_scale`], as an FE program reports the two together (M = 1 for a
+    /// mass-normalised export). m_eq does not depend on the normalisation; M does, as the
+    /// square of it: read against the shape scaled to max |φ| = 1, the M of an export whose
+    /// largest φ is 2.5 gave an m_eq 6.25 times too large (an unconservative peak).
+    ///
+    /// ```
+    /// use vivpeak::modes::ModeShape;
+    /// // A half sine of amplitude 2.5 on 100 m, uniform m = 30 000 kg/m: M = m ∫φ² = m·2.5²·50.
+    /// let x: Vec<f64> = (0..=2000).map(|i| 0.05 * i as f64).collect();
+    /// let phi = x.iter().map(|&x| 2.5 * (std::f64::consts::PI * x / 100.0).sin()).collect();
+    /// let shape = ModeShape::new(x, phi)?;
+    /// let m_eq = shape.equivalent_mass_of_modal(30e3 * 2.5 * 2.5 * 50.0);
+    /// assert!((m_eq / 30e3 - 1.0).abs() < 1e-6);
+    /// # Ok::<(), vivpeak::Error>(())
+    /// ```
+    pub fn equivalent_mass_of_modal(&self, modal_mass: f64) -> f64 {
+        modal_mass / (self.scale * self.scale * self.phi2_integral())
+    }
+
     /// The van der Pol model's mode-shape correction factor λ_vdP = √(∫φ² / ∫φ⁴), which
     /// does not depend on the damping (√(4/3) for a sine).
     pub fn vdp_correction(&self) -> f64 {
