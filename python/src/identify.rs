@@ -31,6 +31,8 @@ fn record_error(prefix: &str, e: IdentifyError) -> String {
         IdentifyError::NotFinite { sample, what } => {
             format!("{prefix}{what}[{sample}]: not a finite number")
         }
+        e @ (IdentifyError::LargerThanDepth { sample, .. }
+        | IdentifyError::Clipped { sample, .. }) => format!("{prefix}y[{sample}]: {e}"),
         other => format!("{prefix}t, y: {other}"),
     }
 }

@@ -92,3 +92,9 @@ def test_bad_records_are_refused_with_the_command_line_words():
         vivpeak.identify(t, y, 7.3, 49.5, 0.005, 0.075, bootstrap=10**9)
     with pytest.raises(ValueError, match="damping: missing"):
         vivpeak.identify(t, y, 7.3, 49.5, None, 0.075)
+    # y in mm for m (the command line refuses the same file), and a clipped record.
+    with pytest.raises(ValueError, match=r"y\[\d+\]: y = .* more than the deck depth .* was it given in mm\?"):
+        vivpeak.identify(t, 1000.0 * y, 7.3, 49.5, 0.005, 0.075, bootstrap=0)
+    c = 0.6 * np.abs(y).max()
+    with pytest.raises(ValueError, match=r"y\[\d+\]: the record is clipped: .* cut the record to start after t = "):
+        vivpeak.identify(t, np.clip(y, -c, c), 7.3, 49.5, 0.005, 0.075, bootstrap=0)

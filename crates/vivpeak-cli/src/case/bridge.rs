@@ -35,7 +35,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 use toml::Spanned;
 use vivpeak::modes::girder::Girder;
-use vivpeak::modes::{merged_order, ModeShape, MIN_SHAPE_POINTS};
+use vivpeak::modes::{merged_order, ModeShape, MIN_SHAPE_POINTS, REPEATED_POINT_TOLERANCE};
 pub use vivpeak::study::{BelowData, Bridge, BridgeMode, Limit};
 
 /// `[bridge]` as read.
@@ -474,17 +474,24 @@ pub fn load_shape(path: &Path) -> Result<ModeShape, InputError> {
     // mass) agree; a repeated x with another φ is a discontinuous shape.
     let (x0, phi0, mass0) = (t.column("x"), t.column("phi"), t.optional("mass"));
     let rows = merged_order(x0, phi0, mass0).map_err(|r| {
-        let what = if mass0.is_some_and(|m| m[r.first] != m[r.second]) {
-            "mass"
-        } else {
-            "phi"
+        let largest = |c: &[f64]| c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let apart = |c: &[f64]| (c[r.second] - c[r.first]).abs() / largest(c);
+        // The column that differs by more than the tolerance (φ first).
+        let (what, col, name) = match mass0 {
+            Some(m) if apart(phi0) <= REPEATED_POINT_TOLERANCE => ("mass", m, "the largest mass"),
+            _ => ("phi", phi0, "max |φ|"),
         };
         t.error_at(
             r.second,
             what,
             format!(
-                "x = {} is given twice (also on line {}) with different values; a mode shape is continuous: give each x once, or the same values",
-                x0[r.second], t.lines[r.first]
+                "x = {} is given twice with different {what}: {} on line {} and {} here, {:.2} % of {name} apart, more than the {} % of an export's rounding (4 significant digits); a mode shape is continuous: give each x once, or the same values",
+                x0[r.second],
+                col[r.first],
+                t.lines[r.first],
+                col[r.second],
+                100.0 * apart(col),
+                100.0 * REPEATED_POINT_TOLERANCE
             ),
         )
     })?;

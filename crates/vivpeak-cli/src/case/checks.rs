@@ -34,34 +34,6 @@ pub fn plausible_amplitudes(t: &Table, col: &str) -> Result<(), InputError> {
     ))
 }
 
-/// Refuses a record (`t` with columns t,y in s and m) whose displacement swings by more
-/// than the deck depth `depth` about its mean: its amplitude A = y/D would be above
-/// [`MAX_DATA_AMPLITUDE`] (see [`plausible_amplitudes`] for why it is refused).
-pub fn plausible_record(t: &Table, depth: f64) -> Result<(), InputError> {
-    let y = t.column("y");
-    if y.is_empty() {
-        return Ok(());
-    }
-    let mean = y.iter().sum::<f64>() / y.len() as f64;
-    let (at, swing) = y
-        .iter()
-        .map(|v| (v - mean).abs())
-        .enumerate()
-        .fold((0, 0.0f64), |b, (i, s)| if s > b.1 { (i, s) } else { b });
-    if swing <= MAX_DATA_AMPLITUDE * depth {
-        return Ok(());
-    }
-    Err(t.error_at(
-        at,
-        "y",
-        format!(
-            "y = {} m is {swing} m from the record's mean, more than the deck depth D = {depth} m (A = y/D = {:.4}): not vortex-induced vibration data; y is the displacement in m: was it given in mm?",
-            y[at],
-            swing / depth
-        ),
-    ))
-}
-
 /// Warnings for the rows `idx` of `t` (columns `scruton`, `amplitude`) whose amplitude does
 /// not fall as Sc rises ([`not_falling`]): file, line and values of each point named and of
 /// those it conflicts with, so a typo can be found. `what` names the rows ("peaks", "steady

@@ -74,14 +74,17 @@ fn record_error(t: &Table, e: IdentifyError) -> InputError {
         IdentifyError::NotFinite { sample, what } => {
             t.error_at(sample, what, "not a finite number")
         }
+        e @ (IdentifyError::LargerThanDepth { sample, .. }
+        | IdentifyError::Clipped { sample, .. }) => t.error_at(sample, "y", e.to_string()),
         other => InputError(format!("{}: {other}", t.path.display())),
     }
 }
 
 fn read_record(path: &Path, what: &str, depth: f64) -> Result<(Table, Record), InputError> {
     let t = read_table(path, what, &["t", "y"], &[])?;
-    super::checks::plausible_record(&t, depth)?;
-    let r = Record::new(t.column("t"), t.column("y")).map_err(|e| record_error(&t, e))?;
+    let r = Record::new(t.column("t"), t.column("y"))
+        .and_then(|r| r.check_depth(depth).map(|_| r))
+        .map_err(|e| record_error(&t, e))?;
     Ok((t, r))
 }
 

@@ -152,7 +152,7 @@ fn bad_bridge_inputs_get_clear_errors() {
     };
     let cases: Vec<(&str, String, &[&str])> = vec![
         ("two points", mode("omega = 1.0\nmass = 3e4\nshape = \"two.csv\""), &["two.csv", "at least 3"]),
-        ("x back", mode("omega = 1.0\nmass = 3e4\nshape = \"back.csv\""), &["back.csv", "line 5", "x = 1 is given twice (also on line 3)"]),
+        ("x back", mode("omega = 1.0\nmass = 3e4\nshape = \"back.csv\""), &["back.csv", "line 5", "x = 1 is given twice with different phi: 1 on line 3 and 0.7 here, 30.00 % of max |φ| apart, more than the 0.1 %"]),
         ("zero", mode("omega = 1.0\nmass = 3e4\nshape = \"zero.csv\""), &["zero.csv", "zero everywhere"]),
         ("text", mode("omega = 1.0\nmass = 3e4\nshape = \"text.csv\""), &["text.csv", "line 3", "not a number"]),
         ("bad mass col", mode("omega = 1.0\nshape = \"badmass.csv\""), &["badmass.csv", "line 3", "mass"]),

@@ -347,6 +347,25 @@ fn records_that_cannot_be_identified_say_why() {
         .collect();
     let case = format!("{HEAD}{}", signal("slow.csv", "damping = 0.005"));
     fails_with(&case, &[("slow.csv", &slow)], &["slow.csv", "too slow"]);
+    // Clipped by the sensor at 0.6 of its largest value: the file, the line of the longest
+    // run and where the clipping ends.
+    let (t, y) = eq8(0.005).simulate(|a| truth_814().h1(a), None, 0.04, 20.0, 100.0);
+    let c = 0.6 * y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut clipped = String::from("t,y\n");
+    for (a, b) in t.iter().zip(&y) {
+        clipped.push_str(&format!("{a},{}\n", b.clamp(-c, c)));
+    }
+    let case = format!("{HEAD}{}", signal("clipped.csv", "damping = 0.005"));
+    fails_with(
+        &case,
+        &[("clipped.csv", &clipped)],
+        &[
+            "clipped.csv: line ",
+            "column `y`",
+            "the record is clipped",
+            "cut the record to start after t = ",
+        ],
+    );
 }
 
 #[test]

@@ -124,6 +124,42 @@ pub enum IdentifyError {
         /// Upper end.
         a_hi: f64,
     },
+    /// The displacement swings by more than the deck depth about its mean: A = y/D above 1
+    /// is no vortex-induced vibration (y in mm for m, most likely).
+    #[error("y = {y} m is {swing} m from the record's mean, more than the deck depth D = {depth} m (A = y/D = {ratio:.4}): not vortex-induced vibration data; y is the displacement in m: was it given in mm?", ratio = swing / depth)]
+    LargerThanDepth {
+        /// Index of the sample farthest from the mean.
+        sample: usize,
+        /// Its displacement, m.
+        y: f64,
+        /// Its distance from the mean, m.
+        swing: f64,
+        /// The deck depth D, m.
+        depth: f64,
+    },
+    /// The record sits at its largest (or smallest) value for a run of samples: the sensor
+    /// or the recorder clipped it, and the amplitude there is not measured.
+    #[error("the record is clipped: {samples} samples in {runs} runs sit at y = {value} m, its {extreme} value, up to {longest} in a row ({cycle_percent:.0} % of a cycle at f0, over which an unclipped sine falls {flat_percent:.1} % below its top), the last at t = {t_last} s: the amplitude is not measured while it is clipped; cut the record to start after t = {t_last} s, or record with a larger range")]
+    Clipped {
+        /// Index of the first sample of the longest run.
+        sample: usize,
+        /// The value the record is clipped at, m.
+        value: f64,
+        /// "largest" or "smallest".
+        extreme: &'static str,
+        /// Samples at that value.
+        samples: usize,
+        /// Runs of them.
+        runs: usize,
+        /// The longest run, samples.
+        longest: usize,
+        /// The longest run as a share of a period 1/f0, %.
+        cycle_percent: f64,
+        /// How far a sine falls below its top over the longest run, % of its amplitude.
+        flat_percent: f64,
+        /// Time of the last sample at that value, s.
+        t_last: f64,
+    },
     /// The still-air record grows: it is not a wind-off decay.
     #[error(
         "the still-air record grows (A = {a_start:.5} to {a_end:.5}); a wind-off record must decay"

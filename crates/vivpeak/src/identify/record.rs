@@ -105,6 +105,86 @@ impl Record {
     pub fn duration(&self) -> f64 {
         (self.y.len() - 1) as f64 / self.fs
     }
+
+    /// Refuses a record whose displacement swings by more than the deck depth `depth` (m)
+    /// about its mean ([`IdentifyError::LargerThanDepth`]): A = y/D would be above 1, most
+    /// likely y in mm for m, and every H1* made of it wrong by that factor.
+    pub fn check_depth(&self, depth: f64) -> Result<()> {
+        let y = &self.y;
+        let mean = y.iter().sum::<f64>() / y.len() as f64;
+        let (sample, swing) = y
+            .iter()
+            .map(|v| (v - mean).abs())
+            .enumerate()
+            .fold((0, 0.0f64), |b, (i, s)| if s > b.1 { (i, s) } else { b });
+        if swing <= crate::fit::MAX_DATA_AMPLITUDE * depth {
+            return Ok(());
+        }
+        Err(IdentifyError::LargerThanDepth {
+            sample,
+            y: y[sample],
+            swing,
+            depth,
+        })
+    }
+
+    /// Refuses a record clipped at its largest or smallest value
+    /// ([`IdentifyError::Clipped`]): a run of samples at that value (to 1e-9 of the
+    /// record's range) lasting 5 % of a period 1/`f0` or more, and at least 3 samples. A
+    /// sine is that flat only within 1.2 % of its amplitude (1 − cos 0.05π), so a run that
+    /// long is a plateau, not the rounding of a peak: 8-bit samples of a sine stay within a
+    /// step of its top for 4 % of a cycle. Clipped cycles make a decay record's H1* rise with
+    /// A above the clip (a review measured +18 % on the peak at Sc = 10, unflagged).
+    pub fn check_clipped(&self, f0: f64) -> Result<()> {
+        let y = &self.y;
+        let (lo, hi) = y
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        let tol = 1e-9 * (hi - lo);
+        if !(tol > 0.0 && f0 > 0.0) {
+            return Ok(());
+        }
+        let per_cycle = self.fs / f0;
+        let min_run = ((0.05 * per_cycle).ceil() as usize).max(3);
+        for (value, extreme) in [(hi, "largest"), (lo, "smallest")] {
+            let at = |v: f64| (v - value).abs() <= tol;
+            let (mut samples, mut runs, mut longest, mut start, mut last) = (0, 0, 0, 0, 0);
+            let mut run = 0;
+            for (i, &v) in y.iter().enumerate() {
+                if at(v) {
+                    samples += 1;
+                    last = i;
+                    run += 1;
+                    if run == 1 {
+                        runs += 1;
+                    }
+                    if run > longest {
+                        longest = run;
+                        start = i + 1 - run;
+                    }
+                } else {
+                    run = 0;
+                }
+            }
+            if longest >= min_run {
+                let half_angle = std::f64::consts::PI * (longest - 1) as f64 / per_cycle;
+                return Err(IdentifyError::Clipped {
+                    sample: start,
+                    value,
+                    extreme,
+                    samples,
+                    runs,
+                    longest,
+                    cycle_percent: 100.0 * longest as f64 / per_cycle,
+                    flat_percent: 100.0 * (1.0 - half_angle.min(std::f64::consts::PI).cos()),
+                    t_last: self.t0 + last as f64 / self.fs,
+                });
+            }
+        }
+        Ok(())
+    }
 }
 
 /// The physical set-up of a record.

@@ -424,3 +424,72 @@ fn a_record_of_a_million_samples_is_handled() {
     let c = run(&record(0.005, 0.045, 200.0, 5000.0), 0.005, &opts(0));
     assert!(middle_error(&c) < 0.02, "{}", middle_error(&c));
 }
+
+/// A decay record clipped by its sensor is refused, naming the clip and where it ends (it
+/// was identified: H1* rising with A above the clip, the peak at Sc = 10 18 % high); the
+/// same record unclipped, and quantised to 8 bits at 1 000 samples a cycle (its top flat
+/// within a step for 4 % of a cycle), are not.
+#[test]
+fn a_clipped_record_is_refused_and_a_coarsely_quantised_one_is_not() {
+    let e = truth();
+    let fs = 400.0;
+    let (t, y) = eq8(0.005).simulate(|a| e.h1(a), None, 0.06, 30.0, fs);
+    let clip = 0.033 * SETUP.depth;
+    let clipped: Vec<f64> = y.iter().map(|v| v.clamp(-clip, clip)).collect();
+    let r = Record::new(&t, &clipped).unwrap();
+    let err = damping_curve(&mut SignalProcessor::new(), &r, &SETUP, &opts(0)).unwrap_err();
+    match &err {
+        IdentifyError::Clipped {
+            value,
+            t_last,
+            runs,
+            ..
+        } => {
+            assert!((value.abs() - clip).abs() < 1e-15, "{err}");
+            // Clipped while the amplitude is above the clip: the decay passes A = 0.033
+            // after some cycles, and the message says where.
+            assert!(*runs > 3 && *t_last > 0.0 && *t_last < 30.0, "{err}");
+            let after = interp_time(&t, &y, clip);
+            assert!((t_last - after).abs() < 0.1, "{t_last} vs {after}");
+        }
+        other => panic!("{other}"),
+    }
+    assert!(err.to_string().contains("clipped"), "{err}");
+    assert!(Record::new(&t, &y)
+        .unwrap()
+        .check_clipped(SETUP.omega / (2.0 * PI))
+        .is_ok());
+    // 8 bits over ±A of a sine sampled 1 000 times a cycle: steps of A/128.
+    let f0 = 2.0;
+    let tq: Vec<f64> = (0..20_000).map(|i| i as f64 / (1000.0 * f0)).collect();
+    let yq: Vec<f64> = tq
+        .iter()
+        .map(|&t| ((2.0 * PI * f0 * t).sin() * 128.0).round() / 128.0 * 0.002)
+        .collect();
+    let q = Record::new(&tq, &yq).unwrap();
+    assert!(q.check_clipped(f0).is_ok(), "{:?}", q.check_clipped(f0));
+}
+
+/// The time of the last sample of `y` at or above `level` in magnitude.
+fn interp_time(t: &[f64], y: &[f64], level: f64) -> f64 {
+    let i = y
+        .iter()
+        .rposition(|v| v.abs() >= level * (1.0 - 1e-12))
+        .unwrap();
+    t[i]
+}
+
+/// A record in mm is refused by the library too (the Python module's `identify` took one).
+#[test]
+fn a_record_in_millimetres_is_refused() {
+    let e = truth();
+    let (t, y) = eq8(0.005).simulate(|a| e.h1(a), None, 0.045, 10.0, 400.0);
+    let mm: Vec<f64> = y.iter().map(|v| 1000.0 * v).collect();
+    let r = Record::new(&t, &mm).unwrap();
+    let err = damping_curve(&mut SignalProcessor::new(), &r, &SETUP, &opts(0)).unwrap_err();
+    assert!(
+        matches!(err, IdentifyError::LargerThanDepth { .. }),
+        "{err}"
+    );
+    assert!(err.to_string().contains("was it given in mm?"), "{err}");
+}

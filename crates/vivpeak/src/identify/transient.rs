@@ -131,6 +131,8 @@ pub fn damping_curve(
             needed,
         });
     }
+    record.check_depth(setup.depth)?;
+    record.check_clipped(f0)?;
     let env = processor.analyse(&record.y, record.fs, f0, band);
     if (env.centre - f0).abs() > 2.0 * env.sigma_f {
         return Err(IdentifyError::WrongFrequency {

@@ -45,11 +45,19 @@ pub struct RepeatedPoint {
     pub second: usize,
 }
 
+/// How far apart two values given at one x may be and still be one node written twice, as a
+/// share of the column's largest magnitude: 1e-3, the rounding of an export to 4 significant
+/// digits (±1 in the 4th digit of values near the top, which element-wise exports of one
+/// node show; at 1e-9 such a file was refused). A larger difference is a discontinuous shape
+/// (or mass), not rounding; a difference within it moves the span integrals by less than it.
+pub const REPEATED_POINT_TOLERANCE: f64 = 1e-3;
+
 /// The points of a shape as an FE program writes them, in the order to use: sorted by x
-/// (stable, so the given order decides among equal x), a repeated x kept once when its φ
-/// agree to 1e-9 of max |φ| (and its `mass`, if given, exactly). Returns the indices kept;
-/// a repeated x whose values differ is a [`RepeatedPoint`]. [`ModeShape::new`] applies it,
-/// and the command line applies it to a file's rows (mass column included) to name lines.
+/// (stable, so the given order decides among equal x), a repeated x kept once (its first
+/// point) when its φ, and its `mass` if given, agree to [`REPEATED_POINT_TOLERANCE`] of
+/// their column's largest magnitude. Returns the indices kept; a repeated x whose values
+/// differ more is a [`RepeatedPoint`]. [`ModeShape::new`] applies it, and the command line
+/// applies it to a file's rows (mass column included) to name lines.
 pub fn merged_order(
     x: &[f64],
     phi: &[f64],
@@ -57,12 +65,16 @@ pub fn merged_order(
 ) -> std::result::Result<Vec<usize>, RepeatedPoint> {
     let mut order: Vec<usize> = (0..x.len()).collect();
     order.sort_by(|&i, &j| x[i].total_cmp(&x[j]));
-    let big = phi.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    let largest = |c: &[f64]| c.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    // (1 + 1e-9): a last-digit difference of exactly 1e-3 (1 and 0.999) is 1.0000000000000009e-3
+    // in binary.
+    let big = largest(phi) * (1.0 + 1e-9);
+    let heavy = mass.map_or(0.0, largest) * (1.0 + 1e-9);
     let mut kept: Vec<usize> = Vec::with_capacity(order.len());
     for i in order {
         if let Some(&j) = kept.last().filter(|&&j| x[j] == x[i]) {
-            let differs =
-                (phi[i] - phi[j]).abs() > 1e-9 * big || mass.is_some_and(|m| m[i] != m[j]);
+            let differs = (phi[i] - phi[j]).abs() > REPEATED_POINT_TOLERANCE * big
+                || mass.is_some_and(|m| (m[i] - m[j]).abs() > REPEATED_POINT_TOLERANCE * heavy);
             if differs {
                 return Err(RepeatedPoint {
                     first: j,
@@ -80,8 +92,9 @@ impl ModeShape {
     /// A mode shape through the points (`x[i]`, `phi[i]`), as an FE program exports them:
     /// x and φ finite, at least [`MIN_SHAPE_POINTS`] distinct x, in any order (the points
     /// are sorted by x; a shape written from the far end is the same shape). A node written
-    /// twice (where two elements meet) is one point when its φ agree to 1e-9 of max |φ|; two
-    /// φ at one x that differ more are a discontinuous shape and refused. Any sign and scale:
+    /// twice (where two elements meet) is one point when its φ agree to
+    /// [`REPEATED_POINT_TOLERANCE`] of max |φ| (the rounding of a 4-digit export); two φ at
+    /// one x that differ more are a discontinuous shape and refused. Any sign and scale:
     /// φ is divided by its value of largest magnitude (so the largest value becomes +1). Only
     /// ratios of x enter the answers (any length unit).
     pub fn new(x: Vec<f64>, phi: Vec<f64>) -> Result<Self> {
@@ -104,13 +117,16 @@ impl ModeShape {
             (x, phi)
         } else {
             let kept = merged_order(&x, &phi, None).map_err(|r| {
+                let big = phi.iter().fold(0.0f64, |m, p| m.max(p.abs()));
                 bad(format!(
-                    "x = {} is given twice with different φ: {} (point {}) and {} (point {}); a mode shape is continuous",
+                    "x = {} is given twice with different φ: {} (point {}) and {} (point {}), {:.2} % of max |φ| apart, more than the {} % of an export's rounding; a mode shape is continuous",
                     x[r.second],
                     phi[r.first],
                     r.first + 1,
                     phi[r.second],
-                    r.second + 1
+                    r.second + 1,
+                    100.0 * (phi[r.second] - phi[r.first]).abs() / big,
+                    100.0 * REPEATED_POINT_TOLERANCE
                 ))
             })?;
             (
@@ -347,6 +363,44 @@ mod tests {
         assert_eq!(m.x(), plain.x());
         assert_eq!(m.phi(), plain.phi());
         assert_eq!(m.weights(), plain.weights());
+    }
+
+    /// A node written twice by an export rounded to 4 significant digits (±1 in the 4th
+    /// digit of a value near the top, 1e-3 of max |φ|) is one node; 2e-3 apart is refused,
+    /// with both values and the tolerance.
+    #[test]
+    fn a_node_written_twice_with_rounded_values_is_one_node() {
+        let x = vec![0.0, 1.0, 2.0, 2.0, 3.0, 4.0];
+        let m = ModeShape::new(x.clone(), vec![0.0, 0.7071, 1.0, 0.999, 0.7071, 0.0]).unwrap();
+        assert_eq!(m.x(), &[0.0, 1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m.phi()[2], 1.0);
+        let e = ModeShape::new(x, vec![0.0, 0.7071, 1.0, 0.998, 0.7071, 0.0]).unwrap_err();
+        let e = e.to_string();
+        assert!(
+            e.contains(
+                "1 (point 3) and 0.998 (point 4), 0.20 % of max |φ| apart, more than the 0.1 %"
+            ),
+            "{e}"
+        );
+        // The mass column alike: a step of the mass at a node is refused, a rounding is not.
+        let order = merged_order(
+            &[0.0, 1.0, 1.0, 2.0],
+            &[0.0, 1.0, 1.0, 0.0],
+            Some(&[2e4, 2e4, 2.001e4, 2e4]),
+        );
+        assert_eq!(order, Ok(vec![0, 1, 3]));
+        let step = merged_order(
+            &[0.0, 1.0, 1.0, 2.0],
+            &[0.0, 1.0, 1.0, 0.0],
+            Some(&[2e4, 2e4, 3e4, 3e4]),
+        );
+        assert_eq!(
+            step,
+            Err(RepeatedPoint {
+                first: 1,
+                second: 2
+            })
+        );
     }
 
     #[test]
