@@ -371,10 +371,10 @@ mod tests {
     #[test]
     fn a_node_written_twice_with_rounded_values_is_one_node() {
         let x = vec![0.0, 1.0, 2.0, 2.0, 3.0, 4.0];
-        let m = ModeShape::new(x.clone(), vec![0.0, 0.7071, 1.0, 0.999, 0.7071, 0.0]).unwrap();
+        let m = ModeShape::new(x.clone(), vec![0.0, 0.6, 1.0, 0.999, 0.6, 0.0]).unwrap();
         assert_eq!(m.x(), &[0.0, 1.0, 2.0, 3.0, 4.0]);
         assert_eq!(m.phi()[2], 1.0);
-        let e = ModeShape::new(x, vec![0.0, 0.7071, 1.0, 0.998, 0.7071, 0.0]).unwrap_err();
+        let e = ModeShape::new(x, vec![0.0, 0.6, 1.0, 0.998, 0.6, 0.0]).unwrap_err();
         let e = e.to_string();
         assert!(
             e.contains(
