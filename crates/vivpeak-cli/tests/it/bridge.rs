@@ -561,3 +561,50 @@ fn a_modal_mass_belongs_to_the_shape_as_the_file_gives_it() {
         assert!((a - b).abs() <= 1e-6 * a, "{a} vs {b}");
     }
 }
+
+/// Numbers no bridge deck has are answered, with a warning that names the mode, the value
+/// and the likely slip; a plain mode has none of them.
+#[test]
+fn implausible_modes_are_answered_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "sine.csv", &sine_csv(401, 1000.0));
+    // Half a sine: its largest |φ| at its end (a cantilever, or part of the deck).
+    let mut half = String::from("x,phi\n");
+    for i in 0..201 {
+        let x = 2.5 * i as f64;
+        half.push_str(&format!("{x},{}\n", (PI * x / 1000.0).sin()));
+    }
+    write(dir.path(), "half.csv", &half);
+    let run = |mode: &str| {
+        write(
+            dir.path(),
+            "case.toml",
+            &format!(
+                "{HEAD}\n[bridge]\ndamping = [0.003]\n[[bridge.mode]]\nname = \"m\"\n{mode}\n"
+            ),
+        );
+        let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+        assert!(ok, "{mode}: {err}");
+        crate::util::joined(&err)
+    };
+    let plain = run("frequency = 0.2\nmass = 3.0e4\nshape = \"sine.csv\"");
+    assert!(
+        !plain.contains("outside the") && !plain.contains("at its end"),
+        "{plain}"
+    );
+    let fast = run("frequency = 200.0\nmass = 3.0e4\nshape = \"sine.csv\"");
+    assert!(
+        fast.contains("m: f = 200 Hz is outside the 0.02 to 20 Hz"),
+        "{fast}"
+    );
+    let tonnes = run("frequency = 0.2\nmass = 30.0\nshape = \"sine.csv\"");
+    assert!(
+        tonnes.contains("m_eq = 30 kg/m is outside the 50 to"),
+        "{tonnes}"
+    );
+    let part = run("frequency = 0.2\nmass = 3.0e4\nshape = \"half.csv\"");
+    assert!(
+        part.contains("m: the shape's largest |φ| is at its end (x = 500)"),
+        "{part}"
+    );
+}

@@ -572,6 +572,51 @@ enum Built<'m> {
 /// The rows of one mode and its warnings.
 type ModeResult = (Vec<ModeRow>, Vec<String>);
 
+/// Vertical modes of bridge decks prone to VIV lie within these frequencies, Hz (long
+/// suspension spans from about 0.05 Hz, short footbridges to a few Hz); outside them a
+/// frequency is most likely ω given as f or f as ω, or a unit slip.
+pub const PLAUSIBLE_FREQUENCY_HZ: [f64; 2] = [0.02, 20.0];
+
+/// Equivalent masses of bridge decks lie within these, kg/m (a light footbridge about 200,
+/// a double-deck road-rail girder tens of tonnes a metre); outside them the mass is most
+/// likely in t/m, or a modal mass read against another normalisation of the shape.
+pub const PLAUSIBLE_MASS_KG_PER_M: [f64; 2] = [50.0, 5.0e5];
+
+/// Warnings for a mode whose numbers are outside what a bridge deck has (the answers are
+/// computed all the same: the check is a plausibility, not a rule).
+fn plausibility(mode: &BridgeMode) -> Vec<String> {
+    let mut out = Vec::new();
+    let f = mode.omega / (2.0 * PI);
+    let [f_lo, f_hi] = PLAUSIBLE_FREQUENCY_HZ;
+    if !(f_lo..=f_hi).contains(&f) {
+        out.push(format!(
+            "{}: f = {} Hz is outside the {f_lo} to {f_hi} Hz of bridge decks' vertical modes: check omega (rad/s) against frequency (Hz); the allowable amplitude, the acceleration and the lock-in wind speed all scale with it",
+            mode.name,
+            crate::study::digits::sig(f, 4)
+        ));
+    }
+    let [m_lo, m_hi] = PLAUSIBLE_MASS_KG_PER_M;
+    if !(m_lo..=m_hi).contains(&mode.mass) {
+        out.push(format!(
+            "{}: the equivalent mass m_eq = {} kg/m is outside the {m_lo} to {m_hi:e} kg/m of bridge decks: check its unit (kg/m, not t/m), or a modal mass's shape (it is ∫mφ²dx of the shape as given); the Scruton number, and with it every peak, scales with it",
+            mode.name,
+            crate::study::digits::sig(mode.mass, 4)
+        ));
+    }
+    let phi = mode.shape.phi();
+    let end = |i: usize| phi[i].abs() >= 1.0 - 1e-12;
+    if end(0) || end(phi.len() - 1) {
+        let x = mode.shape.x();
+        let at = if end(0) { x[0] } else { x[x.len() - 1] };
+        out.push(format!(
+            "{}: the shape's largest |φ| is at its end (x = {}): right for a cantilever (an erection stage), otherwise the shape covers only part of the deck and its span averages are over that part",
+            mode.name,
+            crate::study::digits::sig(at, 6)
+        ));
+    }
+    out
+}
+
 /// One mode at every damping ratio: its span-average tables (built once), then the peaks.
 #[allow(clippy::too_many_arguments)]
 fn bridge_mode(
@@ -587,7 +632,7 @@ fn bridge_mode(
     let d = section.depth;
     let env = models.envelope_model();
     let mut rows = Vec::with_capacity(bridge.damping.len());
-    let mut warnings = Vec::new();
+    let mut warnings = plausibility(mode);
     let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
     let (flex_env, other_env) = (&tables.env, &tables.other_env);
     // The measured boundary (fit = "none") is not defined below its data: always held.
