@@ -34,6 +34,23 @@ struct RawCase {
     bridge: Option<bridge::RawBridge>,
 }
 
+/// The top-level keys of [`RawCase`] alone, read first: a misspelt table (`[brigde]`) is
+/// then named as such, with a did-you-mean, before a table of the right name that it left
+/// incomplete (`[[bridge.mode]]` below it: "bridge: missing key damping") is reported.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+#[allow(dead_code)] // read for its keys only
+struct TopKeys {
+    title: Option<serde::de::IgnoredAny>,
+    description: Option<serde::de::IgnoredAny>,
+    air: Option<serde::de::IgnoredAny>,
+    section: Option<serde::de::IgnoredAny>,
+    aero: Option<serde::de::IgnoredAny>,
+    sectional: Option<serde::de::IgnoredAny>,
+    simulate: Option<serde::de::IgnoredAny>,
+    bridge: Option<serde::de::IgnoredAny>,
+}
+
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawAir {
@@ -166,29 +183,36 @@ impl Case {
         let src = Source { path, text };
         // Through serde_path_to_error, so that a value of the wrong type is named by its key
         // path (`section.width`), not only by its line.
-        let raw: RawCase = toml::Deserializer::parse(text)
-            .map_err(|e| src.error(e.span(), "case file", e.message()).0)
-            .and_then(|de| {
-                serde_path_to_error::deserialize(de).map_err(|e| {
-                    // toml's Spanned<T> is a struct with private field names: not the user's.
-                    let path = e
-                        .path()
-                        .to_string()
-                        .split('.')
-                        .filter(|k| !k.starts_with("$__serde_spanned"))
-                        .collect::<Vec<_>>()
-                        .join(".");
-                    let inner = e.into_inner();
-                    let msg = shapes::reword(inner.message());
-                    let key = if path.is_empty() || path == "." {
-                        "case file".to_string()
-                    } else {
-                        shapes::key_name(&path)
-                    };
-                    src.error(inner.span(), &key, msg).0
+        fn typed<T: serde::de::DeserializeOwned>(
+            src: &Source,
+            text: &str,
+        ) -> Result<T, InputError> {
+            toml::Deserializer::parse(text)
+                .map_err(|e| src.error(e.span(), "case file", e.message()).0)
+                .and_then(|de| {
+                    serde_path_to_error::deserialize(de).map_err(|e| {
+                        // toml's Spanned<T> is a struct with private field names: not the user's.
+                        let path = e
+                            .path()
+                            .to_string()
+                            .split('.')
+                            .filter(|k| !k.starts_with("$__serde_spanned"))
+                            .collect::<Vec<_>>()
+                            .join(".");
+                        let inner = e.into_inner();
+                        let msg = shapes::reword(inner.message());
+                        let key = if path.is_empty() || path == "." {
+                            "case file".to_string()
+                        } else {
+                            shapes::key_name(&path)
+                        };
+                        src.error(inner.span(), &key, msg).0
+                    })
                 })
-            })
-            .map_err(InputError)?;
+                .map_err(InputError)
+        }
+        typed::<TopKeys>(&src, text)?;
+        let raw: RawCase = typed(&src, text)?;
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let air = match raw.air.as_ref().and_then(|a| a.density.as_ref()) {
             Some(d) => Air::new(positive(&src, d, "[air] density")?)

@@ -316,6 +316,14 @@ fn bad_cases() -> Vec<Bad> {
             expect: &["case.toml", "line 6", "`sectinal`", "did you mean `sectional`?"],
         },
         Bad {
+            // A misspelt table whose sub-table below it makes one of the right name: the
+            // typo is named, not the right table's missing key.
+            what: "unknown table before its own sub-table",
+            file: "case.toml",
+            text: b"[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\npeaks = \"peaks.csv\"\n[brigde]\ndamping = [0.003]\n[[bridge.mode]]\nomega = 1.0\n",
+            expect: &["case.toml", "line 6", "unknown key `brigde`", "did you mean `bridge`?"],
+        },
+        Bad {
             what: "wrong type",
             file: "case.toml",
             text: b"[section]\nwidth = \"wide\"\ndepth = 0.075\n[aero]\npeaks = \"peaks.csv\"\n",
