@@ -326,12 +326,14 @@ fn load_girder(src: &Source, g: &Spanned<RawGirder>) -> Result<GirderSpec, Input
     let mut girder = Girder::new(spans, &ei, &mass, tension)
         .map_err(|e| src.error(Some(span.clone()), "[bridge.girder]", e))?;
     if let Some(e) = &g.elements {
-        let n = count(
+        // The girder's own least (per span), so that 0 and 2 are refused in the same words.
+        let least = vivpeak::modes::girder::MIN_ELEMENTS_PER_SPAN * girder.spans().len();
+        let n = crate::diag::whole(
             src,
             e,
             "[bridge.girder] elements",
-            vivpeak::modes::girder::MAX_ELEMENTS as i64,
-        )?;
+            least as i64..=vivpeak::modes::girder::MAX_ELEMENTS as i64,
+        )? as usize;
         girder = girder
             .with_elements(n)
             .map_err(|err| src.error(Some(e.span()), "[bridge.girder] elements", err))?;

@@ -5,7 +5,8 @@
 //! record and line of anything it refuses.
 //!
 //! Keys of one entry (SI units; paths relative to the case file):
-//! `file` (CSV with columns t,y in s and m), `ur` or `u` (m/s), `mass` (kg/m), `omega`
+//! `file` (CSV with columns t,y in s and m; a `v` column, as `simulate --out` writes, is
+//! ignored), `ur` or `u` (m/s), `mass` (kg/m), `omega`
 //! (rad/s) or `frequency` (Hz), `damping` (ξ0) or `still_air` (a wind-off decay CSV),
 //! optional `kind` ("decay" | "grow"; detected when absent), `bandwidth` (σf/f0 of the
 //! Gaussian band-pass, default 0.1), `points` (amplitudes reported, default 25), `bootstrap`
@@ -81,7 +82,8 @@ fn record_error(t: &Table, e: IdentifyError) -> InputError {
 }
 
 fn read_record(path: &Path, what: &str, depth: f64) -> Result<(Table, Record), InputError> {
-    let t = read_table(path, what, &["t", "y"], &[])?;
+    // `v` (m/s) is read and not used: a record written by `vivpeak simulate --out` has it.
+    let t = read_table(path, what, &["t", "y"], &["v"])?;
     let r = Record::new(t.column("t"), t.column("y"))
         .and_then(|r| r.check_depth(depth).map(|_| r))
         .map_err(|e| record_error(&t, e))?;

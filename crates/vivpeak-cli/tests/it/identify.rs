@@ -118,6 +118,17 @@ fn case_dir(text: &str) -> tempfile::TempDir {
     dir
 }
 
+/// The error of a case that must fail.
+fn joined_err(text: &str, files: &[(&str, &str)]) -> String {
+    let dir = case_dir(text);
+    for (name, body) in files {
+        std::fs::write(dir.path().join(name), body).unwrap();
+    }
+    let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+    assert!(!ok, "should fail: {text}");
+    err
+}
+
 fn fails_with(text: &str, files: &[(&str, &str)], needles: &[&str]) {
     let dir = case_dir(text);
     for (name, body) in files {
@@ -347,6 +358,27 @@ fn records_that_cannot_be_identified_say_why() {
         .collect();
     let case = format!("{HEAD}{}", signal("slow.csv", "damping = 0.005"));
     fails_with(&case, &[("slow.csv", &slow)], &["slow.csv", "too slow"]);
+    assert!(!joined_err(&case, &[("slow.csv", &slow)]).contains("in ms"));
+    // Times in ms: 0.1 Hz sampling, which in s would be 100 Hz: the message says so, with
+    // its numbers to 4 digits.
+    let ms: String = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| match (i, l.split_once(',')) {
+            (0, _) | (_, None) => format!("{l}\n"),
+            (_, Some((t, y))) => format!("{},{y}\n", 1000.0 * t.parse::<f64>().unwrap()),
+        })
+        .collect();
+    let case = format!("{HEAD}{}", signal("ms.csv", "damping = 0.005"));
+    fails_with(
+        &case,
+        &[("ms.csv", &ms)],
+        &[
+            "ms.csv",
+            "sampling at 0.1 Hz is too slow for f0 = 7.878 Hz",
+            "was t given in ms?",
+        ],
+    );
     // Clipped by the sensor at 0.6 of its largest value: the file, the line of the longest
     // run and where the clipping ends.
     let (t, y) = eq8(0.005).simulate(|a| truth_814().h1(a), None, 0.04, 20.0, 100.0);

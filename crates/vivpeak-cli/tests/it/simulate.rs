@@ -488,3 +488,51 @@ fn the_adaptive_check_agrees_with_the_rk4_record() {
         r.stderr
     );
 }
+
+/// A record written by `simulate --out` (columns t,y,v) is a record `[[aero.signal]]`
+/// takes (its v column was refused as unknown), and identifying it gives back the H1* that
+/// drove it: the identification inverts the simulation.
+#[test]
+fn a_simulated_record_identifies_the_h1_that_made_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sim = BASE.replace("duration = 100.0", "duration = 30.0");
+    write_case(d, &sim);
+    let r = vivpeak(
+        d,
+        &[
+            "simulate",
+            "case.toml",
+            "--json",
+            "--out",
+            "rec.csv",
+            "--quiet",
+        ],
+    );
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let s: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let damping = s["simulation"]["damping"].as_f64().unwrap();
+    assert!(std::fs::read_to_string(d.join("rec.csv"))
+        .unwrap()
+        .starts_with("t,y,v\n"));
+    write_case(
+        d,
+        &format!(
+            "[air]\ndensity = 1.22\n[section]\nwidth = 0.3\ndepth = 0.075\n[aero]\nterms = 1\n[[aero.signal]]\nfile = \"rec.csv\"\nur = 8.0\nmass = 7.19\nomega = 49.5\ndamping = {damping:e}\nkind = \"grow\"\nbootstrap = 0\n"
+        ),
+    );
+    let r = vivpeak(d, &["run", "case.toml", "--json", "--quiet"]);
+    assert_eq!(r.code, 0, "{}", r.stderr);
+    let v: serde_json::Value = serde_json::from_str(&r.stdout).unwrap();
+    let rows = v["identified"].as_array().unwrap();
+    assert!(rows.len() >= 10, "{rows:?}");
+    let h = |a: f64| -0.8 + 45.0 * (-a / 0.012f64).exp() + 9.0 * (-a / 0.05f64).exp();
+    for r in rows {
+        let (a, h1) = (r["amplitude"].as_f64().unwrap(), r["h1"].as_f64().unwrap());
+        assert!(
+            (h1 - h(a)).abs() < 0.02 * h(a).abs() + 0.05,
+            "A = {a}: {h1} vs {}",
+            h(a)
+        );
+    }
+}

@@ -1,5 +1,17 @@
 //! What can go wrong in identifying H1* from a record.
 
+use crate::study::digits::sig;
+
+/// A hint when the record has fewer samples than cycles (no record is sampled that slowly)
+/// and would be sampled fast enough with its times in ms read as s.
+fn ms_hint(fs: f64, f0: f64, needed: f64) -> &'static str {
+    if fs < f0 && 1000.0 * fs > needed {
+        " (at 1000 times that it would be: was t given in ms? it is in s)"
+    } else {
+        ""
+    }
+}
+
 /// What can go wrong with a record. `sample` is a 0-based sample index (the caller maps it
 /// to a file line).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -39,7 +51,7 @@ pub enum IdentifyError {
         expected: f64,
     },
     /// Sampling too slow for the frequency.
-    #[error("sampling at {fs} Hz is too slow for f0 = {f0} Hz and band {band}: it needs more than {needed} Hz")]
+    #[error("sampling at {} Hz is too slow for f0 = {} Hz and band {band}: it needs more than {} Hz{}", sig(*.fs, 4), sig(*.f0, 4), sig(*.needed, 4), ms_hint(*.fs, *.f0, *.needed))]
     Undersampled {
         /// Sampling rate, Hz.
         fs: f64,

@@ -12,6 +12,9 @@ use super::ModeShape;
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, SymmetricEigen};
 
+/// Shortest span accepted, as a share of the longest.
+pub const MIN_SPAN_RATIO: f64 = 1e-3;
+
 /// Default number of elements over the whole girder (shared between spans by length).
 pub const DEFAULT_ELEMENTS: usize = 200;
 /// Fewest elements per span.
@@ -89,6 +92,19 @@ impl Girder {
                 i + 1
             )));
         }
+        // A span a thousandth of the longest is two supports at one point: its elements'
+        // stiffness (EI/L³) swamps the others' and the eigenvalues come out negative.
+        let longest = spans.iter().copied().fold(0.0, f64::max);
+        if let Some((i, l)) = spans
+            .iter()
+            .enumerate()
+            .find(|(_, l)| **l < MIN_SPAN_RATIO * longest)
+        {
+            return Err(bad(format!(
+                "span {} is {l} m, less than {MIN_SPAN_RATIO} of the longest span ({longest} m): supports that close are one support; give the spans without it",
+                i + 1
+            )));
+        }
         let n = spans.len();
         if MIN_ELEMENTS_PER_SPAN * n > MAX_ELEMENTS {
             return Err(bad(format!(
@@ -124,6 +140,11 @@ impl Girder {
         }
         self.elements = elements;
         Ok(self)
+    }
+
+    /// The span lengths, m.
+    pub fn spans(&self) -> &[f64] {
+        &self.spans
     }
 
     /// Total length, m.
