@@ -128,9 +128,12 @@ pub fn percentile_band(replicates: &[Vec<f64>], len: usize, level: f64) -> (Vec<
 /// widened by 1.5 at 92 % (12 records, decay and grow). The tests check the coverage.
 pub const WIDEN: f64 = 1.5;
 
-/// The band [c − w, c + w] at each point: c = 2ĥ − median(ĥ*) (basic bootstrap centre,
-/// correcting the bias that the replicates show), w = [`WIDEN`] × half the replicates'
-/// central `level` spread. NaN where there are too few finite replicates.
+/// The band [min(c, ĥ) − w, max(c, ĥ) + w] at each point: c = 2ĥ − median(ĥ*) (basic
+/// bootstrap centre, correcting the bias that the replicates show), w = [`WIDEN`] × half
+/// the replicates' central `level` spread. It holds the estimate ĥ as well as its corrected
+/// value: where the replicates' bias exceeded their spread (a clean record, whose spread is
+/// tiny), [c − w, c + w] alone lay beside the estimate printed with it, the band not holding
+/// its own answer. NaN where there are too few finite replicates.
 pub fn corrected_band(
     estimate: &[f64],
     replicates: &[Vec<f64>],
@@ -144,8 +147,8 @@ pub fn corrected_band(
     for k in 0..len {
         let c = 2.0 * estimate[k] - med[k];
         let w = WIDEN * 0.5 * (q_hi[k] - q_lo[k]);
-        lo[k] = c - w;
-        hi[k] = c + w;
+        lo[k] = c.min(estimate[k]) - w;
+        hi[k] = c.max(estimate[k]) + w;
     }
     (lo, hi)
 }
@@ -167,6 +170,28 @@ pub fn variance_at(replicates: &[Vec<f64>], k: usize) -> Option<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Replicates shifted from the estimate by more than their spread: the band holds the
+    /// estimate and its corrected value, each with the widened half-spread around it.
+    #[test]
+    fn a_band_holds_its_estimate_when_the_bias_exceeds_the_spread() {
+        // Replicates 1.010 ± 0.001 (uniform) about an estimate of 1: bias +0.010, spread
+        // 0.002, corrected centre 0.990.
+        let reps: Vec<Vec<f64>> = (0..=1000)
+            .map(|i| vec![1.009 + 0.002 * i as f64 / 1000.0])
+            .collect();
+        let (lo, hi) = corrected_band(&[1.0], &reps, 0.9);
+        let w = WIDEN * 0.5 * (0.002 * 0.9);
+        assert!((lo[0] - (0.990 - w)).abs() < 1e-9, "{}", lo[0]);
+        assert!((hi[0] - (1.0 + w)).abs() < 1e-9, "{}", hi[0]);
+        assert!(lo[0] < 1.0 && 1.0 < hi[0]);
+        // Without a bias the band is c ± w, as before.
+        let reps: Vec<Vec<f64>> = (0..=1000)
+            .map(|i| vec![0.999 + 0.002 * i as f64 / 1000.0])
+            .collect();
+        let (lo, hi) = corrected_band(&[1.0], &reps, 0.9);
+        assert!((lo[0] - (1.0 - w)).abs() < 1e-9 && (hi[0] - (1.0 + w)).abs() < 1e-9);
+    }
 
     #[test]
     fn quantiles_of_a_known_set() {
