@@ -403,7 +403,10 @@ fn two_reports_into_one_folder_never_mix() {
     assert_eq!(rows, csv.lines().count() - 1);
     // Each row's tails as the JSON's (why a peak cell is empty).
     let header = csv.lines().next().unwrap();
-    assert!(header.ends_with(",tail,df_tail"), "{header}");
+    assert!(
+        header.ends_with(",tail,df_tail,amax_low,amax_high"),
+        "{header}"
+    );
     for (line, row) in csv
         .lines()
         .skip(1)

@@ -459,6 +459,24 @@ fn example_writes_every_bundled_report_and_an_index() {
     // The identification example: every record with its envelope, and H1* with its bands.
     let idir = ex.join("identification");
     let results_i = results(&idir);
+    // The sweep's table carries the peaks' bands as the JSON does (they were left out).
+    let csv = std::fs::read_to_string(idir.join("sectional.csv")).unwrap();
+    let rows_i = results_i["sectional"].as_array().unwrap();
+    assert_eq!(csv.lines().count(), rows_i.len() + 1);
+    let mut banded = 0;
+    for (line, row) in csv.lines().skip(1).zip(rows_i) {
+        let cells: Vec<&str> = line.split(',').collect();
+        for (cell, key) in cells[9..].iter().zip(["amax_low", "amax_high"]) {
+            match row[key].as_f64() {
+                Some(v) => {
+                    assert_eq!(cell.parse::<f64>().unwrap(), v, "{key}: {line}");
+                    banded += 1;
+                }
+                None => assert_eq!(*cell, "", "{key}: {line}"),
+            }
+        }
+    }
+    assert!(banded > 0);
     let records = results_i["records"].as_array().unwrap();
     for i in 1..=records.len() {
         let legend = check_figure(&idir, &format!("record-{i}"), "t [s]", "y/D", &[]);

@@ -244,12 +244,14 @@ fn opt(v: Option<f64>) -> String {
 
 /// `sectional.csv`: every row of the sweep, streamed chunk by chunk.
 fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::Result<()> {
-    w.write_all(b"scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail,df_tail\n")?;
+    w.write_all(
+        b"scruton,level,amax,amax_df,ur_peak,amax_vdp,extrapolated,tail,df_tail,amax_low,amax_high\n",
+    )?;
     sweep.for_each_chunk(|rows| {
         for r in rows {
             writeln!(
                 w,
-                "{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{}",
                 r.scruton,
                 r.level,
                 opt(r.amax),
@@ -258,7 +260,9 @@ fn sectional_csv(sweep: &SectionalRows, w: &mut dyn std::io::Write) -> std::io::
                 opt(r.amax_vdp),
                 r.extrapolated,
                 vivpeak::study::tail_name(r.tail),
-                r.df_tail.map_or("", vivpeak::study::tail_name)
+                r.df_tail.map_or("", vivpeak::study::tail_name),
+                opt(r.amax_low),
+                opt(r.amax_high)
             )?;
         }
         Ok::<(), std::io::Error>(())
