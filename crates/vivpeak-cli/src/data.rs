@@ -201,9 +201,22 @@ pub fn read_table(
     let known: Vec<&str> = required.iter().chain(optional).copied().collect();
     for h in &headers {
         if !known.contains(&h.as_str()) {
-            let hint = did_you_mean(h, known.iter().copied())
-                .map(|b| format!(", did you mean `{b}`?"))
-                .unwrap_or_default();
+            // A header of known names joined by another separator: the file is not comma
+            // separated (a spreadsheet's export in a locale with decimal commas, or TSV).
+            let other = [(';', "semicolons"), ('\t', "tabs"), (' ', "spaces")]
+                .into_iter()
+                .find(|(c, _)| {
+                    let parts: Vec<&str> = h.split(*c).filter(|p| !p.is_empty()).collect();
+                    parts.len() > 1 && parts.iter().all(|p| known.contains(&p.trim()))
+                });
+            let hint = match other {
+                Some((_, name)) => format!(
+                    ": its values are separated by {name}; the file must be comma-separated, with a point as the decimal mark"
+                ),
+                None => did_you_mean(h, known.iter().copied())
+                    .map(|b| format!(", did you mean `{b}`?"))
+                    .unwrap_or_default(),
+            };
             return Err(InputError(format!(
                 "{}: line {header_line}: unknown column `{}`{hint} (expected columns: {}{})",
                 path.display(),

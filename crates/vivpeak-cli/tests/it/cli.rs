@@ -396,6 +396,18 @@ fn bad_cases() -> Vec<Bad> {
             expect: &["peaks.csv", "line 1", "unknown column `amplitud`", "did you mean `amplitude`?"],
         },
         Bad {
+            what: "semicolons for commas",
+            file: "peaks.csv",
+            text: b"scruton;amplitude\n1,9;0,065\n",
+            expect: &["peaks.csv", "line 1", "separated by semicolons; the file must be comma-separated"],
+        },
+        Bad {
+            what: "tabs for commas",
+            file: "peaks.csv",
+            text: b"scruton\tamplitude\n1.9\t0.065\n",
+            expect: &["peaks.csv", "line 1", "separated by tabs"],
+        },
+        Bad {
             what: "a column named twice",
             file: "peaks.csv",
             text: b"scruton,amplitude,Amplitude\n1.9,0.065,0.07\n",

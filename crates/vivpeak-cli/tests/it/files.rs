@@ -560,7 +560,7 @@ fn hostile_numbers_are_bad_input_or_honest_answers() {
         ),
         (
             girder("100.0", "1e11").replace("modes = 2", "modes = 2\nelements = 2000"),
-            "from 1 to 600",
+            "from 4 to 600",
         ),
         // P = 1e308 with c = 1e-308: the slope P/c is ∞ and ∞·0 = NaN at every A (was an
         // "internal error", exit 3).
