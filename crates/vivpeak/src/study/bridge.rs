@@ -582,11 +582,22 @@ pub const PLAUSIBLE_FREQUENCY_HZ: [f64; 2] = [0.02, 20.0];
 /// likely in t/m, or a modal mass read against another normalisation of the shape.
 pub const PLAUSIBLE_MASS_KG_PER_M: [f64; 2] = [50.0, 5.0e5];
 
+/// f = ω/2π (Hz) with the fewest significant digits whose 2π·f is `omega` exactly: a mode
+/// given as `frequency = 0.379` is ω = 2π·0.379, and ω/2π gives back 0.37900000000000006,
+/// which the designer's table then printed; any other ω gives ω/2π as it is.
+pub fn frequency_of(omega: f64) -> f64 {
+    let f = omega / (2.0 * PI);
+    (1..=17)
+        .filter_map(|digits| format!("{f:.*e}", digits - 1).parse::<f64>().ok())
+        .find(|&short| 2.0 * PI * short == omega)
+        .unwrap_or(f)
+}
+
 /// Warnings for a mode whose numbers are outside what a bridge deck has (the answers are
 /// computed all the same: the check is a plausibility, not a rule).
 fn plausibility(mode: &BridgeMode) -> Vec<String> {
     let mut out = Vec::new();
-    let f = mode.omega / (2.0 * PI);
+    let f = frequency_of(mode.omega);
     let [f_lo, f_hi] = PLAUSIBLE_FREQUENCY_HZ;
     if !(f_lo..=f_hi).contains(&f) {
         out.push(format!(
@@ -639,7 +650,7 @@ fn bridge_mode(
     let hold = bridge.below_data == BelowData::Hold || env.is_some_and(|e| e.eq12().is_none());
     let (flex_df, flex_vdp) = (&tables.df, &tables.vdp);
     let df_lo = models.family.as_ref().map(|f| f.known_from());
-    let f = mode.omega / (2.0 * PI);
+    let f = frequency_of(mode.omega);
     let lambda_vdp_closed_form = mode.shape.vdp_correction();
     let allowable = bridge.limit.metres(mode.omega);
     let lock_in = match (&models.family, section.strouhal) {

@@ -684,3 +684,19 @@ fn a_measured_peak_fills_a_gap_and_the_comparison_reads_the_boundary_as_the_rows
     assert_eq!((c[0].amax, c[0].error), (None, None), "{c:?}");
     assert_eq!(row.tail, Tail::AboveRange { hi: 0.03 });
 }
+
+/// The frequency of a mode given in Hz comes back as given, not as ω/2π's last-digit noise;
+/// any ω gives a frequency within an ulp or two of ω/2π whose 2π·f is ω.
+#[test]
+fn a_frequency_given_in_hz_comes_back_as_given() {
+    use super::bridge::frequency_of;
+    use std::f64::consts::PI;
+    for f in [0.379, 0.2, 1.0, 7.88, 0.134, 123.456] {
+        assert_eq!(frequency_of(2.0 * PI * f), f);
+    }
+    assert_eq!((2.0 * PI * 0.379) / (2.0 * PI), 0.37900000000000006);
+    for omega in [1.245, 0.8421, 49.5, 1e-3] {
+        let f = frequency_of(omega);
+        assert!((f - omega / (2.0 * PI)).abs() <= 4.0 * f64::EPSILON * f, "{omega}");
+    }
+}
