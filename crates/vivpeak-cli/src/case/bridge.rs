@@ -96,6 +96,32 @@ fn count(src: &Source, v: &Spanned<i64>, key: &str, max: i64) -> Result<usize, I
     crate::diag::whole(src, v, key, 1..=max).map(|n| n as usize)
 }
 
+/// Warnings for keys of `[bridge]` that say one thing while another acts: a `[bridge.girder]
+/// modes` count below a `girder_mode = N` of the `[[bridge.mode]]` entries, which take mode
+/// N of the girder whatever the count (the count applies to a girder alone).
+pub fn unused_keys(src: &Source, raw: &RawBridge) -> Vec<String> {
+    let top = raw
+        .mode
+        .iter()
+        .flatten()
+        .filter_map(|m| m.get_ref().girder_mode.as_ref().map(|g| *g.get_ref()))
+        .max();
+    match (raw.girder.as_ref().and_then(|g| g.get_ref().modes.as_ref()), top) {
+        (Some(m), Some(n)) if n > *m.get_ref() => vec![
+            src.error(
+                Some(m.span()),
+                "[bridge.girder] modes",
+                format!(
+                    "modes = {} is not what is assessed: the [[bridge.mode]] entries take the girder's modes themselves, up to girder_mode = {n}; the count applies to a [bridge.girder] alone",
+                    m.get_ref()
+                ),
+            )
+            .0,
+        ],
+        _ => Vec::new(),
+    }
+}
+
 /// Validates `[bridge]`; shape files are read relative to `dir`.
 pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputError> {
     let d = &raw.damping;

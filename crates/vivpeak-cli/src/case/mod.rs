@@ -274,6 +274,9 @@ impl Case {
         if let Some(b) = &bridge {
             bridge::check_magnitudes(&src, b, &air, &section)?;
         }
+        if let Some(rb) = &raw.bridge {
+            warnings.extend(bridge::unused_keys(&src, rb));
+        }
         // After [bridge]: `[simulate] mode` names one of its modes.
         let simulate = raw
             .simulate

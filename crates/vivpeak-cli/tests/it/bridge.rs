@@ -611,3 +611,30 @@ fn implausible_modes_are_answered_with_a_warning() {
         "{part}"
     );
 }
+
+/// A girder's `modes` count below the mode the entries take says so (the entries act).
+#[test]
+fn a_girder_count_below_the_mode_taken_is_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    let girder = "[bridge.girder]\nspans = [400.0]\nstiffness = 2.0e12\nmass = 3.0e4\n";
+    let run = |modes: u32| {
+        write(
+            dir.path(),
+            "case.toml",
+            &format!("{HEAD}\n[bridge]\ndamping = [0.003]\n[[bridge.mode]]\nname = \"m\"\ngirder_mode = 2\n{girder}modes = {modes}\n"),
+        );
+        let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+        assert!(ok, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        (v["modes"].clone(), crate::util::joined(&err))
+    };
+    let (out1, err1) = run(1);
+    assert!(
+        err1.contains("[bridge.girder] modes: modes = 1 is not what is assessed"),
+        "{err1}"
+    );
+    let (out2, err2) = run(2);
+    assert!(!err2.contains("not what is assessed"), "{err2}");
+    // The same mode is assessed either way.
+    assert_eq!(out1, out2);
+}

@@ -66,15 +66,16 @@ pub fn unsettled(s: &Summary, omega: f64, time_constant: Option<f64>) -> Option<
         time_constant.filter(|t| s.duration.is_nan() || s.duration < SETTLED_TIME_CONSTANTS * t)
     {
         return Some(format!(
-            "it lasts {:.3e} s, less than {SETTLED_TIME_CONSTANTS} settling time constants \
-             (τ ≈ {t:.3e} s near the steady amplitude)",
-            s.duration
+            "it lasts {} s, less than {SETTLED_TIME_CONSTANTS} settling time constants \
+             (τ ≈ {} s near the steady amplitude)",
+            crate::study::digits::sig(s.duration, 4),
+            crate::study::digits::sig(t, 4)
         ));
     }
     if s.drift.is_nan() || s.drift.abs() >= SETTLED_DRIFT {
         return Some(format!(
-            "its mean amplitude changed by {:.3e} % over its last 10 %",
-            100.0 * s.drift
+            "its mean amplitude changed by {} % over its last 10 %",
+            crate::study::digits::sig(100.0 * s.drift, 4)
         ));
     }
     None

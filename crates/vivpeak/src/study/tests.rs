@@ -697,6 +697,9 @@ fn a_frequency_given_in_hz_comes_back_as_given() {
     assert_eq!((2.0 * PI * 0.379) / (2.0 * PI), 0.37900000000000006);
     for omega in [1.245, 0.8421, 49.5, 1e-3] {
         let f = frequency_of(omega);
-        assert!((f - omega / (2.0 * PI)).abs() <= 4.0 * f64::EPSILON * f, "{omega}");
+        assert!(
+            (f - omega / (2.0 * PI)).abs() <= 4.0 * f64::EPSILON * f,
+            "{omega}"
+        );
     }
 }
