@@ -44,7 +44,8 @@ pub struct ModeVerdict {
     /// The allowable amplitude (over D) lies outside the envelope's data: the required
     /// damping comes from the envelope beyond its data.
     pub damping_required_extrapolated: bool,
-    /// The largest peak of the envelope model over the damping ratios assessed, m.
+    /// The largest peak of the envelope model over the damping ratios assessed, m, of the
+    /// rows whose peak is known (null when none is).
     pub amax_m_largest: Option<f64>,
     /// Rows of the mode (damping ratios assessed).
     pub rows: usize,

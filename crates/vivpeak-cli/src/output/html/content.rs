@@ -140,7 +140,7 @@ fn mode_summary(v: &Verdict) -> String {
         r
     };
     let note = format!(
-        "Allowable amplitude {}; lock-in U: the wind speeds of the family's reduced speeds (or ±20 % about the Strouhal speed); ξ0 required: the damping ratio that brings the envelope model's peak to the allowable amplitude{}; largest peak: the envelope model's, at the smallest ξ0 assessed; rows {MARK}: rows beyond the envelope's data.",
+        "Allowable amplitude {}; lock-in U: the wind speeds of the family's reduced speeds (or ±20 % about the Strouhal speed); ξ0 required: the damping ratio that brings the envelope model's peak to the allowable amplitude{}; largest peak: the largest of the envelope model's known peaks over the ξ0 assessed (a peak not known, above or below the data or unbounded, is left out: see the mode's table); rows {MARK}: rows beyond the envelope's data.",
         rules.join("; "),
         if v.modes.iter().any(|m| m.damping_required_extrapolated) {
             format!(" ({MARK}: from the envelope beyond its data)")
