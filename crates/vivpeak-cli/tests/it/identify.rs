@@ -130,12 +130,7 @@ fn joined_err(text: &str, files: &[(&str, &str)]) -> String {
 }
 
 fn fails_with(text: &str, files: &[(&str, &str)], needles: &[&str]) {
-    let dir = case_dir(text);
-    for (name, body) in files {
-        std::fs::write(dir.path().join(name), body).unwrap();
-    }
-    let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
-    assert!(!ok, "should fail: {text}");
+    let err = joined_err(text, files);
     for n in needles {
         assert!(err.contains(n), "`{n}` not in: {err}");
     }
