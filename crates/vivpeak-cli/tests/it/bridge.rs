@@ -610,6 +610,10 @@ fn implausible_modes_are_answered_with_a_warning() {
         part.contains("m: the shape's largest |φ| is at its end (x = 500)"),
         "{part}"
     );
+    // A uniform shape (the rigid deck's) has its largest |φ| everywhere: no warning.
+    write(dir.path(), "flat.csv", "x,phi\n0,1\n500,1\n1000,1\n");
+    let flat = run("frequency = 0.2\nmass = 3.0e4\nshape = \"flat.csv\"");
+    assert!(!flat.contains("at its end"), "{flat}");
 }
 
 /// A girder's `modes` count below the mode the entries take says so (the entries act).

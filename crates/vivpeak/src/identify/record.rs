@@ -130,7 +130,9 @@ impl Record {
 
     /// Refuses a record clipped at its largest or smallest value
     /// ([`IdentifyError::Clipped`]): a run of samples at that value (to 1e-9 of the
-    /// record's range) lasting 5 % of a period 1/`f0` or more, and at least 3 samples. A
+    /// record's range) lasting 5 % of a period 1/`f0` or more, and at least 3 samples, and
+    /// twice as long as a quantised sine stays on its top level (for a record whose values
+    /// come in steps: the step is the gap from the extreme to the nearest other value). A
     /// sine is that flat only within 1.2 % of its amplitude (1 − cos 0.05π), so a run that
     /// long is a plateau, not the rounding of a peak: 8-bit samples of a sine stay within a
     /// step of its top for 4 % of a cycle. Clipped cycles make a decay record's H1* rise with
@@ -168,7 +170,22 @@ impl Record {
                     run = 0;
                 }
             }
-            if longest >= min_run {
+            // A quantised record stays on its top level while the sine is within a step q
+            // of its top, acos(1 − q/A)/π of a cycle: a run is clipping only if it is
+            // twice that long too (10 µm steps on a 0.83 mm amplitude make runs of 6 % of a
+            // cycle, which the 5 % rule alone refused). q is the gap from the extreme to the
+            // nearest other value, looked for only when a run is long.
+            let quantised = || {
+                let amp = 0.5 * (hi - lo);
+                let q = y
+                    .iter()
+                    .map(|v| (v - value).abs())
+                    .filter(|&d| d > tol)
+                    .fold(f64::INFINITY, f64::min);
+                let top = (1.0 - (q / amp).min(2.0)).acos() / std::f64::consts::PI;
+                (2.0 * top * per_cycle).ceil() as usize + 1
+            };
+            if longest >= min_run && longest >= quantised() {
                 let half_angle = std::f64::consts::PI * (longest - 1) as f64 / per_cycle;
                 return Err(IdentifyError::Clipped {
                     sample: start,

@@ -468,6 +468,24 @@ fn a_clipped_record_is_refused_and_a_coarsely_quantised_one_is_not() {
         .collect();
     let q = Record::new(&tq, &yq).unwrap();
     assert!(q.check_clipped(f0).is_ok(), "{:?}", q.check_clipped(f0));
+    // A grow record's steady part at f0 = 7.88 Hz, 1 kHz, in steps of 1.2 % of its
+    // amplitude (10 µm on 0.825 mm, as a review's record): its top level lasts 7 samples,
+    // 5.5 % of a cycle, which the 5 % rule alone refused; not clipping.
+    let (f0, fs) = (7.88, 1000.0);
+    let tq: Vec<f64> = (0..20_000).map(|i| i as f64 / fs).collect();
+    let yq: Vec<f64> = tq
+        .iter()
+        .map(|&t| ((8.2499e-4 * (2.0 * PI * f0 * t).sin()) / 1e-5).round() * 1e-5)
+        .collect();
+    let q = Record::new(&tq, &yq).unwrap();
+    assert!(q.check_clipped(f0).is_ok(), "{:?}", q.check_clipped(f0));
+    // The same steps, clipped at 0.7 mm: refused.
+    let yc: Vec<f64> = yq.iter().map(|v| v.clamp(-7e-4, 7e-4)).collect();
+    let c = Record::new(&tq, &yc).unwrap();
+    assert!(matches!(
+        c.check_clipped(f0),
+        Err(IdentifyError::Clipped { .. })
+    ));
 }
 
 /// The time of the last sample of `y` at or above `level` in magnitude.

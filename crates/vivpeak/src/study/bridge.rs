@@ -616,7 +616,9 @@ fn plausibility(mode: &BridgeMode) -> Vec<String> {
     }
     let phi = mode.shape.phi();
     let end = |i: usize| phi[i].abs() >= 1.0 - 1e-12;
-    if end(0) || end(phi.len() - 1) {
+    // (Not for a uniform shape, φ ≡ 1: the rigid deck's own mode.)
+    let uniform = phi.iter().all(|p| p.abs() >= 0.99);
+    if !uniform && (end(0) || end(phi.len() - 1)) {
         let x = mode.shape.x();
         let at = if end(0) { x[0] } else { x[x.len() - 1] };
         out.push(format!(
