@@ -502,7 +502,17 @@ fn a_coarse_fe_export_answers_as_the_fine_shape() {
     assert!(!fine_err.contains("far apart"), "{fine_err}");
     // 41 points (|Δφ| = 0.08) are resampled too, without a warning: the spline between
     // such points is the sine to 1e-6.
-    for (n, warned) in [(11, true), (15, true), (21, true), (41, false)] {
+    // An even count has no point on the antinode: the amplitude is at the spline's largest
+    // deflection, between the two middle points (it was at the largest given point: 10
+    // points read 1.5 % low, and the damping required 2.3 %, unconservative).
+    for (n, warned) in [
+        (10, true),
+        (11, true),
+        (15, true),
+        (16, true),
+        (21, true),
+        (41, false),
+    ] {
         let (a, req, err) = answer(n);
         assert_eq!(
             err.contains("the mode shape's points are far apart"),

@@ -148,14 +148,25 @@ impl ModeShape {
         if peak == 0.0 {
             return Err(bad("φ is zero everywhere".into()));
         }
-        let phi: Vec<f64> = phi.iter().map(|p| p / peak).collect();
+        let mut phi: Vec<f64> = phi.iter().map(|p| p / peak).collect();
+        // A coarse shape's largest deflection lies on its spline, between the points when
+        // no point sits on the antinode: A is the amplitude there (10 points of a half sine
+        // put their largest at sin 80° = 0.985, and every amplitude 1.5 % low).
+        let mut scale = peak;
+        if let Some((_, fine)) = resample::resampled(&x, &phi) {
+            let top = fine.iter().fold(1.0f64, |m, p| m.max(p.abs()));
+            if top > 1.0 {
+                phi.iter_mut().for_each(|p| *p /= top);
+                scale *= top;
+            }
+        }
         let weights = quadrature_weights(&x);
         Ok(Self {
             x,
             phi,
             mass: None,
             weights,
-            scale: peak,
+            scale,
         })
     }
 
@@ -188,7 +199,9 @@ impl ModeShape {
         &self.x
     }
 
-    /// φ, normalised to max |φ| = 1.
+    /// φ, normalised to max |φ| = 1 over the deck: at its points, or on its spline for a
+    /// coarse shape ([`Self::resampled`]), whose points then stay a little below 1 where
+    /// none sits on the largest deflection.
     pub fn phi(&self) -> &[f64] {
         &self.phi
     }
@@ -222,14 +235,25 @@ impl ModeShape {
             .sum()
     }
 
-    /// ∫ φ² dx (m), φ normalised to max |φ| = 1.
-    pub fn phi2_integral(&self) -> f64 {
-        self.integral(|p| p * p)
+    /// ∫ f(φ(x)) dx over the deck as the span averages take it: on the spline of a
+    /// coarse shape ([`Self::resampled`]), else over its points.
+    fn deck_integral(&self, f: impl Fn(f64) -> f64) -> f64 {
+        match self.resampled() {
+            Some(fine) => fine.integral(f),
+            None => self.integral(f),
+        }
     }
 
-    /// ∫ φ⁴ dx (m).
+    /// ∫ φ² dx (m), φ normalised to max |φ| = 1 (on the spline of a coarse shape, as the
+    /// span averages: 4 points of a half sine summed as they are gave λ_vdP = 1.000, their
+    /// spline 1.002).
+    pub fn phi2_integral(&self) -> f64 {
+        self.deck_integral(|p| p * p)
+    }
+
+    /// ∫ φ⁴ dx (m), as [`Self::phi2_integral`].
     pub fn phi4_integral(&self) -> f64 {
-        self.integral(|p| p * p * p * p)
+        self.deck_integral(|p| p * p * p * p)
     }
 
     /// Modal mass M = ∫ m φ² dx (kg, Eq. 4a) of the mass column, if given.
@@ -247,7 +271,8 @@ impl ModeShape {
     /// The equivalent mass per unit length m_eq = M / ∫φ² (kg/m) of the mass column, if
     /// given: the m of the Scruton number of this mode (docs/model.md, "Flexible bridge").
     pub fn equivalent_mass(&self) -> Option<f64> {
-        self.modal_mass().map(|m| m / self.phi2_integral())
+        // Over the same points as the modal mass: a φ²-weighted mean of the mass column.
+        self.modal_mass().map(|m| m / self.integral(|p| p * p))
     }
 
     /// The equivalent mass per unit length m_eq = M / ∫φ_given² dx (kg/m) from the modal

@@ -93,8 +93,10 @@ fn vdp_lambda_is_the_closed_form_factor() {
     let mut f = Failures::default();
     for e in CORPUS.iter() {
         let want = e.shape.vdp_correction();
-        // ∫φ² / ∫φ⁴ = Σ W / Σ W s² over the points (s, W = w φ²) of the shape's grid.
-        let (m0, m2) = own_grid(&e.shape)
+        // ∫φ² / ∫φ⁴ = Σ W / Σ W s² over the points (s, W = w φ²) of the grid the span
+        // averages sum on (the spline's, for a coarse shape).
+        let grid = e.shape.resampled().unwrap_or_else(|| e.shape.clone());
+        let (m0, m2) = own_grid(&grid)
             .iter()
             .fold((0.0, 0.0), |(m0, m2), &(s, w)| (m0 + w, m2 + w * s * s));
         let direct = (m0 / m2).sqrt();

@@ -45,7 +45,8 @@ fn quadrature_average(shape: &ModeShape, h: impl Fn(f64) -> f64, a: f64) -> f64 
         .zip(shape.phi())
         .map(|(w, p)| w * p * p * h(a * p.abs()))
         .sum();
-    num / shape.phi2_integral()
+    // Over the same points (`phi2_integral` is the spline's for a coarse shape).
+    num / shape.integral(|p| p * p)
 }
 
 /// Like `random_family`, without the noise (measured curves are smooth on the scale of
