@@ -652,3 +652,44 @@ fn a_girder_count_below_the_mode_taken_is_warned() {
     // The same mode is assessed either way.
     assert_eq!(out1, out2);
 }
+
+/// `fit = "none"` on curves that start at different amplitudes (Ur 8 from 0.002, Ur 9 from
+/// 0.01): the DF model holds each curve at its own first value below it, the boundary only
+/// below the family's smallest, so on a flexible deck the boundary's peak can fall below the
+/// DF's. It did so silently (against Sec. 5.3: the envelope model is conservative); now a
+/// warning names it and the larger, DF answer.
+#[test]
+fn a_boundary_below_the_df_model_on_a_flexible_deck_is_said() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut fam = String::from("ur,amplitude,h1\n");
+    for i in 0..30 {
+        let a = 0.002 + 0.002 * i as f64;
+        fam.push_str(&format!("8.0,{a},{}\n", 10.0 - 150.0 * a));
+    }
+    for i in 0..26 {
+        let a = 0.01 + 0.002 * i as f64;
+        fam.push_str(&format!("9.0,{a},{}\n", 30.0 - 500.0 * a));
+    }
+    write(dir.path(), "family.csv", &fam);
+    write(dir.path(), "s1.csv", &sine_csv(601, 300.0));
+    write(
+        dir.path(),
+        "case.toml",
+        "[section]\nwidth = 24.0\ndepth = 6.0\n[aero]\nfamily = \"family.csv\"\nfit = \"none\"\n[bridge]\ndamping = [0.01, 0.015, 0.02]\nallowable = 0.5\n[[bridge.mode]]\nname = \"sine\"\nfrequency = 0.3\nmass = 20000\nshape = \"s1.csv\"\n",
+    );
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let below = v["modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|r| r["amax"].as_f64().unwrap() < r["amax_df"].as_f64().unwrap())
+        .count();
+    assert!(below > 0, "the case no longer shows it: {out}");
+    let err = crate::util::joined(&err);
+    assert!(
+        err.contains("sine: the measured boundary's peak (fit = \"none\") is below the DF model's"),
+        "{err}"
+    );
+}

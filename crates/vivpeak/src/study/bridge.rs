@@ -344,7 +344,8 @@ impl Bridge {
         let dists: Vec<OnceLock<SpanDistribution>> = (0..n).map(|_| OnceLock::new()).collect();
         let dist = |i: usize| dists[i].get_or_init(|| bridge.modes[i].shape.distribution());
         let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
-        let gaps = models.boundary_gaps();
+        let boundary = super::sectional::BoundaryData::of(models);
+        let gaps = &boundary.gaps;
         let hold_envelope = bridge.below_data == BelowData::Hold;
         // One task per mode and model (DF tables first, the largest), and the rigid deck's
         // solvers and peaks as one more.
@@ -353,8 +354,7 @@ impl Bridge {
                 let rigid = (|| {
                     Ok(RigidSolvers {
                         envelope: env.map(SteadySolver::new).transpose()?,
-                        lo,
-                        gaps: &gaps,
+                        boundary: &boundary,
                         df_lo: models.family.as_ref().map(|f| f.known_from()),
                         df: models.family.as_ref().map(family_solvers).transpose()?,
                         vdp: vdp.map(SteadySolver::new).transpose()?,
@@ -516,10 +516,8 @@ fn passing_damping(xi: f64, passes: impl Fn(f64) -> bool) -> f64 {
 /// The rigid-deck solvers of the case's models.
 struct RigidSolvers<'m> {
     envelope: Option<SteadySolver<&'m crate::aero::EnvelopeModel>>,
-    /// The envelope's smallest data amplitude.
-    lo: Option<f64>,
-    /// The measured boundary's gaps ([`Models::boundary_gaps`]).
-    gaps: &'m [(f64, f64)],
+    /// The measured boundary's start, gaps and curve ends.
+    boundary: &'m super::sectional::BoundaryData,
     /// The family's [`crate::aero::Family::known_from`].
     df_lo: Option<f64>,
     df: Option<Vec<SteadySolver<crate::aero::Curve>>>,
@@ -530,7 +528,7 @@ impl RigidSolvers<'_> {
     fn peaks(&self, level: f64) -> RigidPeaks {
         RigidPeaks {
             envelope: self.envelope.as_ref().map(|s| {
-                super::sectional::known_envelope_peak(s, s.peak(level), level, self.lo, self.gaps)
+                super::sectional::known_envelope_peak(s, s.peak(level), level, self.boundary)
             }),
             // Rigid DF: only the peak of each curve is needed here.
             df: self.df.as_ref().map(|s| {
@@ -732,6 +730,9 @@ fn bridge_mode(
     };
     let mut held_share: f64 = 0.0;
     let mut excess_worst: Option<(f64, f64, f64)> = None;
+    let boundary = env.is_some_and(|e| e.eq12().is_none());
+    // The damping ratio, boundary and DF peaks where the boundary is most below the DF.
+    let mut below_df: Option<(f64, f64, f64)> = None;
     for &xi in &bridge.damping {
         let sc = scruton(mode.mass, xi, air, section);
         let level = section.damping_level(sc);
@@ -745,6 +746,41 @@ fn bridge_mode(
             x.peak = x.peak.below_data(df_lo);
             x
         });
+        // The measured boundary and the DF model are made of the same curves: where the
+        // DF's maximum is not known (a curve's H̄ still above the level where its data
+        // end), neither is the boundary's (as on the rigid deck, `Peak::beyond_ends`).
+        let pe = match (pe, &df) {
+            (Some(p), Some(x))
+                if boundary
+                    && p.tail == Tail::Settles
+                    && matches!(x.peak.tail, Tail::AboveRange { .. }) =>
+            {
+                Some(Peak {
+                    amplitude: p.amplitude.max(x.peak.amplitude),
+                    tail: x.peak.tail,
+                    extrapolated: true,
+                })
+            }
+            (p, _) => p,
+        };
+        // Below a curve's first amplitude the DF model holds that curve at its first value;
+        // the boundary is held only below the family's smallest amplitude: where the deck's
+        // local amplitudes fall between the two the boundary's peak can come out below the
+        // DF model's, against Sec. 5.3 (the envelope model is conservative). Said, not hidden.
+        // (A boundary peak below its data, "< data", is at most their smallest amplitude.)
+        let env_at_most = pe.as_ref().and_then(|p| match p.tail {
+            Tail::BelowRange { lo } => Some(lo),
+            _ => settled(p),
+        });
+        if let (true, Some(a), Some(b)) = (
+            boundary,
+            env_at_most,
+            df.as_ref().and_then(|x| x.peak.settled()),
+        ) {
+            if a < b * (1.0 - 1e-9) && below_df.is_none_or(|w: (f64, f64, f64)| b / a > w.2 / w.1) {
+                below_df = Some((xi, a, b));
+            }
+        }
         let dfr = rigid.df;
         let pv = flex_vdp.as_ref().map(|s| s.peak(level));
         let rv = rigid.vdp;
@@ -850,6 +886,16 @@ fn bridge_mode(
             mode.name,
             points,
             crate::modes::resample::WARN_STEP
+        ));
+    }
+    if let Some((xi, a, b)) = below_df {
+        warnings.push(format!(
+            "{}: the measured boundary's peak (fit = \"none\") is below the DF model's, by up to {:.2} % (A = {} against {} at ξ0 = {}): the DF model holds each curve at its own first amplitude below it, the boundary only below the family's smallest; where the deck's local amplitudes fall between, the DF model's answer is the conservative one (give the curves from a common smallest amplitude)",
+            mode.name,
+            100.0 * (b / a - 1.0),
+            crate::study::digits::sig(a, 4),
+            crate::study::digits::sig(b, 4),
+            crate::study::digits::percent(xi)
         ));
     }
     if held_share > 0.0 {

@@ -407,6 +407,30 @@ impl Models {
         }
     }
 
+    /// The ends (last amplitude, last H1*) of the family's curves when the envelope is the
+    /// measured boundary of that family alone (`fit = "none"`, no measured peaks among its
+    /// points); empty otherwise. A curve still above the damping level where its data end
+    /// has a steady state above them, not known: the boundary's peak there is not known
+    /// either, as the DF model's maximum over Ur is not ([`crate::response::Peak::beyond_ends`]).
+    pub fn curve_ends(&self) -> Vec<(f64, f64)> {
+        let boundary = matches!(&self.envelope, Some((e, _)) if e.eq12().is_none());
+        let peaks = self
+            .points
+            .iter()
+            .any(|p| matches!(p.source, Source::Peak { .. }));
+        match &self.family {
+            Some(fam) if boundary && !peaks => fam
+                .curves()
+                .iter()
+                .map(|c| {
+                    let (a, h) = (c.amplitudes(), c.values());
+                    (a[a.len() - 1], h[h.len() - 1])
+                })
+                .collect(),
+            _ => Vec::new(),
+        }
+    }
+
     /// The van der Pol model, if any.
     pub fn vdp_model(&self) -> Option<VanDerPol> {
         self.vdp.as_ref().map(|v| v.0)

@@ -112,22 +112,46 @@ fn envelope_amax(p: &Peak) -> Option<f64> {
     }
 }
 
+/// What the rows need to know of the measured boundary (`fit = "none"`) beside its model:
+/// where its data start, its gaps ([`Models::boundary_gaps`]) and its curves' ends
+/// ([`Models::curve_ends`]).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BoundaryData {
+    pub lo: Option<f64>,
+    pub gaps: Vec<(f64, f64)>,
+    pub ends: Vec<(f64, f64)>,
+}
+
+impl BoundaryData {
+    pub fn of(models: &Models) -> Self {
+        Self {
+            lo: models
+                .envelope_model()
+                .and_then(|e| e.data_range())
+                .map(|r| r.0),
+            gaps: models.boundary_gaps(),
+            ends: models.curve_ends(),
+        }
+    }
+}
+
 /// The envelope's peak `p` at damping `level` as the rows give it: the measured boundary
-/// (`fit = "none"`) is not known below its data (from `data_lo`), where "no VIV" is not an
-/// answer, nor where the curve on top ends inside them (`gaps`, [`Models::boundary_gaps`]);
-/// Eq. 12 answers as it is (the solver flags its extrapolations).
+/// (`fit = "none"`) is not known below its data, where "no VIV" is not an answer, nor where
+/// the curve on top ends inside them (its gaps), nor where any of its curves is still above
+/// the level at the end of its data (as the DF model's maximum is not); Eq. 12 answers as it
+/// is (the solver flags its extrapolations).
 pub(crate) fn known_envelope_peak(
     s: &SteadySolver<&EnvelopeModel>,
     p: Peak,
     level: f64,
-    data_lo: Option<f64>,
-    gaps: &[(f64, f64)],
+    b: &BoundaryData,
 ) -> Peak {
     if s.model().eq12().is_some() {
         return p;
     }
-    p.below_data(data_lo)
-        .beyond_gap(gaps, |x| s.model().h1(x) > level)
+    p.below_data(b.lo)
+        .beyond_gap(&b.gaps, |x| s.model().h1(x) > level)
+        .beyond_ends(&b.ends, level)
 }
 
 /// Scruton numbers per thread below which a sweep stays on one thread (handing a chunk to
@@ -143,8 +167,8 @@ pub struct Sweeper<'m> {
     vdp: Option<VanDerPol>,
     bands: Vec<SteadySolver<&'m crate::aero::Envelope>>,
     data_range: Option<(f64, f64)>,
-    /// The measured boundary's gaps ([`Models::boundary_gaps`]).
-    gaps: Vec<(f64, f64)>,
+    /// The measured boundary's start, gaps and curve ends.
+    bd: BoundaryData,
     /// The family's [`crate::aero::Family::known_from`].
     df_lo: Option<f64>,
 }
@@ -241,7 +265,7 @@ impl<'m> Sweeper<'m> {
             vdp: models.vdp_model(),
             bands: super::bands::band_solvers(&models.replicates, len)?,
             data_range: models.envelope_model().and_then(|e| e.data_range()),
-            gaps: models.boundary_gaps(),
+            bd: BoundaryData::of(models),
             df_lo: models.family.as_ref().map(|f| f.known_from()),
         })
     }
@@ -257,13 +281,9 @@ impl<'m> Sweeper<'m> {
                 // state of the data.
                 if self.boundary() {
                     st.states
-                        .retain(|x| !crate::response::rigid::in_gap(&self.gaps, x.amplitude));
+                        .retain(|x| !crate::response::rigid::in_gap(&self.bd.gaps, x.amplitude));
                 }
-                let lo = self.data_range.map(|r| r.0);
-                (
-                    st.states,
-                    Some(known_envelope_peak(s, p, level, lo, &self.gaps)),
-                )
+                (st.states, Some(known_envelope_peak(s, p, level, &self.bd)))
             }
             _ => (States::new(), None),
         };
@@ -364,7 +384,7 @@ impl<'m> Sweeper<'m> {
                 .data_range
                 .map(|(lo, hi)| format!(" [{lo:.5}, {hi:.5}]"))
                 .unwrap_or_default();
-            let what = if self.boundary() && !self.gaps.is_empty() {
+            let what = if self.boundary() && !self.bd.gaps.is_empty() {
                 "they lie beyond the measured boundary's data (fit = \"none\"), or where the curve on top ends inside them, not known from the data"
             } else if self.boundary() {
                 "they lie beyond the measured boundary's data (fit = \"none\"), not known from them"
@@ -459,18 +479,14 @@ pub fn compare(
     // The envelope's answer as the sweep's rows give it: for the measured boundary none
     // where it is not known (below its data, above them, or where the curve on top ends).
     let boundary = models.envelope_model().is_some_and(|e| e.eq12().is_none());
-    let lo = models
-        .envelope_model()
-        .and_then(|e| e.data_range())
-        .map(|r| r.0);
-    let gaps = models.boundary_gaps();
+    let bd = BoundaryData::of(models);
     Ok(peaks
         .iter()
         .enumerate()
         .map(|(i, &(sc, measured))| {
             let level = section.damping_level(sc);
             let amax = env.as_ref().and_then(|s| {
-                let p = known_envelope_peak(s, s.peak(level), level, lo, &gaps);
+                let p = known_envelope_peak(s, s.peak(level), level, &bd);
                 if boundary {
                     p.settled()
                 } else {

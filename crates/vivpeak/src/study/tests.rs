@@ -703,3 +703,56 @@ fn a_frequency_given_in_hz_comes_back_as_given() {
         );
     }
 }
+
+/// A curve below the one on top whose data end while it is still above the level (Ur 8.6:
+/// 7 → 6 up to A = 0.02) leaves the maximum over Ur not known, though the boundary settles
+/// on the top curve (Ur 9: 12 → 7 up to 0.06): the boundary's peak says so, as the DF
+/// model's does (it printed a settled peak beside the DF's "> data"; review helper-12).
+#[test]
+fn a_lower_curve_still_excited_where_it_ends_leaves_the_boundary_not_known() {
+    let s = section();
+    let family = straight_family(&[(8.6, 0.01, 0.02, 7.0), (9.0, 0.01, 0.06, 12.0)]);
+    let models = boundary_models(
+        AeroData {
+            family: Some(family),
+            ..AeroData::default()
+        },
+        &s,
+    );
+    assert!(models.boundary_gaps().is_empty());
+    assert_eq!(models.curve_ends().len(), 2);
+    let sc = |level: f64| s.scruton_at_level(level);
+    let sweep = sectional::sweep(&models, &s, &[sc(6.5), sc(5.5), sc(9.0)]).unwrap();
+    // Level 6.5: Ur 9 (7 where it ends) crosses it at A = 0.065, beyond its data; level
+    // 5.5: both curves are above it where they end. Both models say "above the data".
+    for r in &sweep.rows[..2] {
+        assert!(matches!(r.tail, Tail::AboveRange { .. }), "{r:?}");
+        assert!(matches!(r.df_tail, Some(Tail::AboveRange { .. })), "{r:?}");
+    }
+    // Level 9: Ur 9's root at A = 0.04 within its data, Ur 8.6 below 9 all along its data
+    // (7 at most): both known, and equal.
+    let r = &sweep.rows[2];
+    assert_eq!(r.tail, Tail::Settles, "{r:?}");
+    assert!((r.amax.unwrap() - 0.04).abs() < 1e-9, "{r:?}");
+    assert!((r.amax_df.unwrap() - 0.04).abs() < 1e-9, "{r:?}");
+    // Level 6.6 with Ur 9 measured further (to 0.08): its root at 0.064 is within its data,
+    // but Ur 8.6 ends at 6 < 6.6: known. At 5.9 Ur 8.6 ends above the level: not known,
+    // where the boundary alone settles at 0.071.
+    let family = straight_family(&[(8.6, 0.01, 0.02, 7.0), (9.0, 0.01, 0.08, 12.0)]);
+    let models = boundary_models(
+        AeroData {
+            family: Some(family),
+            ..AeroData::default()
+        },
+        &s,
+    );
+    let sweep = sectional::sweep(&models, &s, &[sc(6.6), sc(5.9)]).unwrap();
+    let (known, unknown) = (&sweep.rows[0], &sweep.rows[1]);
+    assert_eq!(known.tail, Tail::Settles, "{known:?}");
+    assert!((known.amax.unwrap() - 0.064).abs() < 1e-9, "{known:?}");
+    assert_eq!(known.df_tail, Some(Tail::Settles));
+    assert_eq!(unknown.tail, Tail::AboveRange { hi: 0.02 }, "{unknown:?}");
+    assert!((unknown.amax.unwrap() - 0.071).abs() < 1e-9, "{unknown:?}");
+    assert!(unknown.extrapolated);
+    assert_eq!(unknown.df_tail, Some(Tail::AboveRange { hi: 0.02 }));
+}

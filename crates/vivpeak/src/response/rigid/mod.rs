@@ -134,6 +134,33 @@ impl Peak {
     }
 }
 
+impl Peak {
+    /// This peak, or — when a curve of the measured boundary's family is still above the
+    /// damping `level` where its data end (`ends`: last amplitude and H1* of each curve,
+    /// [`crate::study::Models::curve_ends`]) — a [`Tail::AboveRange`] peak at the larger of
+    /// this amplitude and the highest such end, a lower bound: that curve's steady state lies
+    /// above its data, and the maximum over the curves is not known. The DF model's maximum
+    /// over Ur says the same, so that on a rigid deck the two agree in status as in value.
+    pub fn beyond_ends(self, ends: &[(f64, f64)], level: f64) -> Peak {
+        if self.tail != Tail::Settles {
+            return self;
+        }
+        let top = ends
+            .iter()
+            .filter(|&&(_, h)| h > level)
+            .map(|&(a, _)| a)
+            .fold(None, |m: Option<f64>, a| Some(m.map_or(a, |m| m.max(a))));
+        match top {
+            Some(hi) => Peak {
+                amplitude: self.amplitude.max(hi),
+                tail: Tail::AboveRange { hi },
+                extrapolated: true,
+            },
+            None => self,
+        }
+    }
+}
+
 /// Whether the amplitude `a` lies in one of `gaps` (x0, x1] ([`Peak::beyond_gap`]).
 pub fn in_gap(gaps: &[(f64, f64)], a: f64) -> bool {
     gaps.iter().any(|&(x0, x1)| a > x0 && a <= x1)
