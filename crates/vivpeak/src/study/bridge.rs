@@ -439,7 +439,7 @@ impl Bridge {
             }
             bridge_mode(
                 models,
-                &gaps,
+                gaps,
                 air,
                 section,
                 bridge,
