@@ -195,20 +195,31 @@ pub struct Counts {
     pub viv_scruton: Option<[f64; 2]>,
     /// The largest finite envelope peak A of the rows (`None` without one).
     pub amax_largest: Option<f64>,
+    /// `amax_largest` is a lower bound: the row it comes from lies above the data of a model
+    /// not known there (the measured boundary's top, `tail` "above_range").
+    pub amax_largest_lower_bound: bool,
+}
+
+impl Counts {
+    /// Takes the peak `a` of a row (a lower bound when `bound`) into the largest.
+    fn take_largest(&mut self, a: Option<f64>, bound: bool) {
+        if let Some(a) = a {
+            match self.amax_largest {
+                Some(m) if m > a => {}
+                Some(m) if m == a => self.amax_largest_lower_bound |= bound,
+                _ => {
+                    self.amax_largest = Some(a);
+                    self.amax_largest_lower_bound = bound;
+                }
+            }
+        }
+    }
 }
 
 /// The smaller and larger ends of two ranges together.
 fn union(a: Option<[f64; 2]>, b: Option<[f64; 2]>) -> Option<[f64; 2]> {
     match (a, b) {
         (Some(a), Some(b)) => Some([a[0].min(b[0]), a[1].max(b[1])]),
-        (a, None) => a,
-        (None, b) => b,
-    }
-}
-
-fn larger(a: Option<f64>, b: Option<f64>) -> Option<f64> {
-    match (a, b) {
-        (Some(a), Some(b)) => Some(a.max(b)),
         (a, None) => a,
         (None, b) => b,
     }
@@ -231,7 +242,7 @@ impl Counts {
             if unbounded || r.amax.is_some_and(|a| a > 0.0) {
                 c.viv_scruton = union(c.viv_scruton, Some([r.scruton, r.scruton]));
             }
-            c.amax_largest = larger(c.amax_largest, r.amax);
+            c.take_largest(r.amax, matches!(r.tail, Tail::AboveRange { .. }));
         }
         c
     }
@@ -250,7 +261,7 @@ impl Counts {
         self.df_below += other.df_below;
         self.below_data += other.below_data;
         self.viv_scruton = union(self.viv_scruton, other.viv_scruton);
-        self.amax_largest = larger(self.amax_largest, other.amax_largest);
+        self.take_largest(other.amax_largest, other.amax_largest_lower_bound);
     }
 }
 

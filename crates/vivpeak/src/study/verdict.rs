@@ -85,6 +85,9 @@ pub struct SectionalVerdict {
     pub scruton_with_viv: Option<[f64; 2]>,
     /// The largest envelope peak A of the sweep (null when a row grows without bound).
     pub amax_largest: Option<f64>,
+    /// `amax_largest` is a lower bound: its row lies above the data of the measured
+    /// boundary (`fit = "none"`), where the peak is only known to exceed it.
+    pub amax_largest_lower_bound: bool,
 }
 
 /// The verdict of a whole study (`"verdict"` of the JSON).
@@ -167,6 +170,7 @@ impl SectionalVerdict {
             // With a row of unbounded growth the largest peak is not a number (the largest
             // finite one may be a 0 of no VIV).
             amax_largest: counts.amax_largest.filter(|_| counts.unbounded == 0),
+            amax_largest_lower_bound: counts.amax_largest_lower_bound,
         }
     }
 }
@@ -535,7 +539,16 @@ fn sectional_words(
     let largest = match s.unbounded_rows {
         0 => s
             .amax_largest
-            .map(|a| format!(", largest peak A = {}", sig(a, 3)))
+            .map(|a| {
+                if s.amax_largest_lower_bound {
+                    format!(
+                        ", largest peak A > {} (above the data, not known)",
+                        sig(a, 3)
+                    )
+                } else {
+                    format!(", largest peak A = {}", sig(a, 3))
+                }
+            })
             .unwrap_or_default(),
         k => format!(", the peak unbounded at {k} of them (growth without limit: no largest peak)"),
     };
@@ -614,6 +627,7 @@ fn sectional_words(
 mod tests {
     use super::*;
     use crate::response::Tail;
+    use crate::study::SectionalRow;
 
     /// A mode row with the numbers the verdict reads; the others are placeholders.
     fn row(name: &str, f: f64, xi: f64, amax_m: Option<f64>, allow: f64, req: f64) -> ModeRow {
@@ -830,6 +844,49 @@ mod tests {
         );
         assert!(
             v.summary[2].starts_with("2 of 11 sectional rows"),
+            "{:?}",
+            v.summary
+        );
+        assert!(
+            v.summary[0].ends_with("largest peak A = 0.066"),
+            "{:?}",
+            v.summary
+        );
+        // The largest from a row above the measured boundary's data: a lower bound, said so.
+        let mut rows = vec![SectionalRow {
+            scruton: 1.0,
+            level: 0.6,
+            amax: Some(0.0654),
+            amax_low: None,
+            amax_high: None,
+            amax_df: None,
+            ur_peak: None,
+            amax_vdp: None,
+            extrapolated: true,
+            steady: Default::default(),
+            tail: Tail::AboveRange { hi: 0.0654 },
+            lock_in: None,
+            df_tail: None,
+        }];
+        rows.push(SectionalRow {
+            scruton: 5.0,
+            amax: Some(0.05),
+            extrapolated: false,
+            tail: Tail::Settles,
+            ..rows[0].clone()
+        });
+        let counts = Counts::of(&rows);
+        assert_eq!(counts.amax_largest, Some(0.0654));
+        assert!(counts.amax_largest_lower_bound);
+        let v = Verdict::new(
+            &[],
+            Some(SectionalVerdict::new(&counts, &[1.0, 5.0])),
+            0.075,
+            None,
+            None,
+        );
+        assert!(
+            v.summary[0].ends_with("largest peak A > 0.0654 (above the data, not known)"),
             "{:?}",
             v.summary
         );
