@@ -737,6 +737,7 @@ fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String, width
                     match (stable.is_empty(), l.tail) {
                         (_, Tail::AboveRange { .. }) => "> data".to_string(),
                         (_, Tail::Unbounded) => "unbounded".to_string(),
+                        (_, Tail::BelowRange { .. }) => "< data".to_string(),
                         (true, _) => "0".to_string(),
                         (false, _) => stable.join("/"),
                     }
@@ -746,6 +747,17 @@ fn render_lock_in(rows: &[vivpeak::study::SectionalRow], out: &mut String, width
         t.row(cells);
     }
     t.render_width(out, width);
+    let below = rows
+        .iter()
+        .flat_map(|r| r.lock_in.iter().flatten())
+        .any(|l| matches!(l.tail, Tail::BelowRange { .. }));
+    if below {
+        para(
+            out,
+            "  ",
+            "\"< data\": that Ur's H1* is below the damping level over all its data: no VIV within them, any steady amplitude lies below their smallest",
+        );
+    }
     out.push('\n');
 }
 

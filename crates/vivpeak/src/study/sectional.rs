@@ -18,9 +18,10 @@ pub struct LockIn {
     /// Its steady states.
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::states"))]
     pub states: States,
-    /// Its peak (null when unbounded).
+    /// Its peak (null when unbounded, and when below the curve's data: `tail`
+    /// "below_range", H1* below the level over all of them).
     pub peak: Option<f64>,
-    /// "settles", "above_range" or "unbounded".
+    /// "settles", "above_range", "unbounded" or "below_range".
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::tail"))]
     pub tail: Tail,
 }
@@ -103,9 +104,9 @@ fn finite_peak(p: &Peak) -> Option<f64> {
     p.amplitude.is_finite().then_some(p.amplitude)
 }
 
-/// The envelope's peak as a row gives it: above the data their top (a lower bound, flagged),
+/// A peak as a row gives it: above the data their top (a lower bound, flagged),
 /// below the data of a model not known there nothing.
-fn envelope_amax(p: &Peak) -> Option<f64> {
+fn row_amax(p: &Peak) -> Option<f64> {
     match p.tail {
         Tail::BelowRange { .. } => None,
         _ => finite_peak(p),
@@ -305,7 +306,7 @@ impl<'m> Sweeper<'m> {
         SectionalRow {
             scruton: sc,
             level,
-            amax: peak.as_ref().and_then(envelope_amax),
+            amax: peak.as_ref().and_then(row_amax),
             amax_low: None,
             amax_high: None,
             // The top of the data is no DF peak: the peak lies above it, not known.
@@ -321,11 +322,17 @@ impl<'m> Sweeper<'m> {
             lock_in: df.map(|d| {
                 d.lock_in
                     .into_iter()
-                    .map(|l| LockIn {
-                        ur: l.ur,
-                        states: l.states.states,
-                        peak: finite_peak(&l.peak),
-                        tail: l.peak.tail,
+                    .zip(self.df.iter().flatten())
+                    .map(|(l, s)| {
+                        // "No VIV" over a curve's data says only that any steady state of
+                        // that Ur lies below its first amplitude, as for the maximum.
+                        let p = l.peak.below_data(s.model().amplitudes().first().copied());
+                        LockIn {
+                            ur: l.ur,
+                            states: l.states.states,
+                            peak: row_amax(&p),
+                            tail: p.tail,
+                        }
                     })
                     .collect()
             }),

@@ -735,6 +735,13 @@ fn a_lower_curve_still_excited_where_it_ends_leaves_the_boundary_not_known() {
     assert_eq!(r.tail, Tail::Settles, "{r:?}");
     assert!((r.amax.unwrap() - 0.04).abs() < 1e-9, "{r:?}");
     assert!((r.amax_df.unwrap() - 0.04).abs() < 1e-9, "{r:?}");
+    // Ur 8.6 there is below the level over all its data: its lock-in point is "< data"
+    // (any steady amplitude below its first, 0.01), not a 0 of no VIV.
+    let l = &r.lock_in.as_ref().unwrap()[0];
+    assert_eq!(
+        (l.ur, l.peak, l.tail),
+        (8.6, None, Tail::BelowRange { lo: 0.01 })
+    );
     // Level 6.6 with Ur 9 measured further (to 0.08): its root at 0.064 is within its data,
     // but Ur 8.6 ends at 6 < 6.6: known. At 5.9 Ur 8.6 ends above the level: not known,
     // where the boundary alone settles at 0.071.
