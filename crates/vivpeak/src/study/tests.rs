@@ -762,4 +762,8 @@ fn a_lower_curve_still_excited_where_it_ends_leaves_the_boundary_not_known() {
     assert!((unknown.amax.unwrap() - 0.071).abs() < 1e-9, "{unknown:?}");
     assert!(unknown.extrapolated);
     assert_eq!(unknown.df_tail, Some(Tail::AboveRange { hi: 0.02 }));
+    // The verdict's range of Sc known from the data starts where Ur 8.6 ends (level 6), not
+    // where the boundary's data end (Ur 9 at 5).
+    let [lo, _] = super::verdict::scruton_within_data(&models, &s).unwrap();
+    assert!((lo - sc(6.0)).abs() < 1e-9 * sc(6.0), "{lo} vs {}", sc(6.0));
 }

@@ -133,7 +133,8 @@ pub struct Verdict {
 /// envelope that falls over and beyond the data that is [H1*max(hi), H1*max(lo)]; taking
 /// those two values alone made an envelope that turns and rises (a limit P0 above its data)
 /// "cover" levels at which it predicts unbounded growth. The lower end is 0 where the level
-/// is ≤ 0.
+/// is ≤ 0. For the measured boundary (`fit = "none"`) the range also starts no lower than the
+/// level of its curves' highest end (`Models::curve_ends`): below it the peak is not known.
 pub fn scruton_within_data(models: &Models, section: &Section) -> Option<[f64; 2]> {
     let e = models.envelope_model()?;
     let (lo, hi) = e.data_range()?;
@@ -148,7 +149,14 @@ pub fn scruton_within_data(models: &Models, section: &Section) -> Option<[f64; 2
             .map(|&b| e.h1(b))
             .fold(e.h1(x).max(limit), f64::max)
     };
-    let (above, top) = (sup_from(hi), sup_from(lo));
+    // The measured boundary's peak is not known at a level below which any of its curves
+    // still is where its data end (`Peak::beyond_ends`: a gap's start is such an end).
+    let ends = models
+        .curve_ends()
+        .iter()
+        .map(|&(_, h)| h)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let (above, top) = (sup_from(hi).max(ends), sup_from(lo));
     let to_sc = |h: f64| (2.0 * PI * section.depth / section.width * h).max(0.0);
     let (a, b) = (to_sc(above), to_sc(top));
     (top > above && a.is_finite() && b.is_finite()).then_some([a, b])
