@@ -188,6 +188,22 @@ mod tests {
     use super::*;
     use approx::assert_relative_eq;
 
+    /// Sec. 5.2: the slotted box deck of [38], m = 50.45 kg/m, B = 1.70 m, D = 0.175 m,
+    /// ξ0 = 0.26 % and 0.45 %, gives Sc = 4.5 and 7.8 (to the paper's two digits; the
+    /// paper does not give ρ: standard air).
+    #[test]
+    fn the_slotted_box_scruton_numbers_of_sec_5_2() {
+        let s = Section::new(1.70, 0.175).unwrap();
+        let air = Air::new(1.225).unwrap();
+        for (xi, sc) in [(0.0026, 4.5), (0.0045, 7.8)] {
+            let got = scruton(50.45, xi, &air, &s);
+            assert!(
+                (got - sc).abs() <= 0.05,
+                "ξ0 = {xi}: Sc = {got}, paper {sc}"
+            );
+        }
+    }
+
     #[test]
     fn marra_scruton_numbers_come_out_of_the_set_up() {
         // Marra et al. 2015 rows (data/marra2015_peaks.csv): m, ξ0, ρ → Sc.

@@ -212,6 +212,37 @@ fn the_bundled_bridges_run_and_the_envelope_is_above_df() {
                 );
             }
         }
+        // Sec. 5.3 (Figs. 13b, 14b): the mode-shape correction factor λ of the envelope and
+        // DF models falls as ξ0 rises; van der Pol's does not depend on ξ0; the envelope's
+        // λ lies above the DF model's (its peaks are the higher).
+        let mut names: Vec<&str> = rows.iter().map(|r| r["name"].as_str().unwrap()).collect();
+        names.dedup();
+        for name in names {
+            let mut m: Vec<&serde_json::Value> =
+                rows.iter().filter(|r| r["name"] == name).collect();
+            m.sort_by(|a, b| {
+                a["damping"]
+                    .as_f64()
+                    .unwrap()
+                    .total_cmp(&b["damping"].as_f64().unwrap())
+            });
+            let col = |k: &str| -> Vec<f64> { m.iter().filter_map(|r| r[k].as_f64()).collect() };
+            let (env, df, vdp) = (col("lambda"), col("lambda_df"), col("lambda_vdp"));
+            assert_eq!(env.len(), m.len(), "{case} {name}");
+            assert!(df.len() >= 4, "{case} {name}: {df:?}");
+            for l in [&env, &df] {
+                assert!(l.windows(2).all(|w| w[1] < w[0]), "{case} {name}: λ {l:?}");
+            }
+            assert!(
+                vdp.windows(2).all(|w| (w[1] - w[0]).abs() < 1e-9),
+                "{case} {name}: {vdp:?}"
+            );
+            for r in &m {
+                if let (Some(e), Some(d)) = (r["lambda"].as_f64(), r["lambda_df"].as_f64()) {
+                    assert!(e > d, "{case} {name}: λ envelope {e} ≤ λ DF {d}");
+                }
+            }
+        }
     }
 }
 
