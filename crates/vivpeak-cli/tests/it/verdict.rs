@@ -51,7 +51,8 @@ fn outside(rows: &[Value], lo: f64, hi: f64) -> usize {
         .filter(|r| {
             r["amax"]
                 .as_f64()
-                .is_some_and(|a| a > hi * (1.0 + 1e-12) || (a > 0.0 && a < lo * (1.0 - 1e-12)))
+                // Within 0.1 % of the data's ends is within them (the fit's own residual).
+                .is_some_and(|a| a > hi * (1.0 + 1e-3) || (a > 0.0 && a < lo * (1.0 - 1e-3)))
         })
         .count()
 }
@@ -214,6 +215,13 @@ fn a_sweep_states_where_its_data_end_instead_of_an_extrapolation_far_below_them(
     assert!((within[1].as_f64().unwrap() / sc(lo) - 1.0).abs() < 1e-9);
     let rows = v["sectional"].as_array().unwrap();
     assert_eq!(v["verdict"]["extrapolated_rows"], outside(rows, lo, hi));
+    // The largest measured Sc, 78.1, whose peak is the data's smallest amplitude: Eq. 12 puts
+    // it 3e-6 below (its residual), not an extrapolation.
+    let at = rows
+        .iter()
+        .find(|r| r["scruton"] == 78.1)
+        .expect("Sc = 78.1 assessed");
+    assert_eq!(at["extrapolated"], false, "{at}");
     assert_eq!(v["verdict"]["sectional"]["scruton_with_viv"][1], 150.0);
     // The text no longer states H1*max(0)'s Sc (≈ 39 500, far below the data) as a finding.
     let out = run_in(&root(), &["run", "examples/marra2015/case.toml"]);

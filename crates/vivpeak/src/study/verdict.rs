@@ -226,7 +226,7 @@ fn mode_verdict(
     let damping_required_extrapolated = match (damping_required, amplitude_range) {
         (Some(_), Some([lo, hi])) if depth > 0.0 => {
             let a = first.allowable_m / depth;
-            a > hi * (1.0 + 1e-12) || a < lo * (1.0 - 1e-12)
+            !crate::response::rigid::within_data(a, lo, hi)
         }
         _ => false,
     };

@@ -11,7 +11,7 @@ mod tests;
 
 pub(crate) use family::largest_peak;
 pub use family::{describing_function, family_solvers, DescribingFunctionResult, LockIn};
-pub use solver::{Cursor, SteadySolver};
+pub use solver::{within_data, Cursor, SteadySolver, DATA_RANGE_TOLERANCE};
 
 use smallvec::SmallVec;
 

@@ -35,6 +35,17 @@ pub struct SteadySolver<M> {
     data_range: Option<(f64, f64)>,
 }
 
+/// How far beyond the ends of its data (relative) an answer still counts as within them:
+/// an Eq. 12 fit does not pass exactly through the data, so the peak at the Scruton number
+/// of the smallest measured amplitude lands a few parts in 10^4 beside it (Marra's
+/// Sc = 78.1: A = 0.01099997 for 0.011), which is no extrapolation worth a flag.
+pub const DATA_RANGE_TOLERANCE: f64 = 1e-3;
+
+/// Whether amplitude `a` lies within the data [lo, hi], to [`DATA_RANGE_TOLERANCE`].
+pub fn within_data(a: f64, lo: f64, hi: f64) -> bool {
+    a <= hi * (1.0 + DATA_RANGE_TOLERANCE) && a >= lo * (1.0 - DATA_RANGE_TOLERANCE)
+}
+
 /// Relative accuracy of the inverse-Hermite start that sub-grid refinement aims at: from
 /// within 1e-9, the first Newton step is below the 1e-7 stopping step of `refine`, so a root
 /// costs one evaluation of the model.
@@ -392,9 +403,7 @@ impl<M: AeroDamping> SteadySolver<M> {
         let extrapolated = match (tail, self.data_range) {
             // "No VIV" (0) below data that start above 0 is the model's answer below them,
             // as much an extrapolation as a small peak there.
-            (Tail::Settles, Some((lo, hi))) => {
-                amplitude > hi * (1.0 + 1e-12) || amplitude < lo * (1.0 - 1e-12)
-            }
+            (Tail::Settles, Some((lo, hi))) => !within_data(amplitude, lo, hi),
             (Tail::Settles, None) => false,
             _ => true,
         };
