@@ -724,3 +724,110 @@ fn a_boundary_below_the_df_model_on_a_flexible_deck_is_said() {
         "{err}"
     );
 }
+
+/// `fit = "none"`, a curve (Ur 8) still above the level where its data end at 0.5 %: the
+/// flexible peak is not known, only that it exceeds the other curve's 0.056, which already
+/// fails the limit: FAIL, not "—" (a regression of the not-known rule, review helper-13).
+/// The same family with a measured peak among the points: the curves' ends do not decide.
+#[test]
+fn a_peak_known_only_to_exceed_a_failing_amplitude_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut fam = String::from("ur,amplitude,h1\n");
+    for i in 0..=10 {
+        let a = 0.01 + 0.002 * i as f64;
+        fam.push_str(&format!("8,{a},{}\n", 40.0 - 1750.0 * (a - 0.01)));
+    }
+    for i in 0..=10 {
+        let a = 0.01 + 0.005 * i as f64;
+        fam.push_str(&format!("9,{a},{}\n", 30.0 - 620.0 * (a - 0.01)));
+    }
+    write(dir.path(), "family.csv", &fam);
+    write(dir.path(), "fine.csv", &sine_csv(2001, 300.0));
+    let case = "[air]\ndensity = 1.225\n[section]\nwidth = 24.0\ndepth = 6.0\n[aero]\nfamily = \"family.csv\"\nfit = \"none\"\n[bridge]\ndamping = [0.005, 0.03]\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.3\nmass = 30000\nshape = \"fine.csv\"\n";
+    write(dir.path(), "case.toml", case);
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = &v["modes"][0];
+    assert_eq!(r["tail"], "above_range", "{r}");
+    assert_eq!(r["passes"], false, "{r}");
+    assert_eq!(v["verdict"]["passes"], false);
+    // Measured peaks up to A = 0.055 among the points: the boundary is theirs there, and
+    // the rows are known (they had turned "not known" with the DF's tail).
+    write(
+        dir.path(),
+        "peaks.csv",
+        "scruton,amplitude
+3.0,0.055
+8.0,0.045
+",
+    );
+    write(
+        dir.path(),
+        "case.toml",
+        &case.replace(
+            "fit = \"none\"\n",
+            "fit = \"none\"\npeaks = \"peaks.csv\"\n",
+        ),
+    );
+    let (ok, out, err) = vivpeak(dir.path(), &["run", "case.toml", "--json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let r = &v["modes"][0];
+    assert_eq!(r["tail"], "settles", "{r}");
+    assert!(r["amax"].as_f64().is_some(), "{r}");
+}
+
+/// A coarse shape whose spline rises far above its points is refused; one a little above
+/// them (4 points of a half sine: 15 %) is answered with a warning that says so.
+#[test]
+fn a_spline_far_above_its_points_is_refused_and_a_little_above_warned() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "wild.csv",
+        "x,phi\n0,0\n0.001,1\n100,0.9\n100.001,0\n",
+    );
+    write(dir.path(), "four.csv", &sine_csv(4, 300.0));
+    let run = |shape: &str| {
+        write(
+            dir.path(),
+            "case.toml",
+            &format!("{HEAD}\n[bridge]\ndamping = [0.003]\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.3\nmass = 3.0e4\nshape = \"{shape}\"\n"),
+        );
+        vivpeak(dir.path(), &["run", "case.toml"])
+    };
+    let (ok, _, err) = run("wild.csv");
+    assert!(!ok);
+    assert!(
+        err.contains("wild.csv")
+            && err.contains("the natural cubic spline through its points rises"),
+        "{err}"
+    );
+    let (ok, _, err) = run("four.csv");
+    assert!(ok, "{err}");
+    let err = crate::util::joined(&err);
+    assert!(
+        err.contains("m: the natural cubic spline through the shape's points rises"),
+        "{err}"
+    );
+}
+
+/// A node given twice whose φ agree but whose mass differs is refused naming the mass.
+#[test]
+fn a_mass_step_at_a_node_is_named_as_the_mass() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "dup.csv",
+        "x,phi,mass\n0,0,2e4\n100,0.6,2e4\n150,1,2e4\n150,0.999,3e4\n200,0.6,3e4\n300,0,3e4\n",
+    );
+    write(
+        dir.path(),
+        "case.toml",
+        &format!("{HEAD}\n[bridge]\ndamping = [0.003]\n[[bridge.mode]]\nname = \"m\"\nfrequency = 0.3\nshape = \"dup.csv\"\n"),
+    );
+    let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+    assert!(!ok);
+    assert!(err.contains("line 5: column `mass`: x = 150 is given twice with different mass: 20000 on line 4 and 30000 here"), "{err}");
+}

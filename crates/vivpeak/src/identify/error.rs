@@ -151,7 +151,7 @@ pub enum IdentifyError {
     },
     /// The record sits at its largest (or smallest) value for a run of samples: the sensor
     /// or the recorder clipped it, and the amplitude there is not measured.
-    #[error("the record is clipped: {samples} samples in {runs} runs sit at y = {value} m, its {extreme} value, up to {longest} in a row ({cycle_percent:.0} % of a cycle at f0, over which an unclipped sine falls {flat_percent:.1} % below its top), the last at t = {t_last} s: the amplitude is not measured while it is clipped; cut the record to start after t = {t_last} s, or record with a larger range")]
+    #[error("the record is clipped: {samples} samples in {runs} {runs_word} sit at y = {value} m, its {extreme} value, up to {longest} in a row ({cycle_percent:.0} % of a cycle at f0, over which an unclipped sine falls {flat_percent:.1} % below its top), the last at t = {} s: the amplitude is not measured while it is clipped; cut the record to start after t = {} s, or record with a larger range", sig(*.t_last, 6), sig(*.t_last, 6))]
     Clipped {
         /// Index of the first sample of the longest run.
         sample: usize,
@@ -171,6 +171,8 @@ pub enum IdentifyError {
         flat_percent: f64,
         /// Time of the last sample at that value, s.
         t_last: f64,
+        /// "run" or "runs".
+        runs_word: &'static str,
     },
     /// The still-air record grows: it is not a wind-off decay.
     #[error(

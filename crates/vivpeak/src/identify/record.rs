@@ -153,21 +153,30 @@ impl Record {
         for (value, extreme) in [(hi, "largest"), (lo, "smallest")] {
             let at = |v: f64| (v - value).abs() <= tol;
             let (mut samples, mut runs, mut longest, mut start, mut last) = (0, 0, 0, 0, 0);
-            let mut run = 0;
-            for (i, &v) in y.iter().enumerate() {
-                if at(v) {
-                    samples += 1;
-                    last = i;
-                    run += 1;
-                    if run == 1 {
-                        runs += 1;
-                    }
-                    if run > longest {
-                        longest = run;
-                        start = i + 1 - run;
-                    }
-                } else {
-                    run = 0;
+            // Runs that touch the record's first or last sample are not counted: a record
+            // held at its initial displacement before release (or stopped at its end) sits
+            // at its extreme there without being clipped.
+            let n = y.len();
+            let mut i = 0;
+            while i < n {
+                if !at(y[i]) {
+                    i += 1;
+                    continue;
+                }
+                let s0 = i;
+                while i < n && at(y[i]) {
+                    i += 1;
+                }
+                if s0 == 0 || i == n {
+                    continue;
+                }
+                let run = i - s0;
+                samples += run;
+                runs += 1;
+                last = i - 1;
+                if run > longest {
+                    longest = run;
+                    start = s0;
                 }
             }
             // A quantised record stays on its top level while the sine is within a step q
@@ -197,6 +206,7 @@ impl Record {
                     cycle_percent: 100.0 * longest as f64 / per_cycle,
                     flat_percent: 100.0 * (1.0 - half_angle.min(std::f64::consts::PI).cos()),
                     t_last: self.t0 + last as f64 / self.fs,
+                    runs_word: if runs == 1 { "run" } else { "runs" },
                 });
             }
         }

@@ -29,6 +29,12 @@ pub struct ModeShape {
     mass: Option<Vec<f64>>,
     weights: Vec<f64>,
     scale: f64,
+    /// The sub-intervals of [`Self::resampled`], decided once from the points as given
+    /// (scaled to their largest |φ| = 1): rescaled to a spline's top, a coarse shape's
+    /// steps shrink and it was taken for a fine one.
+    subdivisions: Option<usize>,
+    /// The spline's largest |φ| over the largest given point's (1 for a fine shape).
+    spline_top: f64,
 }
 
 fn bad(problem: String) -> Error {
@@ -44,6 +50,12 @@ pub struct RepeatedPoint {
     /// The point that disagrees with it.
     pub second: usize,
 }
+
+/// Largest rise of a coarse shape's spline above its largest given point that is accepted
+/// (×1.5): beyond it the points do not fix the shape, and the amplitude at its largest
+/// deflection would rest on the spline alone (4 points at x = 0, 0.001, 100, 100.001 rose
+/// 24 000 times above them). [`crate::study::bridge::SPLINE_TOP_WARN`] warns from 5 %.
+pub const MAX_SPLINE_TOP: f64 = 1.5;
 
 /// How far apart two values given at one x may be and still be one node written twice, as a
 /// share of the column's largest magnitude: 1e-3, the rounding of an export to 4 significant
@@ -153,12 +165,19 @@ impl ModeShape {
         // no point sits on the antinode: A is the amplitude there (10 points of a half sine
         // put their largest at sin 80° = 0.985, and every amplitude 1.5 % low).
         let mut scale = peak;
-        if let Some((_, fine)) = resample::resampled(&x, &phi) {
-            let top = fine.iter().fold(1.0f64, |m, p| m.max(p.abs()));
-            if top > 1.0 {
-                phi.iter_mut().for_each(|p| *p /= top);
-                scale *= top;
+        let subdivisions = resample::subdivisions(&phi);
+        let mut spline_top = 1.0f64;
+        if let Some(k) = subdivisions {
+            let (_, fine) = resample::resampled_in(&x, &phi, k);
+            spline_top = fine.iter().fold(1.0f64, |m, p| m.max(p.abs()));
+            if spline_top > MAX_SPLINE_TOP {
+                return Err(bad(format!(
+                    "the natural cubic spline through its points rises {:.0} % above the largest of them: the points are too far apart (or too unevenly spaced) to fix the shape between them; give the shape at more points",
+                    100.0 * (spline_top - 1.0)
+                )));
             }
+            phi.iter_mut().for_each(|p| *p /= spline_top);
+            scale *= spline_top;
         }
         let weights = quadrature_weights(&x);
         Ok(Self {
@@ -167,6 +186,8 @@ impl ModeShape {
             mass: None,
             weights,
             scale,
+            subdivisions,
+            spline_top,
         })
     }
 
@@ -319,7 +340,7 @@ impl ModeShape {
     /// pass a little above 1 between them), so the masses and amplitudes refer to the
     /// same φ.
     pub fn resampled(&self) -> Option<ModeShape> {
-        let (x, phi) = resample::resampled(&self.x, &self.phi)?;
+        let (x, phi) = resample::resampled_in(&self.x, &self.phi, self.subdivisions?);
         let weights = quadrature_weights(&x);
         Some(ModeShape {
             x,
@@ -327,7 +348,26 @@ impl ModeShape {
             mass: None,
             weights,
             scale: self.scale,
+            subdivisions: None,
+            spline_top: 1.0,
         })
+    }
+
+    /// How far the spline of a coarse shape rises above its largest given point (1.02: 2 %;
+    /// 1 for a fine shape). Far above 1 the points do not fix the shape between them.
+    pub fn spline_top(&self) -> f64 {
+        self.spline_top
+    }
+
+    /// The largest |Δφ| between neighbouring given points, φ scaled to their largest
+    /// |φ| = 1 (what decides whether the shape is resampled, [`resample::COARSE_STEP`]).
+    pub fn largest_step(&self) -> f64 {
+        resample::largest_step(&self.phi) * self.spline_top
+    }
+
+    /// The points of [`Self::resampled`], without resampling (`None` for a fine shape).
+    pub fn resampled_len(&self) -> Option<usize> {
+        self.subdivisions.map(|k| (self.x.len() - 1) * k + 1)
     }
 }
 

@@ -70,9 +70,10 @@ fn natural_second_derivatives(x: &[f64], y: &[f64]) -> Vec<f64> {
     m
 }
 
-/// The equal sub-intervals each interval of a shape of `phi` is split into when it is
-/// resampled; `None` when it is fine enough already (no step in φ above [`COARSE_STEP`]).
-fn subdivisions(phi: &[f64]) -> Option<usize> {
+/// The equal sub-intervals each interval of a shape of `phi` (max |φ| = 1) is split into
+/// when it is resampled; `None` when it is fine enough already (no step in φ above
+/// [`COARSE_STEP`]).
+pub fn subdivisions(phi: &[f64]) -> Option<usize> {
     let step = largest_step(phi);
     if step.is_nan() || step <= COARSE_STEP || phi.len() < 3 {
         return None;
@@ -93,7 +94,12 @@ pub fn resampled_len(phi: &[f64]) -> Option<usize> {
 /// points kept), φ from the natural cubic spline through the points; `None` when the
 /// shape is fine enough already (no step in φ above [`COARSE_STEP`]).
 pub fn resampled(x: &[f64], phi: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
-    let k = subdivisions(phi)?;
+    subdivisions(phi).map(|k| resampled_in(x, phi, k))
+}
+
+/// The shape (x, φ) on `k` equal sub-intervals of each of its intervals (its own points
+/// kept), φ from the natural cubic spline through the points.
+pub fn resampled_in(x: &[f64], phi: &[f64], k: usize) -> (Vec<f64>, Vec<f64>) {
     let intervals = x.len() - 1;
     let m = natural_second_derivatives(x, phi);
     let mut xs = Vec::with_capacity(intervals * k + 1);
@@ -113,7 +119,7 @@ pub fn resampled(x: &[f64], phi: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
     }
     xs.push(x[intervals]);
     ys.push(phi[intervals]);
-    Some((xs, ys))
+    (xs, ys)
 }
 
 #[cfg(test)]

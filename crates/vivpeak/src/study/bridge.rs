@@ -570,6 +570,10 @@ enum Built<'m> {
 /// The rows of one mode and its warnings.
 type ModeResult = (Vec<ModeRow>, Vec<String>);
 
+/// A coarse shape's spline may pass a little above its largest given point (a half sine
+/// of 10 points: 1.5 %); beyond this the points do not fix the shape and a warning says so.
+pub const SPLINE_TOP_WARN: f64 = 1.05;
+
 /// Vertical modes of bridge decks prone to VIV lie within these frequencies, Hz (long
 /// suspension spans from about 0.05 Hz, short footbridges to a few Hz); outside them a
 /// frequency is most likely ω given as f or f as ω, or a unit slip.
@@ -601,7 +605,7 @@ fn plausibility(mode: &BridgeMode) -> Vec<String> {
         out.push(format!(
             "{}: f = {} Hz is outside the {f_lo} to {f_hi} Hz of bridge decks' vertical modes: check omega (rad/s) against frequency (Hz); the allowable amplitude, the acceleration and the lock-in wind speed all scale with it",
             mode.name,
-            crate::study::digits::sig(f, 4)
+            crate::study::digits::sig(f, 6)
         ));
     }
     let [m_lo, m_hi] = PLAUSIBLE_MASS_KG_PER_M;
@@ -613,9 +617,11 @@ fn plausibility(mode: &BridgeMode) -> Vec<String> {
         ));
     }
     let phi = mode.shape.phi();
-    let end = |i: usize| phi[i].abs() >= 1.0 - 1e-12;
+    // (The largest given |φ|: a coarse shape's spline may rise a little above it.)
+    let top = phi.iter().fold(0.0f64, |m, p| m.max(p.abs()));
+    let end = |i: usize| phi[i].abs() >= top * (1.0 - 1e-12);
     // (Not for a uniform shape, φ ≡ 1: the rigid deck's own mode.)
-    let uniform = phi.iter().all(|p| p.abs() >= 0.99);
+    let uniform = phi.iter().all(|p| p.abs() >= 0.99 * top);
     if !uniform && (end(0) || end(phi.len() - 1)) {
         let x = mode.shape.x();
         let at = if end(0) { x[0] } else { x[x.len() - 1] };
@@ -677,6 +683,9 @@ fn bridge_mode(
     // passes when within the limit.
     let passes = |p: &Peak| match p.tail {
         Tail::BelowRange { lo } => (lo * d <= allowable).then_some(true),
+        // Above the data the peak is only known to exceed its amplitude: that fails when
+        // it is already beyond the limit.
+        Tail::AboveRange { .. } => (p.amplitude * d > allowable).then_some(false),
         _ => settled(p).map(|a| a * d <= allowable),
     };
     // A model not known above its data (the measured boundary) says nothing of a peak
@@ -730,7 +739,9 @@ fn bridge_mode(
     };
     let mut held_share: f64 = 0.0;
     let mut excess_worst: Option<(f64, f64, f64)> = None;
-    let boundary = env.is_some_and(|e| e.eq12().is_none());
+    // The measured boundary of a family alone (with measured peaks among its points the
+    // curves' ends do not decide: `Models::curve_ends`).
+    let boundary = env.is_some_and(|e| e.eq12().is_none()) && !models.curve_ends().is_empty();
     // The damping ratio, boundary and DF peaks where the boundary is most below the DF.
     let mut below_df: Option<(f64, f64, f64)> = None;
     for &xi in &bridge.damping {
@@ -877,8 +888,10 @@ fn bridge_mode(
     }
     // A coarse shape's span averages are summed on its spline (`ModeShape::resampled`):
     // the answer then rests on that interpolation between the given points.
-    let step = crate::modes::resample::largest_step(mode.shape.phi());
-    if let Some(points) = crate::modes::resample::resampled_len(mode.shape.phi())
+    let step = mode.shape.largest_step();
+    if let Some(points) = mode
+        .shape
+        .resampled_len()
         .filter(|_| step > crate::modes::resample::WARN_STEP)
     {
         warnings.push(format!(
@@ -890,12 +903,19 @@ fn bridge_mode(
     }
     if let Some((xi, a, b)) = below_df {
         warnings.push(format!(
-            "{}: the measured boundary's peak (fit = \"none\") is below the DF model's, by up to {:.2} % (A = {} against {} at ξ0 = {}): the DF model holds each curve at its own first amplitude below it, the boundary only below the family's smallest; where the deck's local amplitudes fall between, the DF model's answer is the conservative one (give the curves from a common smallest amplitude)",
+            "{}: the measured boundary's peak (fit = \"none\") is below the DF model's (A ≤ {} against {} at ξ0 = {}): the DF model holds each curve at its own first amplitude below it, the boundary only below the family's smallest; where the deck's local amplitudes fall between, the DF model's answer is the conservative one, and the required damping and the verdict, the boundary's, may not meet the limit by it (give the curves from a common smallest amplitude)",
             mode.name,
-            100.0 * (b / a - 1.0),
             crate::study::digits::sig(a, 4),
             crate::study::digits::sig(b, 4),
             crate::study::digits::percent(xi)
+        ));
+    }
+    // A spline far above the given points: they do not fix the shape between them.
+    if mode.shape.spline_top() > SPLINE_TOP_WARN {
+        warnings.push(format!(
+            "{}: the natural cubic spline through the shape's points rises {:.1} % above its largest given point: the points are too far apart to fix the shape between them, and its largest deflection (where A is taken) rests on that spline; give the FE program's shape at more points",
+            mode.name,
+            100.0 * (mode.shape.spline_top() - 1.0)
         ));
     }
     if held_share > 0.0 {
