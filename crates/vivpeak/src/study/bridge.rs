@@ -343,9 +343,8 @@ impl Bridge {
         levels.dedup();
         let dists: Vec<OnceLock<SpanDistribution>> = (0..n).map(|_| OnceLock::new()).collect();
         let dist = |i: usize| dists[i].get_or_init(|| bridge.modes[i].shape.distribution());
-        let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
         let boundary = super::sectional::BoundaryData::of(models);
-        let gaps = &boundary.gaps;
+        let lo = boundary.lo;
         let hold_envelope = bridge.below_data == BelowData::Hold;
         // One task per mode and model (DF tables first, the largest), and the rigid deck's
         // solvers and peaks as one more.
@@ -439,7 +438,7 @@ impl Bridge {
             }
             bridge_mode(
                 models,
-                gaps,
+                &boundary,
                 air,
                 section,
                 bridge,
@@ -638,7 +637,7 @@ fn plausibility(mode: &BridgeMode) -> Vec<String> {
 #[allow(clippy::too_many_arguments)]
 fn bridge_mode(
     models: &Models,
-    gaps: &[(f64, f64)],
+    boundary: &super::sectional::BoundaryData,
     air: &Air,
     section: &Section,
     bridge: &Bridge,
@@ -650,7 +649,10 @@ fn bridge_mode(
     let env = models.envelope_model();
     let mut rows = Vec::with_capacity(bridge.damping.len());
     let mut warnings = plausibility(mode);
-    let lo = env.and_then(|e| e.data_range()).map(|r| r.0);
+    let (lo, gaps) = (boundary.lo, &boundary.gaps[..]);
+    // The measured boundary of a family alone (with measured peaks among its points the
+    // curves' ends do not decide: `Models::curve_ends`).
+    let family_boundary = env.is_some_and(|e| e.eq12().is_none()) && !boundary.ends.is_empty();
     let (flex_env, other_env) = (&tables.env, &tables.other_env);
     // The measured boundary (fit = "none") is not defined below its data: always held.
     let hold = bridge.below_data == BelowData::Hold || env.is_some_and(|e| e.eq12().is_none());
@@ -739,9 +741,6 @@ fn bridge_mode(
     };
     let mut held_share: f64 = 0.0;
     let mut excess_worst: Option<(f64, f64, f64)> = None;
-    // The measured boundary of a family alone (with measured peaks among its points the
-    // curves' ends do not decide: `Models::curve_ends`).
-    let boundary = env.is_some_and(|e| e.eq12().is_none()) && !models.curve_ends().is_empty();
     // The damping ratio, boundary and DF peaks where the boundary is most below the DF.
     let mut below_df: Option<(f64, f64, f64)> = None;
     for &xi in &bridge.damping {
@@ -762,7 +761,7 @@ fn bridge_mode(
         // end), neither is the boundary's (as on the rigid deck, `Peak::beyond_ends`).
         let pe = match (pe, &df) {
             (Some(p), Some(x))
-                if boundary
+                if family_boundary
                     && p.tail == Tail::Settles
                     && matches!(x.peak.tail, Tail::AboveRange { .. }) =>
             {
@@ -784,7 +783,7 @@ fn bridge_mode(
             _ => settled(p),
         });
         if let (true, Some(a), Some(b)) = (
-            boundary,
+            family_boundary,
             env_at_most,
             df.as_ref().and_then(|x| x.peak.settled()),
         ) {

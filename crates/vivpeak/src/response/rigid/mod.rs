@@ -132,9 +132,7 @@ impl Peak {
             None => self,
         }
     }
-}
 
-impl Peak {
     /// This peak, or — when a curve of the measured boundary's family is still above the
     /// damping `level` where its data end (`ends`: last amplitude and H1* of each curve,
     /// [`crate::study::Models::curve_ends`]) — a [`Tail::AboveRange`] peak at the larger of
