@@ -506,10 +506,7 @@ pub fn load_shape(path: &Path) -> Result<ModeShape, InputError> {
         let apart = |c: &[f64]| (c[r.second] - c[r.first]).abs() / largest(c);
         // The column that differs by more than the tolerance (φ first).
         let (what, col, name) = match mass0 {
-            // (The library's comparison, with its margin for binary rounding.)
-            Some(m) if apart(phi0) <= REPEATED_POINT_TOLERANCE * (1.0 + 1e-9) => {
-                ("mass", m, "the largest mass")
-            }
+            Some(m) if r.in_mass => ("mass", m, "the largest mass"),
             _ => ("phi", phi0, "max |φ|"),
         };
         t.error_at(

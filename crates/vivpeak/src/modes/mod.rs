@@ -49,6 +49,8 @@ pub struct RepeatedPoint {
     pub first: usize,
     /// The point that disagrees with it.
     pub second: usize,
+    /// Their φ agree (within [`REPEATED_POINT_TOLERANCE`]) and their masses do not.
+    pub in_mass: bool,
 }
 
 /// Largest rise of a coarse shape's spline above its largest given point that is accepted
@@ -85,12 +87,14 @@ pub fn merged_order(
     let mut kept: Vec<usize> = Vec::with_capacity(order.len());
     for i in order {
         if let Some(&j) = kept.last().filter(|&&j| x[j] == x[i]) {
-            let differs = (phi[i] - phi[j]).abs() > REPEATED_POINT_TOLERANCE * big
-                || mass.is_some_and(|m| (m[i] - m[j]).abs() > REPEATED_POINT_TOLERANCE * heavy);
-            if differs {
+            let phi_differs = (phi[i] - phi[j]).abs() > REPEATED_POINT_TOLERANCE * big;
+            let mass_differs =
+                mass.is_some_and(|m| (m[i] - m[j]).abs() > REPEATED_POINT_TOLERANCE * heavy);
+            if phi_differs || mass_differs {
                 return Err(RepeatedPoint {
                     first: j,
                     second: i,
+                    in_mass: !phi_differs,
                 });
             }
             continue;
@@ -320,7 +324,10 @@ impl ModeShape {
     /// The van der Pol model's mode-shape correction factor λ_vdP = √(∫φ² / ∫φ⁴), which
     /// does not depend on the damping (√(4/3) for a sine).
     pub fn vdp_correction(&self) -> f64 {
-        (self.phi2_integral() / self.phi4_integral()).sqrt()
+        // Both integrals over one grid (a coarse shape is resampled once, not twice).
+        let fine = self.resampled();
+        let on = fine.as_ref().unwrap_or(self);
+        (on.integral(|p| p * p) / on.integral(|p| p * p * p * p)).sqrt()
     }
 
     /// The φ²-weighted distribution of |φ| along the deck, from which every span average
@@ -463,7 +470,8 @@ mod tests {
             step,
             Err(RepeatedPoint {
                 first: 1,
-                second: 2
+                second: 2,
+                in_mass: true
             })
         );
     }
