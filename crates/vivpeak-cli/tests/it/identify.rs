@@ -54,6 +54,15 @@ fn level(xi0: f64) -> f64 {
     2.0 * MASS * xi0 / (RHO * D * D)
 }
 
+/// A record as CSV text, its values in full.
+fn record_csv(t: &[f64], y: &[f64]) -> String {
+    let mut s = String::from("t,y\n");
+    for (a, b) in t.iter().zip(y) {
+        s.push_str(&format!("{a},{b}\n"));
+    }
+    s
+}
+
 fn write_csv(path: &Path, t: &[f64], y: &[f64]) {
     let mut s = String::from("t,y\n");
     for (a, b) in t.iter().zip(y) {
@@ -319,11 +328,7 @@ fn records_that_cannot_be_identified_say_why() {
     // Two seconds: too short once the filter's ends are trimmed.
     let short = {
         let (t, y) = eq8(0.005).simulate(|a| truth_814().h1(a), None, 0.04, 2.0, 100.0);
-        let mut s = String::from("t,y\n");
-        for (a, b) in t.iter().zip(&y) {
-            s.push_str(&format!("{a},{b}\n"));
-        }
-        s
+        record_csv(&t, &y)
     };
     let case = format!("{HEAD}{}", signal("short.csv", "damping = 0.005"));
     fails_with(
@@ -378,10 +383,7 @@ fn records_that_cannot_be_identified_say_why() {
     // run and where the clipping ends.
     let (t, y) = eq8(0.005).simulate(|a| truth_814().h1(a), None, 0.04, 20.0, 100.0);
     let c = 0.6 * y.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut clipped = String::from("t,y\n");
-    for (a, b) in t.iter().zip(&y) {
-        clipped.push_str(&format!("{a},{}\n", b.clamp(-c, c)));
-    }
+    let clipped = record_csv(&t, &y.iter().map(|v| v.clamp(-c, c)).collect::<Vec<_>>());
     let case = format!("{HEAD}{}", signal("clipped.csv", "damping = 0.005"));
     fails_with(
         &case,
