@@ -361,8 +361,8 @@ fn load_aero(
         })
         .transpose()?;
     let terms = match ra.terms.as_ref().map(|t| (t.get_ref(), t.span())) {
-        None => Terms::Fixed(2),
-        Some((shapes::TermsKey::Fixed(n @ 1..=3), _)) => Terms::Fixed(*n as usize),
+        None => Terms::Auto,
+        Some((shapes::TermsKey::Fixed(n @ 1..=4), _)) => Terms::Fixed(*n as usize),
         Some((shapes::TermsKey::Word(w), _)) if w == "auto" => Terms::Auto,
         Some((other, span)) => {
             let got = match other {
@@ -372,7 +372,7 @@ fn load_aero(
             return Err(src.error(
                 Some(span),
                 "[aero] terms",
-                format!("must be 1, 2, 3 or \"auto\", got {got}"),
+                format!("must be 1, 2, 3, 4 or \"auto\", got {got}"),
             ));
         }
     };

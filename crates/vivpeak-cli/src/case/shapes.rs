@@ -101,7 +101,7 @@ impl<'de> Deserialize<'de> for Scruton {
 /// `[aero] terms`: a number of Eq. 12 terms, or "auto".
 #[derive(Debug, Clone, PartialEq)]
 pub enum TermsKey {
-    /// A number (checked to be 1, 2 or 3 afterwards).
+    /// A number (checked to be 1 to 4 afterwards).
     Fixed(i64),
     /// A word (checked to be "auto" afterwards).
     Word(String),

@@ -117,6 +117,21 @@ pub fn render(report: &Report) -> String {
     out
 }
 
+/// "N points" of the envelope, with how many of them are only lower bounds of H1*max.
+fn points_count(report: &Report) -> String {
+    let lower = report
+        .points
+        .iter()
+        .filter(|p| p.kind == "lower_bound")
+        .count();
+    let n = report.points.len() - lower;
+    if lower == 0 {
+        format!("{n} points")
+    } else {
+        format!("{n} points ({lower} more are only lower bounds of H1*max, not fitted)")
+    }
+}
+
 /// Everything but the verdict, tables split to fit `width` columns (`None`: whole).
 pub fn render_body(report: &Report, width: Option<usize>) -> String {
     let mut out = String::new();
@@ -150,8 +165,8 @@ pub fn render_body(report: &Report, width: Option<usize>) -> String {
     if let Some(e) = &report.envelope {
         let how = match (e.origin, e.criterion) {
             ("fit", Some("AICc")) => format!(
-                "fitted to {} points, n = {} chosen by AICc ({})",
-                report.points.len(),
+                "fitted to {}, n = {} chosen by the AICc of the amplitude errors ({})",
+                points_count(report),
                 e.terms.len(),
                 e.aicc
                     .iter()
@@ -159,11 +174,7 @@ pub fn render_body(report: &Report, width: Option<usize>) -> String {
                     .collect::<Vec<_>>()
                     .join(", ")
             ),
-            ("fit", _) => format!(
-                "fitted to {} points, n = {}",
-                report.points.len(),
-                e.terms.len()
-            ),
+            ("fit", _) => format!("fitted to {}, n = {}", points_count(report), e.terms.len()),
             _ => "given in the case file".to_string(),
         };
         if let Some(p0) = e.p0 {

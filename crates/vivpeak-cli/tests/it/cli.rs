@@ -531,7 +531,7 @@ fn bad_cases() -> Vec<Bad> {
             what: "too few points for two terms",
             file: "peaks.csv",
             text: b"scruton,amplitude\n1.9,0.065\n3.3,0.06\n6.0,0.05\n",
-            expect: &["case.toml", "cannot fit Eq. 12", "only 3 points"],
+            expect: &["case.toml", "cannot fit Eq. 12", "only 3 envelope points"],
         },
     ]
 }

@@ -5,6 +5,7 @@
 mod beyond_data;
 mod bridge;
 mod cli;
+mod envelope_fit;
 mod files;
 mod fit_checks;
 mod identify;

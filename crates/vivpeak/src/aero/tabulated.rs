@@ -306,6 +306,47 @@ impl Family {
     }
 }
 
+impl Family {
+    /// Points on the upper boundary of the curves held at their first value below their data,
+    /// as the DF model holds them on a flexible deck (the `below_data = "hold"` rule): at
+    /// every amplitude of the union of the grids, the largest of the curves covering it and
+    /// of the first values of the curves that start above it, with its Ur and whether that
+    /// curve is held there (no data: the point is only a lower bound of H1*max, as it is
+    /// when a held curve is level with the curve on top).
+    ///
+    /// Without the hold, the boundary below the first amplitude of the curves that make the
+    /// envelope is the maximum over the curves that start lower, often far below (a lower
+    /// bound taken for the envelope itself).
+    pub fn held_boundary_points(&self) -> Vec<(f64, f64, f64, bool)> {
+        self.amplitude_grid()
+            .into_iter()
+            .filter_map(|a| {
+                let mut data: Option<(f64, f64)> = None;
+                let mut held: Option<(f64, f64)> = None;
+                for c in self.curves.iter().filter(|c| a <= c.a[c.a.len() - 1]) {
+                    let (slot, v) = if c.covers(a) {
+                        (&mut data, c.h1(a))
+                    } else {
+                        (&mut held, c.h[0])
+                    };
+                    if slot.is_none_or(|(b, _)| v > b) {
+                        *slot = Some((v, c.ur));
+                    }
+                }
+                match (data, held) {
+                    // A held curve level with the one on top may be higher there: the
+                    // point is a lower bound (the curves of steady amplitudes all start at
+                    // the level of the largest Scruton number).
+                    (Some(d), Some(h)) if h.0 >= d.0 => Some((a, h.0, h.1, true)),
+                    (Some(d), _) => Some((a, d.0, d.1, false)),
+                    (None, Some(h)) => Some((a, h.0, h.1, true)),
+                    (None, None) => None,
+                }
+            })
+            .collect()
+    }
+}
+
 /// The exact upper boundary max over Ur of the PCHIP curves of a family, H1*max(A) (Eq. 9),
 /// with the amplitudes where the maximising curve changes found exactly.
 #[derive(Debug, Clone, PartialEq)]

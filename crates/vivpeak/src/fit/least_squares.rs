@@ -2,85 +2,27 @@
 //! (exactly, under the [`Rules`]), and the search over the scales (a log-spaced grid, then a
 //! Levenberg–Marquardt polish).
 
-use super::one_sided::touch_floor;
-use super::rules::{Rules, MIN_SCALE_RATIO};
+use super::lsi;
+use super::rules::{falling_at, Rules, MIN_SCALE_RATIO};
 use crate::aero::{Envelope, Term};
 use crate::error::{Error, Result};
 use nalgebra::{DMatrix, DVector};
 
-/// Least-squares P's for fixed scales `c`: returns (P0, P1..Pn, residual sum of squares).
-///
-/// Modified Gram–Schmidt QR with one re-orthogonalisation pass, written out for the at most
-/// four columns of Eq. 12: the grid search calls this hundreds of times per fit, and a general
-/// dense solver spends more time allocating than computing at this size. A column that is
-/// (numerically) a combination of the others makes the problem singular: `None`, and the
-/// grid point is skipped.
-pub(super) fn unconstrained_solve(a: &[f64], h: &[f64], c: &[f64]) -> Option<(Vec<f64>, f64)> {
-    let m = a.len();
-    let k = c.len() + 1;
-    let mut q = vec![0.0; m * k];
-    for i in 0..m {
-        q[i] = 1.0;
-        for (j, cj) in c.iter().enumerate() {
-            q[(j + 1) * m + i] = (-a[i] / cj).exp();
-        }
-    }
-    let mut r = [[0.0f64; 4]; 4];
-    for j in 0..k {
-        let norm0 = q[j * m..(j + 1) * m]
-            .iter()
-            .map(|x| x * x)
-            .sum::<f64>()
-            .sqrt();
-        for _pass in 0..2 {
-            for l in 0..j {
-                let dot: f64 = (0..m).map(|i| q[l * m + i] * q[j * m + i]).sum();
-                r[l][j] += dot;
-                for i in 0..m {
-                    q[j * m + i] -= dot * q[l * m + i];
-                }
-            }
-        }
-        let norm = q[j * m..(j + 1) * m]
-            .iter()
-            .map(|x| x * x)
-            .sum::<f64>()
-            .sqrt();
-        if !norm.is_finite() || norm <= 1e-7 * norm0 {
-            return None;
-        }
-        r[j][j] = norm;
-        for i in 0..m {
-            q[j * m + i] /= norm;
-        }
-    }
-    // Qᵀh, then back substitution.
-    let qth: Vec<f64> = (0..k)
-        .map(|j| (0..m).map(|i| q[j * m + i] * h[i]).sum())
+/// The QR factors of Eq. 12's basis (1, e^{−A/c_1}, …) at the amplitudes `a`, against `h`
+/// ([`lsi::factor`]); `None` when a column is (numerically) a combination of the others,
+/// and the grid point is skipped.
+fn factor(a: &[f64], h: &[f64], c: &[f64]) -> Option<lsi::Factored> {
+    // The exponentials once, not once per use in the factorisation.
+    let cols: Vec<Vec<f64>> = c
+        .iter()
+        .map(|&cj| a.iter().map(|&x| (-x / cj).exp()).collect())
         .collect();
-    let mut p = vec![0.0; k];
-    for j in (0..k).rev() {
-        let s: f64 = (j + 1..k).map(|l| r[j][l] * p[l]).sum();
-        p[j] = (qth[j] - s) / r[j][j];
-    }
-    let rss = h.iter().map(|x| x * x).sum::<f64>() - qth.iter().map(|x| x * x).sum::<f64>();
-    // The shortcut ‖h‖² − ‖Qᵀh‖² loses digits when the fit is nearly exact: recompute then.
-    let rss = if rss > 1e-8 * h.iter().map(|x| x * x).sum::<f64>() {
-        rss
-    } else {
-        a.iter()
-            .zip(h)
-            .map(|(&ai, &hi)| {
-                let f = p[0]
-                    + c.iter()
-                        .zip(&p[1..])
-                        .map(|(cj, pj)| pj * (-ai / cj).exp())
-                        .sum::<f64>();
-                (f - hi) * (f - hi)
-            })
-            .sum()
-    };
-    (rss.is_finite() && p.iter().all(|x| x.is_finite())).then_some((p, rss.max(0.0)))
+    lsi::factor(
+        a.len(),
+        c.len() + 1,
+        |j, i| if j == 0 { 1.0 } else { cols[j - 1][i] },
+        h,
+    )
 }
 
 /// Eq. 12 with P's `p` (P0 first) and scales `c`, at `x`.
@@ -92,74 +34,67 @@ pub(super) fn eval(p: &[f64], c: &[f64], x: f64) -> f64 {
         .sum::<f64>()
 }
 
-/// The P's for fixed scales `c` under the [`Rules`]: the unconstrained least-squares P's when
-/// they keep the rules, else the best P_i ≥ 0 solution (every subset of terms: exact, and
-/// cheap at this size); for a one-sided fit, then lifted onto the floor. Returns the P's and
-/// the residual sum of squares of what is returned.
+/// The P's for fixed scales `c` under the [`Rules`], as constraints of the least-squares
+/// solve (exact, [`lsi`]): the best P's that keep every rule, on the rules' boundary when
+/// they bind. Returns the P's and their residual sum of squares; `None` when no P's on these
+/// scales keep the rules (or the basis is singular).
+///
+/// The sign rules (every term felt, opposite signs apart) are not convex: the problem
+/// without them is solved first, and if its answer keeps them it is the optimum; else every
+/// sign pattern the scales allow is solved with |P_i| ≥ τ_i of its sign, and the best kept.
 pub(super) fn linear_solve(
     a: &[f64],
     h: &[f64],
     c: &[f64],
     rules: &Rules,
 ) -> Option<(Vec<f64>, f64)> {
-    let finish = |mut p: Vec<f64>, rss: f64| {
-        if rules.floor.is_empty() {
+    let fac = factor(a, h, c)?;
+    let base = rules.base_constraints(c);
+    let relaxed = monotone_solve(&fac, base.clone(), c, rules)?;
+    if rules.signs_ok(&relaxed.0, c) {
+        return Some(relaxed);
+    }
+    let mut best: Option<(Vec<f64>, f64)> = None;
+    for signs in rules.sign_patterns(c) {
+        let mut cons = base.clone();
+        for (i, (&s, &ci)) in signs.iter().zip(c).enumerate() {
+            let mut row = [0.0; lsi::MAX_UNKNOWNS];
+            row[i + 1] = s;
+            cons.push(lsi::Constraint {
+                row,
+                rhs: rules.felt_threshold(ci),
+            });
+        }
+        if let Some(sol) = monotone_solve(&fac, cons, c, rules) {
+            if best.as_ref().is_none_or(|b| sol.1 < b.1) {
+                best = Some(sol);
+            }
+        }
+    }
+    best
+}
+
+/// [`lsi::solve`] under `cons` and the monotone rule: where the answer climbs, dH1*/dA ≤ 0
+/// there becomes a constraint and the problem is solved again (an exchange method; two or
+/// three rounds in practice, as n exponentials turn at most n − 1 times).
+fn monotone_solve(
+    fac: &lsi::Factored,
+    mut cons: Vec<lsi::Constraint>,
+    c: &[f64],
+    rules: &Rules,
+) -> Option<(Vec<f64>, f64)> {
+    for _ in 0..16 {
+        let (p, rss) = lsi::solve(fac, &cons)?;
+        if !rules.monotone() {
             return Some((p, rss));
         }
-        // The closest curve of these terms that touches the floor where the fit passes
-        // furthest below it, if it keeps the rules; else the fit itself, lifted.
-        if let Some(q) = touch_floor(a, h, c, &p, &rules.floor) {
-            let signed = q[1..].iter().any(|&x| x < 0.0);
-            if rules.keeps(&q, c, signed) {
-                p = q;
-            }
+        let climbs = rules.climbs(&p, c);
+        if climbs.is_empty() {
+            return Some((p, rss));
         }
-        rules.lift(&mut p, c);
-        let rss = a
-            .iter()
-            .zip(h)
-            .map(|(&x, &y)| (eval(&p, c, x) - y).powi(2))
-            .sum::<f64>();
-        rss.is_finite().then_some((p, rss))
-    };
-    if let Some((p, rss)) = unconstrained_solve(a, h, c) {
-        let signed = p[1..].iter().any(|&x| x < 0.0);
-        if rules.keeps(&p, c, signed) {
-            return finish(p, rss);
-        }
+        cons.extend(climbs.into_iter().map(|x| falling_at(c, x)));
     }
-    let n = c.len();
-    let mut best: Option<(Vec<f64>, f64)> = None;
-    // The full set was tried above: under the same rules it cannot pass here either.
-    for mask in (1u32..(1 << n) - 1).rev() {
-        let kept: Vec<usize> = (0..n).filter(|i| mask >> i & 1 == 1).collect();
-        let sub: Vec<f64> = kept.iter().map(|&i| c[i]).collect();
-        let Some((p, rss)) = unconstrained_solve(a, h, &sub) else {
-            continue;
-        };
-        if p[1..].iter().all(|&x| x >= 0.0)
-            && rules.keeps(&p, &sub, false)
-            && best.as_ref().is_none_or(|b| rss < b.1)
-        {
-            let mut full = vec![0.0; n + 1];
-            full[0] = p[0];
-            for (k, &i) in kept.iter().enumerate() {
-                full[i + 1] = p[k + 1];
-            }
-            best = Some((full, rss));
-        }
-    }
-    match best {
-        Some((p, rss)) => finish(p, rss),
-        None => {
-            // No term keeps the rules: the constant alone (P0 = the mean).
-            let mean = h.iter().sum::<f64>() / h.len() as f64;
-            let mut p = vec![0.0; n + 1];
-            p[0] = mean;
-            let rss = h.iter().map(|y| (y - mean).powi(2)).sum();
-            finish(p, rss)
-        }
-    }
+    None
 }
 
 fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64], rules: &Rules) -> Option<Vec<f64>> {
@@ -340,7 +275,6 @@ fn increasing_tuples(len: usize, n: usize) -> Vec<Vec<usize>> {
 pub(super) fn envelope_from(a: &[f64], h: &[f64], c: &[f64], rules: &Rules) -> Result<Envelope> {
     let (p, _) = linear_solve(a, h, c, rules)
         .ok_or_else(|| Error::Fit("singular least-squares problem".into()))?;
-    // A term held at P = 0 (by the P_i ≥ 0 fallback) has no scale worth reporting: leave it out.
     let mut terms: Vec<Term> = c
         .iter()
         .zip(&p[1..])

@@ -1,71 +1,9 @@
 //! The one-sided fit: the curve closest to the data that is nowhere below the points nor
-//! the upper boundary of their family within the data's amplitude range.
+//! the upper boundary of their family within the data's amplitude range: its floor, which
+//! the constrained solve of the P's keeps point by point ([`super::rules::Rules`]), and the
+//! exact search for what is left between the floor's samples.
 
-use super::least_squares::eval;
 use crate::aero::{AeroDamping, Envelope, UpperEnvelope};
-use nalgebra::{DMatrix, DVector};
-
-/// One-sided least squares for fixed scales by an active set: from the least-squares P's
-/// `p`, the floor point furthest above the curve becomes an equality constraint, the P's of
-/// the terms `p` uses are solved again with every constraint so far (the KKT system of
-/// equality-constrained least squares), and so on while fewer constraints than P's are
-/// active. What is left below the floor (if anything) the caller lifts away with P0. `None`
-/// when a system is singular.
-pub(super) fn touch_floor(
-    a: &[f64],
-    h: &[f64],
-    c: &[f64],
-    p: &[f64],
-    floor: &[(f64, f64)],
-) -> Option<Vec<f64>> {
-    let cols: Vec<usize> = std::iter::once(0)
-        .chain((1..p.len()).filter(|&j| p[j] != 0.0))
-        .collect();
-    let k = cols.len();
-    let basis = |x: f64, j: usize| if j == 0 { 1.0 } else { (-x / c[j - 1]).exp() };
-    let scale = h.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-    let mut q = p.to_vec();
-    let mut active: Vec<usize> = Vec::new();
-    loop {
-        let (worst, deficit) = floor
-            .iter()
-            .enumerate()
-            .map(|(i, &(x, y))| (i, y - eval(&q, c, x)))
-            .max_by(|u, v| u.1.total_cmp(&v.1))?;
-        if deficit <= 1e-12 * scale || active.contains(&worst) || active.len() + 1 >= k {
-            return Some(q);
-        }
-        active.push(worst);
-        let na = active.len();
-        let mut m = DMatrix::zeros(k + na, k + na);
-        let mut rhs = DVector::zeros(k + na);
-        for (&x, &y) in a.iter().zip(h) {
-            for (r, &jr) in cols.iter().enumerate() {
-                let br = basis(x, jr);
-                rhs[r] += br * y;
-                for (s, &js) in cols.iter().enumerate() {
-                    m[(r, s)] += br * basis(x, js);
-                }
-            }
-        }
-        for (i, &f) in active.iter().enumerate() {
-            let (x, y) = floor[f];
-            for (r, &jr) in cols.iter().enumerate() {
-                m[(k + i, r)] = basis(x, jr);
-                m[(r, k + i)] = basis(x, jr);
-            }
-            rhs[k + i] = y;
-        }
-        let sol = m.lu().solve(&rhs)?;
-        if sol.iter().any(|v| !v.is_finite()) {
-            return None;
-        }
-        q = vec![0.0; p.len()];
-        for (r, &j) in cols.iter().enumerate() {
-            q[j] = sol[r];
-        }
-    }
-}
 
 /// What a one-sided fit must not pass below: every data point, and the upper boundary of
 /// the family sampled at `n` amplitudes across the data's range (where a curve covers them).

@@ -26,15 +26,42 @@ pub enum Source {
     },
 }
 
-/// A point (A, H1*max(A)) of the envelope.
+/// What a point says of H1*max at its amplitude (JSON `points[].kind`, a contract key).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PointKind {
+    /// A point of H1*max itself: a measured peak (the largest steady amplitude over Ur at
+    /// one Scruton number), or the upper boundary of curves where the curve on top has data.
+    /// Least squares fits these.
+    #[default]
+    Envelope,
+    /// Only a lower bound of H1*max: a point of one curve (a lone steady amplitude at its
+    /// Ur, a steady amplitude that is not its Scruton number's largest), or a boundary point
+    /// where the curve on top has no data (it is held at its first value, and another curve
+    /// could be higher there). A one-sided fit keeps above it; least squares never targets it.
+    LowerBound,
+}
+
+impl PointKind {
+    /// The name in the JSON: "envelope" or "lower_bound".
+    pub fn name(self) -> &'static str {
+        match self {
+            PointKind::Envelope => "envelope",
+            PointKind::LowerBound => "lower_bound",
+        }
+    }
+}
+
+/// A point (A, H1*max(A)) of the envelope, or a lower bound of it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EnvelopePoint {
     /// Amplitude A = y/D.
     pub amplitude: f64,
-    /// H1*max at that amplitude.
+    /// H1*max at that amplitude (a lower bound of it for [`PointKind::LowerBound`]).
     pub h1: f64,
     /// Its origin.
     pub source: Source,
+    /// Whether it is a point of H1*max or only a lower bound of it.
+    pub kind: PointKind,
 }
 
 /// Builds the H1*(A, K) curves of steady amplitudes measured at several Scruton numbers,
@@ -58,23 +85,70 @@ pub fn peak_points(section: &Section, rows: &[(f64, f64)]) -> Vec<EnvelopePoint>
             amplitude: a,
             h1: section.damping_level(sc),
             source: Source::Peak { scruton: sc },
+            kind: PointKind::Envelope,
+        })
+        .collect()
+}
+
+/// Envelope points from steady amplitudes (Ur, Sc, A) measured at several Scruton numbers
+/// over a range of Ur, the paper's use of steady tests: at each Scruton number tested at two
+/// or more Ur, the largest amplitude over Ur is a point of H1*max (a peak, Eq. 11); every
+/// other steady amplitude is a point of its own curve only, a lower bound of H1*max at its
+/// amplitude (as is a Scruton number tested at one Ur alone).
+pub fn steady_points(section: &Section, rows: &[(f64, f64, f64)]) -> Vec<EnvelopePoint> {
+    let mut by_sc: Vec<usize> = (0..rows.len()).collect();
+    by_sc.sort_by(|&i, &j| rows[i].1.total_cmp(&rows[j].1));
+    let mut top = vec![false; rows.len()];
+    for group in by_sc.chunk_by(|&i, &j| rows[i].1 == rows[j].1) {
+        let mut urs: Vec<f64> = group.iter().map(|&i| rows[i].0).collect();
+        urs.sort_by(f64::total_cmp);
+        urs.dedup();
+        if urs.len() < 2 {
+            continue;
+        }
+        let best = group
+            .iter()
+            .copied()
+            .max_by(|&i, &j| rows[i].2.total_cmp(&rows[j].2).then(j.cmp(&i)))
+            .expect("a group has rows");
+        top[best] = true;
+    }
+    rows.iter()
+        .zip(top)
+        .map(|(&(ur, sc, a), top)| EnvelopePoint {
+            amplitude: a,
+            h1: section.damping_level(sc),
+            source: Source::Steady { ur },
+            kind: if top {
+                PointKind::Envelope
+            } else {
+                PointKind::LowerBound
+            },
         })
         .collect()
 }
 
 /// Envelope points on the upper boundary of a family (max over Ur on the union of the
-/// amplitude grids); `steady` marks a family made from steady amplitudes.
+/// amplitude grids) with each curve held at its first value below its data, as the DF model
+/// holds it ([`Family::held_boundary_points`]); `steady` marks a family made from steady
+/// amplitudes. A point where the curve on top is held (it has no data there) is a
+/// [`PointKind::LowerBound`].
 pub fn boundary_points(family: &Family, steady: bool) -> Vec<EnvelopePoint> {
     family
-        .upper_boundary_points()
+        .held_boundary_points()
         .into_iter()
-        .map(|(amplitude, h1, ur)| EnvelopePoint {
+        .map(|(amplitude, h1, ur, held)| EnvelopePoint {
             amplitude,
             h1,
             source: if steady {
                 Source::Steady { ur }
             } else {
                 Source::Family { ur }
+            },
+            kind: if held {
+                PointKind::LowerBound
+            } else {
+                PointKind::Envelope
             },
         })
         .collect()
@@ -147,17 +221,32 @@ pub fn not_falling(rows: &[(f64, f64)]) -> Vec<NotFalling> {
     }
 }
 
+/// The envelope points' amplitudes and H1* (lower bounds left out: least squares does not
+/// target them), after checking every point is finite and the envelope points span two
+/// amplitudes.
 pub(super) fn check_points(points: &[EnvelopePoint]) -> Result<(Vec<f64>, Vec<f64>)> {
-    let a: Vec<f64> = points.iter().map(|p| p.amplitude).collect();
-    let h: Vec<f64> = points.iter().map(|p| p.h1).collect();
-    if a.iter().chain(&h).any(|v| !v.is_finite()) {
+    if points
+        .iter()
+        .any(|p| !(p.amplitude.is_finite() && p.h1.is_finite()))
+    {
         return Err(Error::Fit("an envelope point is not finite".into()));
     }
+    let (a, h): (Vec<f64>, Vec<f64>) = points
+        .iter()
+        .filter(|p| p.kind == PointKind::Envelope)
+        .map(|p| (p.amplitude, p.h1))
+        .unzip();
     let lo = a.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = a.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     if a.len() < 2 || hi <= lo {
+        let lower = points.len() - a.len();
+        let also = if lower > 0 {
+            format!(" ({lower} more are only lower bounds of H1*max, which a fit keeps above but does not fit)")
+        } else {
+            String::new()
+        };
         return Err(Error::Fit(format!(
-            "need points at two or more different amplitudes, got {}",
+            "need envelope points at two or more different amplitudes, got {}{also}",
             a.len()
         )));
     }

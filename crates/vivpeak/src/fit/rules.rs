@@ -1,6 +1,8 @@
 //! The rules of a sensible Eq. 12 that every candidate fit must keep.
 
+#[cfg(test)]
 use super::least_squares::eval;
+use super::lsi::{Constraint, MAX_UNKNOWNS};
 
 /// Smallest ratio between two decay scales: closer terms are nearly collinear, and least
 /// squares would pair them with huge opposite P's (a derivative in disguise, not Eq. 12).
@@ -17,22 +19,23 @@ const MIN_OPPOSITE_RATIO: f64 = 2.0;
 /// of the data: a term felt at one point only fits that point, not the curve.
 const SUPPORT_SHARE: f64 = 0.01;
 
-/// How the P's of Eq. 12 are chosen ([`Fit`](super::Fit) says which fit the caller asked for).
-///
-/// The constraints of a *sensible* Eq. 12, applied to every candidate (docs/fitting.md):
+/// The rules of a *sensible* Eq. 12 (docs/fitting.md), which the P's for fixed scales keep as
+/// constraints of their least-squares solve ([`super::lsi`]), not as a filter after it:
 /// - P_i of either sign (the paper puts no sign on them: a signed pair follows a plateau that
 ///   then falls, which a sum of decaying exponentials with P_i ≥ 0, always convex, cannot);
-/// - non-increasing over the data's amplitude range (checked on a grid finer than c_i/4),
-///   unless the data themselves rise there;
+/// - non-increasing over the data's amplitude range, unless the data themselves rise there:
+///   dH1*/dA ≤ 0 at the amplitudes where an unconstrained curve would climb, added one by one
+///   (an exchange method) until it climbs nowhere on a grid finer than c_min/16;
 /// - no term larger than [`MAX_TERM_SPREAD`] × the spread of the data within their range
-///   (this is what rules out huge P's that cancel each other or P0), scales at least
-///   [`MIN_SCALE_RATIO`] apart, and terms of opposite sign at least [`MIN_OPPOSITE_RATIO`]
-///   apart (closer, a signed pair is a derivative in disguise);
-/// - every term felt (≥ [`SUPPORT_SHARE`] of the spread) at two or more data amplitudes.
-///
-/// A candidate whose unconstrained least-squares P's break a rule falls back to P_i ≥ 0
-/// (every subset of terms, exact), which is always monotone; the scale search then simply
-/// prefers the best candidate that keeps the rules.
+///   (this is what rules out huge P's that cancel each other or P0): two linear bounds on
+///   each P_i;
+/// - every term felt (≥ [`SUPPORT_SHARE`] of the spread) at two or more data amplitudes, and
+///   terms of opposite sign at least [`MIN_OPPOSITE_RATIO`] apart: these two cut the P's into
+///   pieces (|P_i| ≥ τ_i is not convex), so each sign pattern the scales allow is one convex
+///   problem, and the best of them is the answer (exact: the union of the pieces is the
+///   feasible set);
+/// - scales at least [`MIN_SCALE_RATIO`] apart (a rule of the scale search, not of the P's);
+/// - for a one-sided fit, nowhere below its floor: each floor point is a constraint.
 #[derive(Debug, Clone)]
 pub(super) struct Rules {
     /// Whether the fit must be non-increasing over [amin, amax] (false when the data rise).
@@ -80,8 +83,10 @@ impl Rules {
         }
     }
 
-    /// Whether the P's `p` (P0 first) on scales `c` keep the rules; `signed` applies the rules
-    /// that only signed terms can break.
+    /// Whether the P's `p` (P0 first) on scales `c` keep the rules, checked directly (the
+    /// tests' independent check of what the constrained solve returns); `signed` applies the
+    /// rules that only signed terms can break.
+    #[cfg(test)]
     pub(super) fn keeps(&self, p: &[f64], c: &[f64], signed: bool) -> bool {
         let terms = || c.iter().zip(&p[1..]);
         for (&ci, &pi) in terms() {
@@ -89,13 +94,13 @@ impl Rules {
                 continue;
             }
             let at = |x: f64| pi.abs() * (-x / ci).exp();
-            if at(self.amin) > MAX_TERM_SPREAD * self.spread {
+            if at(self.amin) > MAX_TERM_SPREAD * self.spread * (1.0 + 1e-9) {
                 return false;
             }
             let felt = self
                 .distinct
                 .iter()
-                .take_while(|&&x| at(x) >= SUPPORT_SHARE * self.spread)
+                .take_while(|&&x| at(x) >= SUPPORT_SHARE * self.spread * (1.0 - 1e-9))
                 .count();
             if felt < 2 {
                 return false;
@@ -130,15 +135,167 @@ impl Rules {
         true
     }
 
-    /// One-sided fit: raises P0 until the curve is nowhere below the floor.
-    pub(super) fn lift(&self, p: &mut [f64], c: &[f64]) {
-        let deficit = self
-            .floor
+    /// The constraints of scales `c` that hold whatever the signs of the P's: the term-size
+    /// bounds |P_i| e^{−A_min/c_i} ≤ [`MAX_TERM_SPREAD`] × spread, and the floor of a
+    /// one-sided fit, H1*(x) ≥ y at each floor point. Unknowns (P0, P1..Pn).
+    pub(super) fn base_constraints(&self, c: &[f64]) -> Vec<Constraint> {
+        let mut out = Vec::with_capacity(2 * c.len() + self.floor.len());
+        for (i, &ci) in c.iter().enumerate() {
+            let bound = MAX_TERM_SPREAD * self.spread * (self.amin / ci).exp();
+            for sign in [1.0, -1.0] {
+                let mut row = [0.0; MAX_UNKNOWNS];
+                row[i + 1] = -sign;
+                out.push(Constraint { row, rhs: -bound });
+            }
+        }
+        for &(x, y) in &self.floor {
+            out.push(Constraint {
+                row: basis_row(c, x),
+                rhs: y,
+            });
+        }
+        out
+    }
+
+    /// The smallest |P_i| at which term i of scale `ci` is felt at two data amplitudes:
+    /// |P_i| e^{−x₂/c_i} ≥ [`SUPPORT_SHARE`] × spread, x₂ the second smallest distinct one
+    /// (the terms decay, so the two smallest amplitudes feel them most).
+    pub(super) fn felt_threshold(&self, ci: f64) -> f64 {
+        let x2 = self.distinct.get(1).copied().unwrap_or(self.amax);
+        SUPPORT_SHARE * self.spread * (x2 / ci).exp()
+    }
+
+    /// Whether P's `p` on scales `c` keep the two sign rules (every term felt at two data
+    /// amplitudes, opposite signs far enough apart), to the rounding of a solve on their
+    /// boundary.
+    pub(super) fn signs_ok(&self, p: &[f64], c: &[f64]) -> bool {
+        let felt = c
             .iter()
-            .map(|&(x, y)| y - eval(p, c, x))
-            .fold(f64::NEG_INFINITY, f64::max);
-        if deficit > 0.0 {
-            p[0] += deficit;
+            .zip(&p[1..])
+            .all(|(&ci, &pi)| pi.abs() >= self.felt_threshold(ci) * (1.0 - 1e-9));
+        felt && opposite_ok(p, c)
+    }
+
+    /// Sign patterns of the n terms (+1 or −1 each) that the opposite-sign rule allows on
+    /// scales `c`.
+    pub(super) fn sign_patterns(&self, c: &[f64]) -> Vec<Vec<f64>> {
+        let n = c.len();
+        (0..1u32 << n)
+            .map(|mask| {
+                (0..n)
+                    .map(|i| if mask >> i & 1 == 1 { -1.0 } else { 1.0 })
+                    .collect::<Vec<f64>>()
+            })
+            .filter(|s| {
+                let mut p = vec![0.0];
+                p.extend(s);
+                opposite_ok(&p, c)
+            })
+            .collect()
+    }
+
+    /// Whether the monotone rule applies (the data do not rise).
+    pub(super) fn monotone(&self) -> bool {
+        self.monotone
+    }
+
+    /// Where the curve of P's `p` on scales `c` climbs within the data's range: the local
+    /// maxima of dH1*/dA on a grid c_min/16 apart (n exponentials turn at most n − 1 times,
+    /// on the scale of the shortest c, so that grid sees every climb) where dH1*/dA exceeds
+    /// a climb of 1e-9 of the spread over the range. Empty when every P_i ≥ 0 (a sum of
+    /// decaying exponentials never climbs).
+    pub(super) fn climbs(&self, p: &[f64], c: &[f64]) -> Vec<f64> {
+        if p[1..].iter().all(|&v| v >= 0.0) {
+            return Vec::new();
+        }
+        let cmin = c.iter().copied().fold(f64::INFINITY, f64::min);
+        let span = self.amax - self.amin;
+        let n = ((16.0 * span / cmin).ceil() as usize).clamp(64, 4096);
+        let step = span / n as f64;
+        // dH1*/dA = −Σ P_i/c_i e^{−x/c_i}, each exponential stepped by its ratio (no exp per
+        // grid point).
+        let mut e: Vec<f64> = c.iter().map(|&ci| (-self.amin / ci).exp()).collect();
+        let ratio: Vec<f64> = c.iter().map(|&ci| (-step / ci).exp()).collect();
+        let tol = 1e-9 * self.spread / span.max(f64::MIN_POSITIVE);
+        let mut slope = Vec::with_capacity(n + 1);
+        for _ in 0..=n {
+            let d: f64 = -c
+                .iter()
+                .zip(&p[1..])
+                .zip(&e)
+                .map(|((ci, pi), ei)| pi / ci * ei)
+                .sum::<f64>();
+            slope.push(d);
+            e.iter_mut().zip(&ratio).for_each(|(ei, r)| *ei *= r);
+        }
+        let at = |j: usize| {
+            if j == n {
+                self.amax
+            } else {
+                self.amin + step * j as f64
+            }
+        };
+        let slope_at = |x: f64| -> f64 {
+            -c.iter()
+                .zip(&p[1..])
+                .map(|(ci, pi)| pi / ci * (-x / ci).exp())
+                .sum::<f64>()
+        };
+        (0..=n)
+            .filter(|&j| {
+                slope[j] > tol
+                    && (j == 0 || slope[j] >= slope[j - 1])
+                    && (j == n || slope[j] >= slope[j + 1])
+            })
+            .map(|j| {
+                // The largest slope itself, between the grid's neighbours (golden section):
+                // a constraint there keeps the curve from climbing between grid points too.
+                let (mut l, mut r) = (at(j.saturating_sub(1)), at((j + 1).min(n)));
+                const G: f64 = 0.618_033_988_749_894_9;
+                for _ in 0..40 {
+                    let (m1, m2) = (r - G * (r - l), l + G * (r - l));
+                    if slope_at(m1) >= slope_at(m2) {
+                        r = m2;
+                    } else {
+                        l = m1;
+                    }
+                }
+                0.5 * (l + r)
+            })
+            .collect()
+    }
+}
+
+/// The row of Eq. 12's basis (1, e^{−x/c_1}, …) at amplitude `x`.
+pub(super) fn basis_row(c: &[f64], x: f64) -> [f64; MAX_UNKNOWNS] {
+    let mut row = [0.0; MAX_UNKNOWNS];
+    row[0] = 1.0;
+    for (i, &ci) in c.iter().enumerate() {
+        row[i + 1] = (-x / ci).exp();
+    }
+    row
+}
+
+/// The constraint −dH1*/dA ≥ 0 at amplitude `x` on scales `c`, scaled by c_min (so its
+/// entries are of the size of the basis').
+pub(super) fn falling_at(c: &[f64], x: f64) -> Constraint {
+    let cmin = c.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut row = [0.0; MAX_UNKNOWNS];
+    for (i, &ci) in c.iter().enumerate() {
+        row[i + 1] = cmin / ci * (-x / ci).exp();
+    }
+    Constraint { row, rhs: 0.0 }
+}
+
+/// The opposite-sign rule: two terms of opposite sign at least [`MIN_OPPOSITE_RATIO`] apart.
+fn opposite_ok(p: &[f64], c: &[f64]) -> bool {
+    let terms = || c.iter().zip(&p[1..]);
+    for (i, (&ci, &pi)) in terms().enumerate() {
+        for (&cj, &pj) in terms().skip(i + 1) {
+            if pi * pj < 0.0 && (ci / cj).max(cj / ci) < MIN_OPPOSITE_RATIO {
+                return false;
+            }
         }
     }
+    true
 }

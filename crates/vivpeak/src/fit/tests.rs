@@ -11,6 +11,7 @@ fn pts(e: &Envelope, a: &[f64]) -> Vec<EnvelopePoint> {
             amplitude: x,
             h1: e.h1(x),
             source: Source::Peak { scruton: 0.0 },
+            kind: PointKind::Envelope,
         })
         .collect()
 }
@@ -86,6 +87,7 @@ fn van_der_pol_fit_recovers_its_polynomial() {
             amplitude: x,
             h1: v.h1(x),
             source: Source::Peak { scruton: 0.0 },
+            kind: PointKind::Envelope,
         })
         .collect();
     let f = fit_van_der_pol(&p).unwrap();
@@ -126,6 +128,7 @@ fn plateau_points(n: usize) -> Vec<EnvelopePoint> {
                 amplitude: x,
                 h1: plateau(x),
                 source: Source::Peak { scruton: 0.0 },
+                kind: PointKind::Envelope,
             }
         })
         .collect()
@@ -185,6 +188,7 @@ fn the_rules_keep_signed_fits_sensible() {
             amplitude: x,
             h1: 30.0 * (-x / 0.02).exp() + 4.0 * (-((x - 0.02) / 0.006).powi(2)).exp(),
             source: Source::Peak { scruton: 0.0 },
+            kind: PointKind::Envelope,
         })
         .collect();
     let hs: Vec<f64> = p.iter().map(|q| q.h1).collect();
@@ -281,4 +285,39 @@ fn too_few_points_are_refused() {
     assert!(fit_envelope(&pts(&e, &[0.01, 0.02, 0.03, 0.04]), Terms::Fixed(2)).is_err());
     assert!(fit_envelope(&pts(&e, &[0.01, 0.02, 0.03, 0.04]), Terms::Fixed(4)).is_err());
     assert!(fit_envelope(&pts(&e, &[0.01]), Terms::Fixed(1)).is_err());
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// For fixed scales, the constrained solve keeps every rule (checked directly by
+    /// `Rules::keeps`, on its own grid), and no P's that keep them fit better: none of 2 000
+    /// random P's near the answer that keep the rules has a smaller residual.
+    #[test]
+    fn the_constrained_p_keep_every_rule_and_none_that_keep_them_fit_better(
+        seed in 0u64..100_000, n in 1usize..=3,
+    ) {
+        let mut rng = crate::rng::SplitMix64(seed);
+        let a: Vec<f64> = (0..14).map(|i| 0.004 + 0.005 * i as f64).collect();
+        // A plateau-then-fall with noise: the rules bind on such data.
+        let h: Vec<f64> = a.iter().map(|&x| plateau(x) + rng.uniform(-0.3, 0.3)).collect();
+        let mut c: Vec<f64> = (0..n).map(|k| 0.003 * 2.5f64.powi(k as i32) * rng.uniform(0.8, 1.2)).collect();
+        c.sort_by(f64::total_cmp);
+        let rules = Rules::new(&a, &h, Vec::new());
+        let Some((p, rss)) = linear_solve(&a, &h, &c, &rules) else { return Ok(()) };
+        proptest::prop_assert!(rules.keeps(&p, &c, true), "{p:?} on {c:?}");
+        let res = |q: &[f64]| a.iter().zip(&h).map(|(&x, &y)| (eval(q, &c, x) - y).powi(2)).sum::<f64>();
+        proptest::prop_assert!((res(&p) - rss).abs() <= 1e-8 * (1.0 + rss));
+        for _ in 0..2000 {
+            let q: Vec<f64> = p.iter().map(|v| v * (1.0 + rng.uniform(-0.05, 0.05)) + rng.uniform(-0.05, 0.05)).collect();
+            // (keeps allows a climb of 1e-6 of the spread; the solve allows none.)
+            let strict = (0..=2000).all(|k| {
+                let x = a[0] + (a[13] - a[0]) * k as f64 / 2000.0;
+                let d: f64 = c.iter().zip(&q[1..]).map(|(ci, qi)| qi / ci * (-x / ci).exp()).sum();
+                d >= 0.0
+            });
+            if strict && rules.keeps(&q, &c, true) {
+                proptest::prop_assert!(res(&q) >= rss * (1.0 - 1e-9), "{q:?} fits better ({}) than {p:?} ({rss})", res(&q));
+            }
+        }
+    }
 }

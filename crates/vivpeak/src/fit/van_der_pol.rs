@@ -61,6 +61,7 @@ mod tests {
                     amplitude: a,
                     h1: h(a),
                     source: Source::Family { ur: 8.0 },
+                    kind: crate::fit::PointKind::Envelope,
                 }
             })
             .collect()

@@ -43,10 +43,15 @@ pub struct EnvelopeSummary {
     pub rms_amplitude: Option<f64>,
     /// Largest relative error of a predicted amplitude.
     pub max_relative_amplitude: Option<f64>,
-    /// How the number of terms was chosen: "fixed" or "AICc".
+    /// How the number of terms was chosen: "fixed", or "AICc" (`terms = "auto"`: the
+    /// corrected Akaike criterion of the relative amplitude errors at the envelope points,
+    /// [`crate::fit::amplitude_criterion`]).
     pub criterion: Option<&'static str>,
-    /// AICc of each number of terms tried.
+    /// The criterion of each number of terms tried.
     pub aicc: Vec<AiccRow>,
+    /// The number of terms asked for: a number, or "auto" (null when the envelope was given
+    /// or is the measured boundary).
+    pub terms_asked: Option<TermsAsked>,
     /// Where the fit passes furthest below a data point, if it does.
     pub undershoot: Option<Undershoot>,
 }
@@ -76,7 +81,27 @@ pub struct TermErrorRow {
     pub c: Option<f64>,
 }
 
-/// AICc of one candidate number of terms.
+/// `[aero] terms` as the case gave it (or its default): a number or "auto".
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(untagged))]
+pub enum TermsAsked {
+    /// A fixed number of terms.
+    Number(usize),
+    /// "auto".
+    Word(&'static str),
+}
+
+impl From<Terms> for TermsAsked {
+    fn from(t: Terms) -> Self {
+        match t {
+            Terms::Fixed(n) => TermsAsked::Number(n),
+            Terms::Auto => TermsAsked::Word("auto"),
+        }
+    }
+}
+
+/// The criterion of one candidate number of terms.
 #[derive(Debug, Clone, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct AiccRow {
@@ -133,9 +158,13 @@ pub fn summarize(
             max_relative_amplitude: None,
             criterion: None,
             aicc: Vec::new(),
+            terms_asked: None,
             undershoot: None,
         };
     };
+    if let Some(note) = f.and_then(|f| f.terms_note.as_ref()) {
+        warnings.push(format!("[aero] terms: {note}"));
+    }
     if let Some(u) = f.map(|f| &f.uncertainty).filter(|u| u.ill_determined) {
         warnings.push(format!(
             "the Eq. 12 parameters are ill-determined by the data (condition number {:.3e}; a standard error exceeds its parameter): the curve is fixed by the data within their amplitude range, its P's and c's one by one are not (compare a fit with fewer terms, or fit = \"none\")",
@@ -213,6 +242,7 @@ pub fn summarize(
                     .collect()
             })
             .unwrap_or_default(),
+        terms_asked: f.map(|_| terms.into()),
         undershoot: f
             .and_then(|f| f.undershoot)
             .map(|(amplitude, h1)| Undershoot { amplitude, h1 }),

@@ -2,7 +2,7 @@
 
 use crate::aero::{Curve, Envelope, EnvelopeModel, Family, UpperEnvelope, VanDerPol};
 use crate::error::Error;
-use crate::fit::{self, EnvelopeFit, EnvelopePoint, Source, Terms};
+use crate::fit::{self, EnvelopeFit, EnvelopePoint, PointKind, Source, Terms};
 use crate::identify::H1Curve;
 use crate::section::Section;
 
@@ -139,7 +139,7 @@ pub struct AeroData {
     pub peaks: Option<PeakData>,
     /// Curves identified from free-vibration records.
     pub identified: Option<Identified>,
-    /// Number of Eq. 12 terms to fit (default 2).
+    /// Number of Eq. 12 terms to fit (default [`Terms::Auto`]).
     pub terms: Terms,
     /// How the envelope is made from the data.
     pub fit: FitChoice,
@@ -150,14 +150,15 @@ pub struct AeroData {
 }
 
 impl Default for AeroData {
-    /// No data; two Eq. 12 terms fitted by least squares once data are added.
+    /// No data; Eq. 12 fitted by least squares once data are added, its number of terms
+    /// chosen by the amplitude error ([`Terms::Auto`]).
     fn default() -> Self {
         AeroData {
             family: None,
             steady: None,
             peaks: None,
             identified: None,
-            terms: Terms::Fixed(2),
+            terms: Terms::Auto,
             fit: FitChoice::default(),
             envelope: None,
             vdp: None,
@@ -166,7 +167,7 @@ impl Default for AeroData {
 }
 
 impl AeroData {
-    /// A tabulated family alone, Eq. 12 with two terms fitted to its upper boundary.
+    /// A tabulated family alone, Eq. 12 fitted to its upper boundary.
     pub fn from_family(family: Family) -> Self {
         AeroData {
             family: Some(family),
@@ -174,7 +175,7 @@ impl AeroData {
         }
     }
 
-    /// Measured peaks alone (Sc, A), Eq. 12 with two terms fitted to them.
+    /// Measured peaks alone (Sc, A), Eq. 12 fitted to them.
     pub fn from_peaks(rows: Vec<(f64, f64)>) -> Self {
         AeroData {
             peaks: Some(PeakData { rows, ur: None }),
@@ -214,6 +215,40 @@ pub enum ModelsError {
     VanDerPol(Error),
 }
 
+/// The points the measured boundary (`fit = "none"`) passes through: the family's boundary
+/// (`points[..from_boundary]`, its curves held below their data as the DF model holds them),
+/// every envelope point, and a lower bound only where it lies above the held curves (a knot
+/// below them would pull the boundary down to a point of one curve).
+fn boundary_model_points(
+    points: &[EnvelopePoint],
+    from_boundary: usize,
+    family: Option<&Family>,
+) -> Vec<(f64, f64)> {
+    let held_max = |x: f64| {
+        family.map_or(f64::NEG_INFINITY, |f| {
+            f.curves()
+                .iter()
+                .filter(|c| x <= c.amplitudes()[c.amplitudes().len() - 1])
+                .map(|c| {
+                    if x < c.amplitudes()[0] {
+                        c.values()[0]
+                    } else {
+                        crate::aero::AeroDamping::h1(c, x)
+                    }
+                })
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+    };
+    points
+        .iter()
+        .enumerate()
+        .filter(|&(i, p)| {
+            i < from_boundary || p.kind == PointKind::Envelope || p.h1 > held_max(p.amplitude)
+        })
+        .map(|(_, p)| (p.amplitude, p.h1))
+        .collect()
+}
+
 /// An envelope point in a report: where it came from in words.
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize))]
@@ -228,6 +263,9 @@ pub struct PointRow {
     pub ur: Option<f64>,
     /// Sc (peaks) or null.
     pub scruton: Option<f64>,
+    /// "envelope" (a point of H1*max, which least squares fits) or "lower_bound" (only a
+    /// lower bound of it: a one-sided fit keeps above it, least squares ignores it).
+    pub kind: &'static str,
 }
 
 /// The models a section's data lead to, built once and shared by every question.
@@ -313,14 +351,32 @@ impl Models {
             );
             Some(fam)
         };
+        // The points of the family's boundary (the rest are the data's own points).
+        let from_boundary = points.len();
         if let Some(s) = &aero.steady {
-            // A lone steady amplitude at its Ur is no curve, but still a point below the
-            // envelope (Eq. 11).
-            points.extend(s.singles.iter().map(|&(ur, sc, a)| EnvelopePoint {
-                amplitude: a,
-                h1: section.damping_level(sc),
-                source: Source::Steady { ur },
-            }));
+            // The paper's use of steady tests: at each Scruton number, the largest amplitude
+            // over Ur is a point of H1*max; a lone steady amplitude at its Ur is a point of
+            // its own curve only, a lower bound (every other steady amplitude is a knot of
+            // its curve, in the boundary already).
+            let singles: Vec<f64> = s.singles.iter().map(|r| r.0).collect();
+            points.extend(
+                fit::steady_points(section, &s.rows)
+                    .into_iter()
+                    .filter(|p| match p.source {
+                        Source::Steady { ur } => {
+                            p.kind == PointKind::Envelope || singles.contains(&ur)
+                        }
+                        _ => false,
+                    })
+                    .map(|mut p| {
+                        if let Source::Steady { ur } = p.source {
+                            if singles.contains(&ur) {
+                                p.kind = PointKind::LowerBound;
+                            }
+                        }
+                        p
+                    }),
+            );
         }
         if let Some(p) = &aero.peaks {
             points.extend(fit::peak_points(section, &p.rows));
@@ -330,7 +386,7 @@ impl Models {
             (Some(e), _) => Some((EnvelopeModel::Eq12(e.clone()), None)),
             _ if points.is_empty() => None,
             (None, FitChoice::None) => {
-                let pts: Vec<(f64, f64)> = points.iter().map(|p| (p.amplitude, p.h1)).collect();
+                let pts = boundary_model_points(&points, from_boundary, family.as_ref());
                 // A family's boundary is its curves' exact maximum, as the DF model's.
                 let model = match &family {
                     Some(f) => EnvelopeModel::boundary_over(&pts, &UpperEnvelope::new(f.clone())),
@@ -456,6 +512,7 @@ impl Models {
                     source,
                     ur,
                     scruton,
+                    kind: p.kind.name(),
                 }
             })
             .collect()

@@ -1,6 +1,7 @@
 //! The study's fast paths against plain ones, and its refusals.
 
 use super::*;
+use crate::fit::Terms;
 use crate::section::{Air, Section};
 
 const PEAKS: [(f64, f64); 5] = [
@@ -99,9 +100,20 @@ fn the_limits_are_the_code_and_the_given_ones() {
 
 #[test]
 fn too_few_points_for_the_terms_is_a_fit_error_naming_the_count() {
-    let e = Models::build(&AeroData::from_peaks(PEAKS[..3].to_vec()), &section()).unwrap_err();
+    let mut aero = AeroData::from_peaks(PEAKS[..3].to_vec());
+    aero.terms = Terms::Fixed(2);
+    let e = Models::build(&aero, &section()).unwrap_err();
     assert!(matches!(e, ModelsError::Fit { points: 3, .. }), "{e:?}");
     assert!(e.to_string().contains("3 envelope point"), "{e}");
+    // The default ("auto") fits the one term three points allow, two points none.
+    aero.terms = Terms::Auto;
+    let m = Models::build(&aero, &section()).unwrap();
+    assert_eq!(m.envelope.unwrap().1.unwrap().envelope.terms().len(), 1);
+    let e = Models::build(&AeroData::from_peaks(PEAKS[..2].to_vec()), &section()).unwrap_err();
+    assert!(
+        e.to_string().contains("2 envelope points are too few"),
+        "{e}"
+    );
 }
 
 #[test]

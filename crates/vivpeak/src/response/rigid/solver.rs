@@ -265,6 +265,7 @@ impl<M: AeroDamping> SteadySolver<M> {
             if let Some(s) = self.root_on_piece(i, level, hint) {
                 states.push(s);
             }
+            states.extend(self.root_after_flat(i, level));
         }
         let tail = self.tail(level, &mut states);
         SteadyStates {
@@ -356,9 +357,28 @@ impl<M: AeroDamping> SteadySolver<M> {
             if let Some(s) = self.root_on_piece(i, level, None) {
                 return self.make_peak(s.amplitude, Tail::Settles);
             }
+            if let Some(s) = self.root_after_flat(i, level) {
+                return self.make_peak(s.amplitude, Tail::Settles);
+            }
         }
         let a = self.root_at_start(level).map_or(0.0, |s| s.amplitude);
         self.make_peak(a, Tail::Settles)
+    }
+
+    /// A root at the start of piece `i` > 0 that starts exactly at the level and falls, after
+    /// a piece level with it (a boundary held at a measured point's value below the point's
+    /// amplitude: that point, at its own Scruton number): the stable root no piece ends with
+    /// (a piece ending at the level holds a root only if it crosses it).
+    fn root_after_flat(&self, i: usize, level: f64) -> Option<SteadyState> {
+        (i > 0
+            && i + 1 < self.values.len()
+            && self.values[i - 1] == level
+            && self.values[i] == level
+            && self.values[i + 1] < level)
+            .then(|| SteadyState {
+                amplitude: self.breaks[i],
+                stable: true,
+            })
     }
 
     /// A root exactly at the lower end of a domain that starts above A = 0 (a model of data
