@@ -26,6 +26,7 @@ pub mod synthetic;
 mod error;
 mod h1_curve;
 mod record;
+mod settle;
 mod steady;
 mod transient;
 

@@ -511,3 +511,150 @@ fn a_record_in_millimetres_is_refused() {
     );
     assert!(err.to_string().contains("was it given in mm?"), "{err}");
 }
+
+/// The Eq. 12 envelope fitted to the Marra et al. (2015) peaks of a B/D = 4 rectangle
+/// (`vivpeak run examples/marra2015/case.toml --json`), as a known H1*(A).
+fn marra() -> Envelope {
+    Envelope::new(
+        -0.6007377120708242,
+        vec![
+            Term {
+                p: 25063.100136763383,
+                c: 0.0013980019144023959,
+            },
+            Term {
+                p: 74.74679497386705,
+                c: 0.018117598197150038,
+            },
+        ],
+    )
+    .unwrap()
+}
+
+/// The damping level Sc·B/(2πD) of the B/D = 4 section at Sc = 4.5, and its ξ0.
+fn sc45() -> (f64, f64) {
+    let level = 4.5 * 4.0 / (2.0 * PI);
+    (level, level / SETUP.h1_per_damping())
+}
+
+/// A decay of the Sc = 4.5 section from A = 0.14 made with `h`, `duration` s at 100 Hz,
+/// with white noise of `noise` × the steady amplitude; and that steady amplitude.
+fn sc45_decay(h: &Envelope, duration: f64, noise: f64, seed: u64) -> (Record, f64) {
+    let (level, xi0) = sc45();
+    let a_s = SteadySolver::new(h.clone()).unwrap().peak(level).amplitude;
+    let (t, mut y) = eq8(xi0).simulate(|a| h.h1(a), None, 0.14, duration, 100.0);
+    if noise > 0.0 {
+        add_white_noise(&mut y, noise * a_s * SETUP.depth, seed);
+    }
+    (Record::new(&t, &y).unwrap(), a_s)
+}
+
+/// Largest error of `c` against `h` at the points of amplitude below `a_max`, relative to
+/// |H1*| or a tenth of the damping level, whichever is larger (H1* crosses zero on the way).
+fn error_below(c: &H1Curve, h: &Envelope, a_max: f64) -> (f64, f64) {
+    let floor = 0.1 * sc45().0;
+    c.amplitudes
+        .iter()
+        .zip(&c.h1)
+        .filter(|(a, _)| **a <= a_max)
+        .map(|(&a, &v)| ((v - h.h1(a)).abs() / h.h1(a).abs().max(floor), a))
+        .fold((0.0, f64::NAN), |w, e| if e.0 > w.0 { e } else { w })
+}
+
+/// Issue 22: the clean decay of the B/D = 4 section at Sc = 4.5 from A = 0.14. Before, H1*
+/// within a few per cent above the settled amplitude read the damping level: on a 1000 s
+/// record the smoother's 80 knots were 12.5 s apart against a settling time constant of
+/// 4 s (H1* 3 % off at 2.4 % above the settled amplitude, 5–10 % off up to 30 % above it).
+/// Now the settled tail is left out of the smoothing but for a margin, the curve is right
+/// to its end, and its end is the settled amplitude itself with H1* = 2mξ0/(ρD²) (Eq. 11).
+#[test]
+fn a_clean_decay_is_identified_up_to_its_settled_amplitude() {
+    let (level, _) = sc45();
+    for (name, h) in [("marra", marra()), ("bench", truth())] {
+        for duration in [100.0, 1000.0] {
+            let (r, a_s) = sc45_decay(&h, duration, 0.0, 0);
+            let c = run(&r, sc45().1, &opts(0));
+            let what = format!("{name}, {duration} s");
+            // the steady point: the settled amplitude, exactly the damping level
+            assert_eq!(c.steady_amplitudes.len(), 1, "{what}");
+            assert_eq!(c.amplitudes[0], c.steady_amplitudes[0], "{what}");
+            assert!((c.amplitudes[0] / a_s - 1.0).abs() < 1e-5, "{what}");
+            assert!((c.h1[0] / level - 1.0).abs() < 1e-12, "{what}");
+            // within 1 % everywhere, the settled end included
+            let (err, at) = error_below(&c, &h, 1.0);
+            assert!(err < 0.01, "{what}: {:.2} % at A = {at}", 100.0 * err);
+            let (near, at) = error_below(&c, &h, 1.3 * a_s);
+            assert!(near < 0.003, "{what}: {:.2} % at A = {at}", 100.0 * near);
+            // and nothing cut: a clean envelope never turns back
+            assert!(
+                !c.warnings.iter().any(|w| w.contains("not identified")),
+                "{what}: {:?}",
+                c.warnings
+            );
+        }
+    }
+}
+
+/// A noisy settled decay: its smoothed envelope wanders about the settled amplitude, and the
+/// amplitudes it crosses there again are cut from the curve, with a warning that names the
+/// amplitude of the cut; the settled amplitude stays as the steady point.
+#[test]
+fn a_noisy_settled_decay_is_cut_where_its_envelope_turns_back_and_says_so() {
+    let (level, xi0) = sc45();
+    let h = marra();
+    for seed in 0..3 {
+        let (r, a_s) = sc45_decay(&h, 100.0, 0.03, 40 + seed);
+        let d = damping_curve(&mut SignalProcessor::new(), &r, &SETUP, &opts(0)).unwrap();
+        let s = d.steady_amplitude.unwrap();
+        assert!((s / a_s - 1.0).abs() < 3e-3, "seed {seed}: {s} vs {a_s}");
+        let (lo, cut) = d.undetermined[0];
+        assert!(lo <= s && s < cut, "seed {seed}: {:?} {s}", d.undetermined);
+        // the grid: the steady point, then nothing below the cut
+        assert_eq!((d.amplitudes[0], d.xi[0]), (s, 0.0));
+        assert!(d.amplitudes[1..].iter().all(|&a| a >= cut), "seed {seed}");
+        let c = run(&r, xi0, &opts(0));
+        assert_eq!(c.h1[0], SETUP.h1_per_damping() * xi0);
+        assert!((c.h1[0] / level - 1.0).abs() < 1e-12);
+        let said = format!(
+            "H1* is not identified between the settled amplitude A = {s:.5} and A = {cut:.5}"
+        );
+        assert!(
+            c.warnings.iter().any(|w| w.starts_with(&said)),
+            "seed {seed}: {said}\n{:?}",
+            c.warnings
+        );
+        // what is kept near the settled end is within the noise's few per cent
+        let (near, at) = error_below(&c, &h, 1.1 * a_s);
+        assert!(
+            near < 0.03,
+            "seed {seed}: {:.2} % at A = {at}",
+            100.0 * near
+        );
+    }
+}
+
+/// A clean record that ends still creeping towards its steady amplitude (0.3 % above it):
+/// the settled amplitude is where ξ_tot(A), extrapolated linearly from the record's tail,
+/// is zero. One that ends farther from it (2 %) has not settled, and says so.
+#[test]
+fn a_record_ending_near_its_steady_state_extrapolates_to_it_and_one_farther_says_it_has_not_settled(
+) {
+    let h = marra();
+    let (r, a_s) = sc45_decay(&h, 30.0, 0.0, 0);
+    let c = run(&r, sc45().1, &opts(0));
+    let s = c.steady_amplitudes[0];
+    assert!((s / a_s - 1.0).abs() < 2e-4, "{s} vs {a_s}");
+    assert!(c.amplitudes[1] > s * 1.002, "{:?}", &c.amplitudes[..3]);
+    let (err, at) = error_below(&c, &h, 1.0);
+    assert!(err < 0.01, "{:.2} % at A = {at}", 100.0 * err);
+    let (r, _) = sc45_decay(&h, 20.0, 0.0, 0);
+    let c = run(&r, sc45().1, &opts(0));
+    assert!(c.steady_amplitudes.is_empty());
+    assert!(
+        c.warnings
+            .iter()
+            .any(|w| w.contains("before reaching a steady state") && w.contains("still falls by")),
+        "{:?}",
+        c.warnings
+    );
+}

@@ -4,8 +4,10 @@
 use super::bootstrap;
 use super::error::{IdentifyError, Result};
 use super::record::{Kind, Options, Record, Setup};
+use super::settle;
 use super::signal::SignalProcessor;
 use super::smooth::PSplineFit;
+use super::synthetic::gauss as bootstrap_gauss;
 use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
@@ -38,6 +40,10 @@ pub struct DampingCurve {
     /// Why not, when it does not (a warning for a wind-on record; a wind-off decay is
     /// expected to end so).
     pub unsettled: Option<String>,
+    /// Amplitude intervals the record does not determine: its smoothed envelope crosses them
+    /// against its direction (noise about a settled amplitude, the smoother's ringing), so
+    /// the grid has no points inside them (but the steady point). Increasing.
+    pub undetermined: Vec<(f64, f64)>,
     /// Median instantaneous frequency, Hz.
     pub frequency: f64,
     /// RMS relative difference between the per-cycle peaks and the analytic amplitude.
@@ -59,6 +65,60 @@ impl DampingCurve {
     pub fn at(&self, a: f64) -> f64 {
         self.interp(&self.xi, a)
     }
+}
+
+/// The smooth fit of ln A over a run of envelope samples.
+struct Smoothed {
+    tt: Vec<f64>,
+    wv: Vec<f64>,
+    fit: PSplineFit,
+    lnamp: Vec<f64>,
+    amp: Vec<f64>,
+    rate: Vec<f64>,
+}
+
+/// Warnings for the amplitudes the record does not determine: the cut at its end (with the
+/// steady point kept, when the record settled at `steady`) and the gaps before it.
+fn undetermined_warnings(
+    und: &settle::Undetermined,
+    steady: Option<f64>,
+    kind: Kind,
+) -> Vec<String> {
+    let why = "its smoothed envelope turns back there (the amplitude of a record can only move one way), so the rate it gives is the noise's, not the section's";
+    let mut out = Vec::new();
+    if let Some((a, b)) = und.end {
+        let cut = if kind == Kind::Decay { b } else { a };
+        match steady {
+            // The envelope wandered only beyond the steady point: nothing of the curve is cut.
+            Some(s) if (cut - s).abs() <= 1e-9 * s => {}
+            Some(s) => out.push(format!(
+                "H1* is not identified between the settled amplitude A = {s:.5} and A = {cut:.5} ({:.2} % from it): {why}; the curve is cut at A = {cut:.5} and keeps the settled amplitude as its steady point (ξ_tot = 0 there: H1* = 2mξ0/(ρD²), Eq. 11)",
+                100.0 * (cut - s).abs() / s
+            )),
+            None => out.push(format!(
+                "H1* is not identified between A = {a:.5} and {b:.5}, where the record ends: {why}; the curve is cut at A = {cut:.5}"
+            )),
+        }
+    }
+    if !und.gaps.is_empty() {
+        let list: Vec<String> = und
+            .gaps
+            .iter()
+            .take(3)
+            .map(|(a, b)| format!("{a:.5}–{b:.5}"))
+            .collect();
+        let more = und.gaps.len().saturating_sub(3);
+        out.push(format!(
+            "H1* is not identified at A = {}{}: {why}; the curve has no points there",
+            list.join(", "),
+            if more > 0 {
+                format!(" and {more} more intervals")
+            } else {
+                String::new()
+            }
+        ));
+    }
+    out
 }
 
 /// Linear interpolation of (x, v) at `a`, NaN outside [x0, xn].
@@ -206,26 +266,39 @@ pub fn damping_curve(
         ));
     }
     // Smooth fit of ln A(t), weights A² (the variance of ln A is σ²/A²).
-    let tt: Vec<f64> = run.iter().map(|&j| env.t[j]).collect();
-    let ly: Vec<f64> = run.iter().map(|&j| env.amplitude[j].ln()).collect();
-    let wv: Vec<f64> = run
-        .iter()
-        .map(|&j| (env.amplitude[j] / amax).powi(2))
-        .collect();
     let sigma_t = 1.0 / (2.0 * PI * env.sigma_f);
     let corr = CORR_SIGMAS * sigma_t / step;
-    let intervals = ((run_cycles / 1.5).round() as usize).clamp(6, 80);
-    let fit =
-        PSplineFit::fit(&tt, &ly, &wv, intervals, corr).ok_or_else(|| IdentifyError::TooShort {
-            what: format!("{} envelope samples cannot be smoothed", tt.len()),
+    let smooth = |run: &[usize]| -> Result<Smoothed> {
+        let tt: Vec<f64> = run.iter().map(|&j| env.t[j]).collect();
+        let ly: Vec<f64> = run.iter().map(|&j| env.amplitude[j].ln()).collect();
+        let wv: Vec<f64> = run
+            .iter()
+            .map(|&j| (env.amplitude[j] / amax).powi(2))
+            .collect();
+        let run_cycles = cycles(run.len() as f64 * step);
+        let intervals = ((run_cycles / 1.5).round() as usize).clamp(6, settle::MAX_INTERVALS);
+        let fit = PSplineFit::fit(&tt, &ly, &wv, intervals, corr).ok_or_else(|| {
+            IdentifyError::TooShort {
+                what: format!("{} envelope samples cannot be smoothed", tt.len()),
+            }
         })?;
-    let lnamp: Vec<f64> = tt.iter().map(|&x| fit.spline.value(x)).collect();
-    let amp: Vec<f64> = lnamp.iter().map(|v| v.exp() / setup.depth).collect();
-    let rate: Vec<f64> = tt
-        .iter()
-        .map(|&x| -fit.spline.slope(x) / setup.omega)
-        .collect();
-    let (a_start, a_end) = (amp[0], amp[amp.len() - 1]);
+        let lnamp: Vec<f64> = tt.iter().map(|&x| fit.spline.value(x)).collect();
+        let amp: Vec<f64> = lnamp.iter().map(|v| v.exp() / setup.depth).collect();
+        let rate: Vec<f64> = tt
+            .iter()
+            .map(|&x| -fit.spline.slope(x) / setup.omega)
+            .collect();
+        Ok(Smoothed {
+            tt,
+            wv,
+            fit,
+            lnamp,
+            amp,
+            rate,
+        })
+    };
+    let mut sm = smooth(&run)?;
+    let (a_start, a_end) = (sm.amp[0], sm.amp[sm.amp.len() - 1]);
     let change = a_end / a_start - 1.0;
     let detected = if change.abs() < 0.05 {
         return Err(IdentifyError::Steady {
@@ -248,27 +321,73 @@ pub fn damping_curve(
             });
         }
     }
+    // Steady state reached: the rate near the end small against its largest value.
+    let (end_rate, max_rate) = {
+        let rate = &sm.rate;
+        let tail = (rate.len() / 20).max(1);
+        let end_rate = rate[rate.len() - tail..]
+            .iter()
+            .map(|r| r.abs())
+            .sum::<f64>()
+            / tail as f64;
+        (end_rate, rate.iter().map(|r| r.abs()).fold(0.0, f64::max))
+    };
+    let (settling, tail_change) = settle::settling(
+        &sm.amp,
+        &sm.rate,
+        detected,
+        end_rate < 0.1 * max_rate,
+        sm.fit.edf,
+    );
+    if let Some(s) = settling {
+        // Smooth the approach and a margin of the settled part only: the knots then go
+        // where the amplitude changes (see `settle`).
+        let margin = (20.0 / (f0 * step)).ceil() as usize;
+        if let Some(keep) = s.keep(sm.amp.len(), margin) {
+            sm = smooth(&run[..keep])?;
+        }
+    }
+    let Smoothed {
+        tt,
+        wv,
+        fit,
+        lnamp,
+        amp,
+        rate,
+    } = sm;
     let lo = amp.iter().copied().fold(f64::INFINITY, f64::min);
     let hi = amp.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let m = options.points;
-    let grid: Vec<f64> = (0..m)
-        .map(|k| lo + (hi - lo) * (k as f64 / (m - 1) as f64).clamp(1e-9, 1.0 - 1e-9))
-        .collect();
-    let xi: Vec<f64> = grid.iter().map(|&a| at_crossings(&amp, &rate, a)).collect();
-    // Steady state reached: the rate near the end small against its largest value.
-    let tail = (rate.len() / 20).max(1);
-    let end_rate = rate[rate.len() - tail..]
+    let und = settle::undetermined(&amp, detected, settling.as_ref());
+    let undetermined = und.all();
+    let steady_amplitude = settling.map(|s| s.amplitude);
+    let (grid, steady_at) = settle::grid(
+        lo,
+        hi,
+        &undetermined,
+        steady_amplitude,
+        detected,
+        options.points,
+    );
+    let xi: Vec<f64> = grid
         .iter()
-        .map(|r| r.abs())
-        .sum::<f64>()
-        / tail as f64;
-    let max_rate = rate.iter().map(|r| r.abs()).fold(0.0, f64::max);
-    let steady_amplitude = (end_rate < 0.1 * max_rate).then_some(a_end);
-    let unsettled = steady_amplitude.is_none().then(|| {
+        .enumerate()
+        .map(|(k, &a)| {
+            if Some(k) == steady_at {
+                0.0
+            } else {
+                at_crossings(&amp, &rate, a)
+            }
+        })
+        .collect();
+    warnings.extend(undetermined_warnings(&und, steady_amplitude, detected));
+    let a_end = amp[amp.len() - 1];
+    let unsettled = settling.is_none().then(|| {
         format!(
-            "the record ends before reaching a steady state (ξ_tot still {:.2e} at its end, {:.0} % of its largest value): H1* is known up to A = {:.5} only and the steady amplitude of this Sc is not seen",
+            "the record ends before reaching a steady state (ξ_tot still {:.2e} at its end, {:.0} % of its largest value; its amplitude still {} by {:.2} % over its last tenth): H1* is known up to A = {:.5} only and the steady amplitude of this Sc is not seen",
             rate[rate.len() - 1],
             100.0 * end_rate / max_rate,
+            if tail_change < 0.0 { "falls" } else { "rises" },
+            100.0 * tail_change.abs(),
             a_end
         )
     });
@@ -332,6 +451,15 @@ pub fn damping_curve(
                 .sum::<f64>();
         }
         let level = (e2 / (pilot / pilots as f64)).sqrt();
+        // dξ_tot/dA at the steady point, from its neighbour on the grid.
+        let steady_slope = steady_at
+            .and_then(|k| {
+                let j = if k == 0 { 1 } else { k - 1 };
+                let d = grid.get(j)? - grid[k];
+                (d != 0.0 && xi[j].is_finite()).then(|| (xi[j] - xi[k]) / d)
+            })
+            .unwrap_or(0.0);
+        let mut steady_rng = SplitMix64(options.seed ^ 0x0057_EAD7_0057);
         let mut ab = vec![0.0; n];
         let mut rb = vec![0.0; n];
         for _ in 0..options.bootstrap {
@@ -344,7 +472,13 @@ pub fn damping_curve(
                 ab[i] = s.value(x).exp() / setup.depth;
                 rb[i] = -s.slope(x) / setup.omega;
             }
-            replicates.push(grid.iter().map(|&a| at_crossings(&ab, &rb, a)).collect());
+            let mut r: Vec<f64> = grid.iter().map(|&a| at_crossings(&ab, &rb, a)).collect();
+            if let (Some(k), Some(s)) = (steady_at, settling) {
+                // The steady point is exact in H1* but its amplitude is estimated: its
+                // replicates move along the curve's slope by that estimate's error.
+                r[k] = steady_slope * s.error * bootstrap_gauss(&mut steady_rng);
+            }
+            replicates.push(r);
         }
     }
     Ok(DampingCurve {
@@ -354,6 +488,7 @@ pub fn damping_curve(
         replicates,
         steady_amplitude,
         unsettled,
+        undetermined,
         frequency: fmed,
         peak_mismatch,
         noise_ratio: env.noise / (amax.max(f64::MIN_POSITIVE)),
