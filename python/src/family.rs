@@ -177,15 +177,15 @@ impl PyFamily {
         )
     }
 
-    /// fit_envelope(terms=2, fit="least-squares") -> Envelope
+    /// fit_envelope(terms="auto", fit="least-squares") -> Envelope
     ///
     /// The envelope of the family as the command line makes it from `[aero] family`: Eq. 12
-    /// fitted to the upper boundary's points (`terms` 1, 2, 3 or "auto"); with
+    /// fitted to the upper boundary's points (`terms` 1 to 4 or "auto", the default); with
     /// `fit="one-sided"` nowhere below the family's exact upper boundary within the data's
     /// range; with `fit="none"` the boundary points joined monotonically.
     #[pyo3(
-        signature = (terms=TermsArg::Number(2), fit="least-squares"),
-        text_signature = "($self, terms=2, fit='least-squares')"
+        signature = (terms=TermsArg::Word("auto".to_string()), fit="least-squares"),
+        text_signature = "($self, terms='auto', fit='least-squares')"
     )]
     fn fit_envelope(&self, py: Python<'_>, terms: TermsArg, fit: &str) -> PyResult<PyEnvelope> {
         let terms = terms.terms()?;

@@ -24,7 +24,7 @@ pub const SERIAL: usize = 4_096;
 /// The `terms` argument: a number of Eq. 12 terms or a word.
 #[derive(FromPyObject)]
 pub enum TermsArg {
-    /// 1, 2 or 3.
+    /// 1 to 4.
     Number(i64),
     /// "auto".
     Word(String),
@@ -34,13 +34,13 @@ impl TermsArg {
     /// The library's choice, refused with the command line's message otherwise.
     pub fn terms(&self) -> PyResult<Terms> {
         match self {
-            TermsArg::Number(n @ 1..=3) => Ok(Terms::Fixed(*n as usize)),
+            TermsArg::Number(n @ 1..=4) => Ok(Terms::Fixed(*n as usize)),
             TermsArg::Word(w) if w == "auto" => Ok(Terms::Auto),
             TermsArg::Number(n) => Err(value_error(format!(
-                "terms: must be 1, 2, 3 or \"auto\", got {n}"
+                "terms: must be 1, 2, 3, 4 or \"auto\", got {n}"
             ))),
             TermsArg::Word(w) => Err(value_error(format!(
-                "terms: must be 1, 2, 3 or \"auto\", got \"{}\"",
+                "terms: must be 1, 2, 3, 4 or \"auto\", got \"{}\"",
                 w.escape_debug()
             ))),
         }
@@ -458,6 +458,7 @@ pub fn points(amplitude: &Bound<'_, PyAny>, h1: &Bound<'_, PyAny>) -> PyResult<V
             h1,
             // The fit does not look at where a point came from.
             source: Source::Peak { scruton: 0.0 },
+            kind: fit::PointKind::Envelope,
         })
         .collect())
 }
@@ -513,19 +514,20 @@ pub fn make_envelope(
     }
 }
 
-/// fit_envelope(amplitude, h1, terms=2, fit="least-squares") -> Envelope
+/// fit_envelope(amplitude, h1, terms="auto", fit="least-squares") -> Envelope
 ///
 /// Fits Eq. 12, H1*max(A) = P0 + Σ P_i exp(−A/c_i), to envelope points (A = y/D, H1*):
 /// e.g. measured peaks, A at H1* = Sc·B/(2πD) (Eq. 11; `vivpeak.damping_level`), or a
-/// family's upper boundary (`Family.upper_envelope()`). `terms` is 1, 2, 3 or "auto"
-/// (smallest AICc); `fit` is "least-squares" (variable projection under the fit's rules),
+/// family's upper boundary (`Family.upper_envelope()`). `terms` is 1 to 4 or "auto" (the
+/// default: the number whose fit predicts the data's amplitudes best, by the AICc of the
+/// amplitude errors over the data's levels); `fit` is "least-squares" (variable projection under the fit's rules),
 /// "one-sided" (nowhere below the points within their range) or "none" (the points
 /// joined monotonically, no Eq. 12). The command line's warnings about the fit (a curve
 /// below its data, ill-determined parameters, …) are issued as `vivpeak.VivpeakWarning`.
 #[pyfunction]
 #[pyo3(
-    signature = (amplitude, h1, terms=TermsArg::Number(2), fit="least-squares"),
-    text_signature = "(amplitude, h1, terms=2, fit='least-squares')"
+    signature = (amplitude, h1, terms=TermsArg::Word("auto".to_string()), fit="least-squares"),
+    text_signature = "(amplitude, h1, terms='auto', fit='least-squares')"
 )]
 pub fn fit_envelope(
     py: Python<'_>,

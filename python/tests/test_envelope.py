@@ -158,8 +158,8 @@ def test_nan_and_inf_inputs_are_refused():
 
 def test_bad_choices_are_refused_with_the_command_line_words():
     h = vivpeak.damping_level(MARRA_SC, B, D)
-    with pytest.raises(ValueError, match=r'terms: must be 1, 2, 3 or "auto", got 4'):
-        vivpeak.fit_envelope(MARRA_A, h, terms=4)
+    with pytest.raises(ValueError, match=r'terms: must be 1, 2, 3, 4 or "auto", got 5'):
+        vivpeak.fit_envelope(MARRA_A, h, terms=5)
     with pytest.raises(ValueError, match=r'fit: must be "least-squares", "one-sided" or "none", got "lsq"'):
         vivpeak.fit_envelope(MARRA_A, h, fit="lsq")
     with pytest.raises(ValueError, match=r"cannot fit Eq. 12 to the 3 envelope point\(s\) of amplitude, h1"):

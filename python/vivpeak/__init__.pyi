@@ -18,7 +18,7 @@ Floats = npt.NDArray[np.float64]
 Bools = npt.NDArray[np.bool_]
 Masked = np.ma.MaskedArray
 PathLike = Union[str, "os.PathLike[str]"]
-TermsChoice = Union[Literal[1, 2, 3], Literal["auto"], int]
+TermsChoice = Union[Literal[1, 2, 3, 4], Literal["auto"], int]
 FitChoice = Literal["least-squares", "one-sided", "none"]
 
 class VivpeakWarning(UserWarning):
@@ -116,7 +116,7 @@ class Family:
     def __len__(self) -> int: ...
     def upper_envelope(self) -> Tuple[Floats, Floats, Floats]:
         """(amplitude, h1, ur) of the upper boundary H1*max (Eq. 9) on the union of the grids."""
-    def fit_envelope(self, terms: TermsChoice = 2, fit: FitChoice = "least-squares") -> Envelope:
+    def fit_envelope(self, terms: TermsChoice = "auto", fit: FitChoice = "least-squares") -> Envelope:
         """The envelope as the command line makes it from `[aero] family`."""
     @overload
     def peak_amplitude(
@@ -133,7 +133,7 @@ class Family:
 def fit_envelope(
     amplitude: ArrayLike,
     h1: ArrayLike,
-    terms: TermsChoice = 2,
+    terms: TermsChoice = "auto",
     fit: FitChoice = "least-squares",
 ) -> Envelope:
     """Eq. 12 fitted to envelope points (A = y/D, H1*); warnings as VivpeakWarning."""

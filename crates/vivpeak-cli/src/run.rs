@@ -425,7 +425,8 @@ pub fn run_with<'a>(case: &'a Case, models: &'a Models) -> Result<Report<'a>, In
             section.depth,
             amplitude_range,
             verdict::scruton_within_data(models, section),
-        ),
+        )
+        .with_fit_miss(models.fit_miss()),
         sweep: sectional.clone(),
     };
     let mut report = Report {

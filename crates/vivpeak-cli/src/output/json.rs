@@ -120,6 +120,17 @@ fn row(buf: &mut Vec<u8>, r: &SectionalRow) {
         }
         None => buf.extend_from_slice(b"null"),
     }
+    buf.extend_from_slice(b",\"df_bracket\":");
+    match r.df_bracket {
+        Some([lo, hi]) => {
+            buf.push(b'[');
+            num(buf, lo);
+            buf.push(b',');
+            num(buf, hi);
+            buf.push(b']');
+        }
+        None => buf.extend_from_slice(b"null"),
+    }
     buf.push(b'}');
 }
 
@@ -261,6 +272,7 @@ mod tests {
                     tail: *tail,
                     lock_in,
                     df_tail: (j % 3 != 0).then_some(tails[(i + j) % tails.len()]),
+                    df_bracket: (j % 2 == 1).then_some([0.0123, 0.05]),
                 };
                 let mut mine = Vec::new();
                 row(&mut mine, &r);

@@ -201,7 +201,7 @@ fn the_report_has_every_figure_with_units_and_series() {
         "H₁*",
         &[
             "H₁*(A, K), 2 curves: Ur = 8 (dark) to 9 (light)",
-            "upper boundary of the data",
+            "envelope points (fitted)",
             "H₁*max, Eq. 12",
             "envelope beyond its data (extrapolated)",
             "van der Pol, h0(1 − εA²/4)",

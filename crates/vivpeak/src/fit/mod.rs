@@ -174,6 +174,10 @@ pub struct EnvelopeFit {
     pub terms_asked: Terms,
     /// Why the number of terms asked for was not met, when it was not.
     pub terms_note: Option<String>,
+    /// Where the fit's predicted peak misses the data's own most: (the data's peak amplitude
+    /// at that point's level, the signed relative error of the fit's); `None` without an
+    /// envelope point.
+    pub worst_amplitude: Option<(f64, f64)>,
 }
 
 /// Which Eq. 12 fit (the case file's `[aero] fit`, a contract key).
@@ -376,11 +380,12 @@ pub fn fit_envelope_with(
         .sum::<f64>()
         / m as f64)
         .sqrt();
-    let max_relative_amplitude = predicted_envelope
+    let worst_amplitude = predicted_envelope
         .iter()
         .zip(&target)
-        .map(|(p, x)| ((p - x) / x).abs())
-        .fold(0.0, f64::max);
+        .map(|(p, x)| (*x, (p - x) / x))
+        .max_by(|u, v| u.1.abs().total_cmp(&v.1.abs()));
+    let max_relative_amplitude = worst_amplitude.map_or(0.0, |w| w.1.abs());
     let undershoot = a
         .iter()
         .zip(&h)
@@ -402,6 +407,7 @@ pub fn fit_envelope_with(
         uncertainty,
         terms_asked: terms,
         terms_note,
+        worst_amplitude,
     })
 }
 

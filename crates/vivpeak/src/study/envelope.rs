@@ -304,7 +304,61 @@ pub fn gap_warning(gaps: &[(f64, f64)]) -> Option<String> {
     ))
 }
 
+/// How far the Eq. 12 fit's predicted peak misses the data's own at some point's level
+/// (`verdict.fit_miss`): only when by more than [`FIT_MISS`].
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+pub struct FitMiss {
+    /// "least-squares" or "one-sided".
+    pub fit: &'static str,
+    /// The number of Eq. 12 terms.
+    pub terms: usize,
+    /// The signed relative error of the fit's peak (−1: no VIV where the data show some).
+    pub relative: f64,
+    /// The data's own peak amplitude at that level (A = y/D).
+    pub amplitude: f64,
+}
+
+/// The relative miss of a data amplitude above which the verdict says so.
+pub const FIT_MISS: f64 = 0.03;
+
+impl FitMiss {
+    /// The verdict's statement.
+    pub fn words(&self) -> String {
+        let by = if self.relative.is_finite() {
+            format!("{:.1} %", 100.0 * self.relative.abs())
+        } else {
+            "an unbounded amount".to_string()
+        };
+        let how = if self.relative <= -1.0 {
+            " (no VIV where the data show it)".to_string()
+        } else if self.relative < 0.0 {
+            " low".to_string()
+        } else {
+            " high".to_string()
+        };
+        format!(
+            "the Eq. 12 fit ({}, n = {}) misses the data's own peak by {by}{how} at A = {:.4}: fit = \"none\" gives the data's own answer beside it",
+            self.fit, self.terms, self.amplitude
+        )
+    }
+}
+
 impl Models {
+    /// The Eq. 12 fit's largest miss of a data amplitude, when above [`FIT_MISS`].
+    pub fn fit_miss(&self) -> Option<FitMiss> {
+        let (_, Some(f)) = self.envelope.as_ref()? else {
+            return None;
+        };
+        let (amplitude, relative) = f.worst_amplitude?;
+        (relative.abs() > FIT_MISS || relative.is_nan()).then(|| FitMiss {
+            fit: f.fit.name(),
+            terms: f.envelope.terms().len(),
+            relative,
+            amplitude,
+        })
+    }
+
     /// The summary of the envelope model, with its warnings (`None` without an envelope).
     pub fn envelope_summary(&self, warnings: &mut Vec<String>) -> Option<EnvelopeSummary> {
         warnings.extend(gap_warning(&self.boundary_gaps()));

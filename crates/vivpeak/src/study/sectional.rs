@@ -65,6 +65,28 @@ pub struct SectionalRow {
     /// lies below them; `amax_df` null); null without a family.
     #[cfg_attr(feature = "serde", serde(serialize_with = "super::ser::opt_tail"))]
     pub df_tail: Option<Tail>,
+    /// The DF peak's bracket [lo, hi] when it is known only within one ([`df_bracket`]):
+    /// some Ur is below the damping level over all its data, and its data start above the
+    /// known maximum `lo`, so a steady state of that Ur below its data, up to its first
+    /// amplitude `hi`, may be the largest. Null otherwise.
+    pub df_bracket: Option<[f64; 2]>,
+}
+
+/// The bracket [known maximum, hi] of the DF model's maximum over Ur at one level, from the
+/// peaks of its curves `(peak, first amplitude)`: the curves below the level over all their
+/// data (a 0 peak, "no VIV" within them) whose data start above the settled maximum `known`
+/// may have a steady state below their first amplitude, and `hi` is the largest such first
+/// amplitude. `None` when no curve is so, or when the maximum is not a settled one.
+pub fn df_bracket(
+    known: Option<f64>,
+    curves: impl Iterator<Item = (Peak, f64)>,
+) -> Option<[f64; 2]> {
+    let known = known.filter(|&m| m > 0.0)?;
+    let hi = curves
+        .filter(|(p, a0)| p.tail == Tail::Settles && p.amplitude == 0.0 && *a0 > known)
+        .map(|(_, a0)| a0)
+        .fold(None, |m: Option<f64>, a| Some(m.map_or(a, |m| m.max(a))))?;
+    Some([known, hi])
 }
 
 /// A sweep over Scruton numbers and what a reader should know about it.
@@ -191,6 +213,11 @@ pub struct Counts {
     pub df_below: usize,
     /// Rows whose envelope peak lies below the data of a model not known below them.
     pub below_data: usize,
+    /// Rows whose DF peak is known only within a bracket (`df_bracket`), with the first such
+    /// row's Sc and bracket.
+    pub df_bracketed: usize,
+    /// The first bracketed row: (Sc, [lo, hi]).
+    pub df_bracket_first: Option<(f64, [f64; 2])>,
     /// The smallest and largest Sc whose envelope answer is VIV (a peak above 0, or
     /// unbounded growth); `None` when no row has VIV.
     pub viv_scruton: Option<[f64; 2]>,
@@ -240,6 +267,10 @@ impl Counts {
             c.df_above += usize::from(matches!(r.df_tail, Some(Tail::AboveRange { .. })));
             c.df_below += usize::from(matches!(r.df_tail, Some(Tail::BelowRange { .. })));
             c.below_data += usize::from(matches!(r.tail, Tail::BelowRange { .. }));
+            if let Some(b) = r.df_bracket {
+                c.df_bracketed += 1;
+                c.df_bracket_first.get_or_insert((r.scruton, b));
+            }
             if unbounded || r.amax.is_some_and(|a| a > 0.0) {
                 c.viv_scruton = union(c.viv_scruton, Some([r.scruton, r.scruton]));
             }
@@ -261,6 +292,10 @@ impl Counts {
         self.df_above += other.df_above;
         self.df_below += other.df_below;
         self.below_data += other.below_data;
+        self.df_bracketed += other.df_bracketed;
+        if self.df_bracket_first.is_none() {
+            self.df_bracket_first = other.df_bracket_first;
+        }
         self.viv_scruton = union(self.viv_scruton, other.viv_scruton);
         self.take_largest(other.amax_largest, other.amax_largest_lower_bound);
     }
@@ -303,6 +338,15 @@ impl<'m> Sweeper<'m> {
         // "No VIV" at every Ur within the curves' data says only that any peak lies below
         // them (the curves are not known below their first amplitudes).
         let df_peak = df.as_ref().map(|d| d.peak.below_data(self.df_lo));
+        let df_bracket = df.as_ref().and_then(|d| {
+            df_bracket(
+                df_peak.and_then(|p| p.settled()),
+                d.lock_in
+                    .iter()
+                    .zip(self.df.iter().flatten())
+                    .map(|(l, s)| (l.peak, s.model().amplitudes()[0])),
+            )
+        });
         SectionalRow {
             scruton: sc,
             level,
@@ -315,6 +359,7 @@ impl<'m> Sweeper<'m> {
                 .as_ref()
                 .and_then(|d| df_peak.and_then(|p| p.settled()).and(d.ur_peak)),
             df_tail: df_peak.map(|p| p.tail),
+            df_bracket,
             amax_vdp: self.vdp.and_then(|v| v.rigid_amplitude(level)),
             extrapolated: peak.is_some_and(|p| p.extrapolated),
             steady: states,
@@ -434,6 +479,13 @@ impl<'m> Sweeper<'m> {
             warnings.push(format!(
                 "{} of {} Scruton numbers have a DF peak above the family's data (some Ur is still excited at the largest amplitude of its curve): the DF peak there is not known (A DF \"> data\", null in JSON)",
                 counts.df_above, counts.rows
+            ));
+        }
+        if let (n @ 1.., Some((sc, [lo, hi]))) = (counts.df_bracketed, counts.df_bracket_first) {
+            warnings.push(format!(
+                "{n} of {} Scruton numbers have a DF peak known only within a bracket (JSON df_bracket): some Ur is below the damping level over all its data, which start above the DF peak, so a steady state of it below its data may be larger (at Sc = {}: the DF peak lies in [{lo:.5}, {hi:.5}])",
+                counts.rows,
+                super::digits::sig(sc, 4)
             ));
         }
         if counts.df_below > 0 {

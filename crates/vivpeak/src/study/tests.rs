@@ -779,3 +779,28 @@ fn a_lower_curve_still_excited_where_it_ends_leaves_the_boundary_not_known() {
     let [lo, _] = super::verdict::scruton_within_data(&models, &s).unwrap();
     assert!((lo - sc(6.0)).abs() < 1e-9 * sc(6.0), "{lo} vs {}", sc(6.0));
 }
+
+#[test]
+fn a_curve_below_the_level_whose_data_start_above_the_df_peak_brackets_it() {
+    // Ur 8 settles at A = 0.02 at level 10 (H1* = 30 − 1000 A); Ur 9 is measured from
+    // A = 0.05 only and is below 10 there: its steady state, if any, lies below 0.05.
+    use crate::aero::{Curve, Family};
+    let low = Curve::new(8.0, vec![0.005, 0.04], vec![25.0, -10.0]).unwrap();
+    let late = Curve::new(9.0, vec![0.05, 0.08], vec![6.0, 2.0]).unwrap();
+    let s = section();
+    let aero = AeroData::from_family(Family::new(vec![low, late]).unwrap());
+    let models = Models::build(&aero, &s).unwrap();
+    let sc = 10.0 / s.damping_level(1.0);
+    let sweep = sectional::sweep(&models, &s, &[sc]).unwrap();
+    let r = &sweep.rows[0];
+    assert!((r.amax_df.unwrap() - 0.02).abs() < 1e-9, "{r:?}");
+    assert_eq!(r.df_bracket, Some([r.amax_df.unwrap(), 0.05]));
+    assert!(sweep
+        .warnings
+        .iter()
+        .any(|w| w.contains("known only within a bracket")));
+    // At a level the late curve exceeds over its data, no bracket: it settles within them.
+    let sc = 4.0 / s.damping_level(1.0);
+    let r = &sectional::sweep(&models, &s, &[sc]).unwrap().rows[0];
+    assert_eq!(r.df_bracket, None, "{r:?}");
+}

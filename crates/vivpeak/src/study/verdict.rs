@@ -119,6 +119,9 @@ pub struct Verdict {
     pub modes: Vec<ModeVerdict>,
     /// The sweep's verdict (null without `[sectional]`).
     pub sectional: Option<SectionalVerdict>,
+    /// The Eq. 12 fit's largest miss of the data's own peak, when above 3 % (null otherwise,
+    /// and without a fit): the verdict then names `fit = "none"` beside it.
+    pub fit_miss: Option<super::envelope::FitMiss>,
     /// The verdict in words, one statement a line (the same in the terminal and the report).
     pub summary: Vec<String>,
 }
@@ -315,6 +318,7 @@ impl Verdict {
             scruton_within_data,
             modes: verdicts,
             sectional,
+            fit_miss: None,
             summary: Vec::new(),
         };
         v.summary = v.words();
@@ -330,6 +334,13 @@ impl Verdict {
         self.rows += sectional.rows;
         self.extrapolated_rows += sectional.extrapolated_rows;
         self.sectional = Some(sectional);
+        self.summary = self.words();
+        self
+    }
+
+    /// The same verdict with the fit's miss of its data `m` ([`crate::study::Models::fit_miss`]).
+    pub fn with_fit_miss(mut self, m: Option<super::envelope::FitMiss>) -> Verdict {
+        self.fit_miss = m;
         self.summary = self.words();
         self
     }
@@ -350,6 +361,7 @@ impl Verdict {
                 self.scruton_within_data,
             ));
         }
+        out.extend(self.fit_miss.as_ref().map(super::envelope::FitMiss::words));
         out
     }
 
@@ -875,6 +887,7 @@ mod tests {
             tail: Tail::AboveRange { hi: 0.0654 },
             lock_in: None,
             df_tail: None,
+            df_bracket: None,
         }];
         rows.push(SectionalRow {
             scruton: 5.0,

@@ -31,6 +31,8 @@ pub enum Style {
     Dotted,
     /// Markers only (data).
     Markers,
+    /// Hollow markers only (data that bound, not points: the lower bounds of H1*max).
+    HollowMarkers,
     /// A thin line through square markers.
     LineMarkers,
     /// A translucent band between `points` (lower) and `upper` (a confidence band).
@@ -598,7 +600,7 @@ impl Figure {
                     .filter(|p| !self.x_log || p.0 > 0.0)
                     .map(to_px)
                     .collect();
-                if matches!(s.style, Style::Markers) {
+                if matches!(s.style, Style::Markers | Style::HollowMarkers) {
                     for &(x, y) in &pts {
                         for (dx, dy) in [(0, 0), (-4, -4), (4, 4), (-4, 4), (4, -4)] {
                             pixels.push((x + dx, y + dy));
@@ -677,6 +679,14 @@ impl Figure {
                 Style::Markers => {
                     chart
                         .draw_series(pts.into_iter().map(move |p| Circle::new(p, 4, c.filled())))
+                        .map_err(e)?;
+                }
+                Style::HollowMarkers => {
+                    chart
+                        .draw_series(
+                            pts.into_iter()
+                                .map(move |p| Circle::new(p, 4, c.stroke_width(1))),
+                        )
                         .map_err(e)?;
                 }
                 Style::LineMarkers => {
@@ -764,6 +774,9 @@ fn draw_legend<DB: DrawingBackend>(
                     }
                     Style::Markers => {
                         root.draw(&Circle::new(((sx0 + sx1) / 2, cy), 4, c.filled()))?;
+                    }
+                    Style::HollowMarkers => {
+                        root.draw(&Circle::new(((sx0 + sx1) / 2, cy), 4, c.stroke_width(1)))?;
                     }
                     Style::LineMarkers => {
                         root.draw(&PathElement::new(

@@ -8,6 +8,7 @@ use super::figure::{
 use crate::case::Case;
 use crate::run::{Models, Report};
 use vivpeak::aero::AeroDamping;
+use vivpeak::fit::PointKind;
 use vivpeak::response::rigid::{describing_function, family_solvers};
 use vivpeak::response::{SteadySolver, Tail};
 use vivpeak::study::digits::sig;
@@ -126,12 +127,26 @@ pub fn h1_figure(models: &Models, used: f64) -> Option<Figure> {
             swatch: Swatch::Bar((0..8).map(|k| sequential(k as f64 / 7.0)).collect()),
         });
     }
-    if !models.points.is_empty() {
+    let of_kind = |k: PointKind| -> Vec<(f64, f64)> {
+        models
+            .points
+            .iter()
+            .filter(|p| p.kind == k)
+            .map(|p| (p.amplitude, p.h1))
+            .collect()
+    };
+    let (envelope_points, lower) = (of_kind(PointKind::Envelope), of_kind(PointKind::LowerBound));
+    if !envelope_points.is_empty() {
+        series.push(
+            Series::new("envelope points (fitted)", envelope_points, Style::Markers).coloured(DATA),
+        );
+    }
+    if !lower.is_empty() {
         series.push(
             Series::new(
-                "upper boundary of the data",
-                models.points.iter().map(|p| (p.amplitude, p.h1)).collect(),
-                Style::Markers,
+                "lower bounds of H1*max only (not fitted)",
+                lower,
+                Style::HollowMarkers,
             )
             .coloured(DATA),
         );
@@ -188,7 +203,7 @@ pub fn h1_figure(models: &Models, used: f64) -> Option<Figure> {
         id: "h1-envelope".into(),
         title: "Aerodynamic describing function and its upper envelope".into(),
         caption: format!(
-            "H1*(A, K) from the data (one curve per Ur, coloured by Ur), the upper boundary of all curves, its Eq. 12 fit and the van der Pol polynomial fitted to the same points (cf. the paper's Figs. 2, 6 and 9). The shaded band is the amplitude range of the envelope's data; the envelope is dashed beyond it, drawn out to the largest amplitude the answers use (A = {}).",
+            "H1*(A, K) from the data (one curve per Ur, coloured by Ur), the upper boundary of all curves (filled: points of H1*max, which the fit follows; hollow: only lower bounds of it, where the curve on top is held below its data or a point belongs to one curve), its Eq. 12 fit and the van der Pol polynomial fitted to the same points (cf. the paper's Figs. 2, 6 and 9). The shaded band is the amplitude range of the envelope's data; the envelope is dashed beyond it, drawn out to the largest amplitude the answers use (A = {}).",
             sig(used.max(top), 3)
         ),
         x_label: "amplitude A = y/D [–]".into(),
