@@ -1,5 +1,7 @@
-"""Draws docs/figures/fitting-concave.svg and fitting-marra.svg: the three envelope fits of
-`[aero] fit` on a concave plateau-then-fall H1*(A) and on the Marra et al. (2015) peaks.
+"""Draws docs/figures/fitting-concave.svg, fitting-marra.svg and fitting-steady.svg: the three
+envelope fits of `[aero] fit` on a concave plateau-then-fall H1*(A), on the Marra et al.
+(2015) peaks, and on steady amplitudes at 14 Sc x 21 Ur of a family whose curves start apart
+(envelope points filled, lower bounds of H1*max hollow).
 
     cargo build --release && python3 docs/figures/make_fitting.py target/release/vivpeak
 
@@ -67,7 +69,7 @@ def run(binary, folder, aero, extra=""):
 
 def curve(env, points, a):
     if env["p0"] is None:
-        pts = sorted((p["amplitude"], p["h1"]) for p in points)
+        pts = sorted((p["amplitude"], p["h1"]) for p in points if p["kind"] == "envelope")
         return pchip([p[0] for p in pts], [p[1] for p in pts], a)
     return env["p0"] + sum(t["p"] * np.exp(-a / t["c"]) for t in env["terms"])
 
@@ -78,10 +80,17 @@ def draw(results, title, path, truth=None):
     pts = any_run["points"]
     lo, hi = any_run["envelope"]["amplitude_range"]
     a = np.linspace(0.8 * lo, 1.05 * hi, 600)
+    if any(p["kind"] == "lower_bound" for p in pts):
+        a = np.linspace(0.0, 1.05 * hi, 600)
     if truth is not None:
         ax.plot(a, truth(a), color="0.6", lw=4, alpha=0.5, label="true H1*(A)")
-    ax.plot([p["amplitude"] for p in pts], [p["h1"] for p in pts], "ko", ms=3.5,
-            label="envelope points", zorder=5)
+    env_pts = [p for p in pts if p["kind"] == "envelope"]
+    lower = [p for p in pts if p["kind"] == "lower_bound"]
+    ax.plot([p["amplitude"] for p in env_pts], [p["h1"] for p in env_pts], "ko", ms=3.5,
+            label="envelope points (fitted)", zorder=5)
+    if lower:
+        ax.plot([p["amplitude"] for p in lower], [p["h1"] for p in lower], "o", mfc="none",
+                mec="k", ms=3.5, label="lower bounds of H1*max (not fitted)", zorder=5)
     for fit, r in results.items():
         env = r["envelope"]
         n = len(env["terms"])
@@ -112,6 +121,26 @@ def main():
         draw(run(binary, folder, 'peaks = "peaks.csv"'),
              "Marra et al. (2015) peaks, B/D = 4 (each a point of H1*max)",
              HERE / "fitting-marra.svg")
+        # Steady amplitudes of H1*(A, Ur) = w(Ur) E(A) (the test of issue 22).
+        E = lambda x: 100 * np.exp(-x / 0.012) + 8 * np.exp(-x / 0.04) - 0.5  # noqa: E731
+        w = lambda ur: math.exp(-(((ur - 8.03) / 0.5) ** 2))  # noqa: E731
+        level_per_sc = 0.3 / (2 * math.pi * 0.075)
+        rows = []
+        for j in range(21):
+            ur = 7.0 + 0.1 * j
+            for k in range(14):
+                sc = 1.5 * (100 / 1.5) ** (k / 13)
+                lv, lo_a, hi_a = sc * level_per_sc, 0.0, 1.0
+                if w(ur) * E(0.0) <= lv:
+                    continue
+                for _ in range(200):
+                    m = 0.5 * (lo_a + hi_a)
+                    lo_a, hi_a = (m, hi_a) if w(ur) * E(m) > lv else (lo_a, m)
+                rows.append(f"{ur:.2f},{sc:.6f},{0.5 * (lo_a + hi_a):.8f}")
+        (folder / "steady.csv").write_text("ur,scruton,amplitude\n" + "\n".join(rows) + "\n")
+        draw(run(binary, folder, 'steady = "steady.csv"'),
+             "Steady amplitudes, 14 Sc x 21 Ur, curves starting apart",
+             HERE / "fitting-steady.svg", truth=E)
 
 
 if __name__ == "__main__":

@@ -2,13 +2,17 @@
 //! van der Pol polynomial) to them.
 //!
 //! Each steady amplitude A measured at Scruton number Sc gives one point
-//! H1*(A) = Sc·B/(2πD) (Eq. 11); a peak amplitude over all Ur is a point on H1*max itself.
+//! H1*(A) = Sc·B/(2πD) (Eq. 11) of its own curve, a lower bound of H1*max; a peak amplitude
+//! over all Ur (the largest steady amplitude at one Sc) is a point on H1*max itself
+//! ([`PointKind`]).
 //!
 //! The fit of Eq. 12 uses variable projection: for fixed decay scales c_i the P's are linear
-//! and are solved exactly by least squares, so the search runs over the n scales alone, on a
-//! log-spaced grid (every start is tried, so the answer does not depend on luck) followed by
-//! a Levenberg–Marquardt polish. With at most three nonlinear parameters a hand-written LM
-//! is shorter and faster than wrapping a general crate; the linear solves use nalgebra's SVD.
+//! and are solved exactly by least squares under the fit's rules as linear inequality
+//! constraints (`lsi`: Lawson–Hanson, an exact active set), so the search runs over the n
+//! scales alone, on a log-spaced grid (every start is tried, so the answer does not depend on
+//! luck) followed by a Levenberg–Marquardt polish. With at most four nonlinear parameters a
+//! hand-written LM is shorter and faster than wrapping a general crate. The number of terms
+//! is chosen by the amplitude error ([`amplitude_criterion`]).
 
 mod least_squares;
 mod lsi;
@@ -75,7 +79,7 @@ const CRITERION_LEVELS: usize = 64;
 /// relative errors e_j = (A_fit − A_data)/A_data of the peaks a fit of `k` parameters
 /// predicts at levels spread evenly over the data's H1* ([`level_peaks`]), for `m` envelope
 /// points: m ln(mean e²) + 2k + 2k(k + 1)/(m − k − 1) (`None` when m ≤ k + 1). Each e_j is
-/// counted up to [`MAX_COUNTED_ERROR`] (a fit without a steady state at a level misses it by
+/// counted up to 10 (1000 %: a fit without a steady state at a level misses it by
 /// that much).
 ///
 /// The amplitude, not H1*, because the answers a design depends on are amplitudes: an H1*
