@@ -23,15 +23,16 @@ pub(super) const MAX_INTERVALS: usize = 80;
 /// Fraction of the smoothed run at its end over which the settled amplitude is averaged.
 const TAIL: f64 = 0.1;
 
-/// Largest extrapolation, relative to the amplitude, from a record's last amplitude to the
-/// zero of its ξ_tot(A) (a clean record still creeping towards its steady amplitude).
-/// Near its steady amplitude ξ_tot(A) is linear in A (ξ_tot = 0 there, and H1* is smooth);
-/// over 1 % of the amplitude the neglected curvature of a Marra-like H1* moves the zero by
-/// about 1.5 % of the extrapolation, 0.06 % of H1* at the steady point.
+/// Largest distance, relative to the amplitude, from a record's last amplitude to the
+/// settled amplitude estimated from its tail. Near its steady amplitude ξ_tot(A) is linear in
+/// A (ξ_tot = 0 there, and H1* is smooth); over 1 % of the amplitude the neglected curvature
+/// of a Marra-like H1* moves the estimate by about 1.5 % of that distance, 0.06 % of H1* at
+/// the steady point. Farther, the record has not settled.
 const MAX_EXTRAPOLATION: f64 = 0.01;
 
-/// The standard error given to an extrapolated steady amplitude, as a fraction of the
-/// extrapolation (see [`MAX_EXTRAPOLATION`]: several times the curvature's effect there).
+/// The model error given to the settled amplitude, as a fraction of the distance the
+/// rate moved it from the tail's mean (see [`MAX_EXTRAPOLATION`]: several times the
+/// curvature's effect there).
 const EXTRAPOLATION_ERROR: f64 = 0.1;
 
 /// Intervals narrower than this, relative to their amplitude, are the smoother's rounding,
@@ -43,7 +44,8 @@ const NEGLIGIBLE: f64 = 1e-6;
 pub(super) struct Settling {
     /// The settled amplitude (see [`settling`]).
     pub amplitude: f64,
-    /// Standard error of `amplitude` from the envelope's wander about it.
+    /// Standard error of `amplitude`: the tail's noise, averaged over its independent
+    /// values, and a tenth of a creep's correction.
     pub error: f64,
     /// Half-width of the settled band: 3× the tail's RMS wander about its mean, and at
     /// least 1e-4 of the amplitude.
@@ -63,61 +65,124 @@ impl Settling {
     }
 }
 
-/// Whether the smoothed amplitudes `amp` and total damping `rate` (ξ_tot) of a record of
-/// `kind` have settled at their end, and where; also the relative change of the amplitude
-/// over the tail. `rate_settled` is the caller's test that ξ_tot at the end is small against
-/// its largest value.
+/// A smoothed record, as [`settling`] reads it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Smoothed<'a> {
+    /// Times of the envelope samples, s.
+    pub t: &'a [f64],
+    /// The envelope's own amplitudes A = |z|/D at `t`.
+    pub raw: &'a [f64],
+    /// The smoothed amplitudes at `t`.
+    pub amp: &'a [f64],
+    /// The smoothed total damping ξ_tot at `t`.
+    pub rate: &'a [f64],
+    /// ω0, rad/s.
+    pub omega: f64,
+    /// Envelope samples counted as one independent observation (the band-pass's
+    /// correlation length).
+    pub corr: f64,
+}
+
+/// Whether a smoothed record has settled at its end, and where; also the relative change of
+/// its smoothed amplitude over its tail. `rate_settled` is the caller's test that ξ_tot at
+/// the end is small against its largest value.
 ///
-/// The settled amplitude is where ξ_tot = 0 (Eq. 11: H1* = 2mξ0/(ρD²) exactly there):
-/// - when the tail's smoothed envelope turns back (noise about the steady amplitude
-///   dominates what trend remains), the mean amplitude over the tail;
-/// - when it is still monotone (a clean record, approaching exponentially), the zero of
-///   ξ_tot(A) extrapolated linearly from the tail, if that is within [`MAX_EXTRAPOLATION`]
-///   of the last amplitude. Farther, the record has not settled: its tail mean is not the
-///   steady amplitude, and an exact steady point put there would contradict the data beside
-///   it.
+/// The settled amplitude A_s is where ξ_tot = 0 (Eq. 11: H1* = 2mξ0/(ρD²) exactly there).
+/// It is read from the envelope's own amplitudes over the last tenth of the record (the
+/// smoother's free end swings with the noise there): their mean, and when they still creep
+/// (a clean record) where that creep is heading. Near A_s, ξ_tot = β(A − A_s) with
+/// β = dξ_tot/dA > 0 (a stable steady state), so from the tail's mean Ā and slope dA/dt,
+/// A_s = Ā + (dA/dt)/(ω0 Ā β): a clean 30 s decay ending 0.3 % above its steady amplitude
+/// gives it to 4·10⁻⁴ (its mean lags 0.3 % behind). β comes from the smoothed approach just
+/// before the tail (between 2 and 20 settled bands from the tail's mean, at most 5 % of it),
+/// where ξ_tot is well above the noise and still nearly linear; an error in β moves A_s
+/// only by that fraction of the creep's correction. On a noisy record that ends before it
+/// has quite settled the creep cannot be told from the noise, and the mean lags: 25–30 s
+/// records with 1–3 % noise ending 0.3–1 % above their steady amplitude read it 0.2–1.4 %
+/// high.
+///
+/// The record has settled when A_s is within [`MAX_EXTRAPOLATION`] of its last smoothed
+/// amplitude; farther, its tail is not the steady state, and an exact steady point put
+/// there would contradict the data beside it.
 pub(super) fn settling(
-    amp: &[f64],
-    rate: &[f64],
+    r: &Smoothed<'_>,
     kind: Kind,
     rate_settled: bool,
-    edf: f64,
 ) -> (Option<Settling>, f64) {
+    let (amp, rate) = (r.amp, r.rate);
     let n = amp.len();
-    let k = n - ((TAIL * n as f64) as usize).max(2).min(n);
+    let k = n - ((TAIL * n as f64) as usize).max(3).min(n);
     let tail = &amp[k..];
     let mean = tail.iter().sum::<f64>() / tail.len() as f64;
-    let (a_end, r_end) = (amp[n - 1], rate[n - 1]);
+    let a_end = amp[n - 1];
     let change = (a_end - tail[0]) / mean;
     if !rate_settled {
         return (None, change);
     }
+    let wander = (tail.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
+    let band = (3.0 * wander).max(1e-4 * mean);
+    // β: least-squares slope of ξ_tot on A over the approach near the settled band.
+    let (d_lo, d_hi) = (2.0 * band, (20.0 * band).min(0.05 * mean).max(4.0 * band));
+    let near: Vec<(f64, f64)> = amp[..k]
+        .iter()
+        .zip(&rate[..k])
+        .filter(|(a, _)| (*a - mean).abs() >= d_lo && (*a - mean).abs() <= d_hi)
+        .map(|(&a, &x)| (a, x))
+        .collect();
+    let beta = line(&near).map_or(f64::NAN, |l| l.1);
+    // The envelope's own tail: its line A = Ā + s (t − t̄), the residuals' RMS, and the
+    // slope's standard error with `corr` samples to one observation.
+    let pts: Vec<(f64, f64)> = r.t[k..]
+        .iter()
+        .copied()
+        .zip(r.raw[k..].iter().copied())
+        .collect();
+    let Some((raw_mean, slope, resid, sxx)) = line(&pts).map(|(m, b)| {
+        let tm = pts.iter().map(|p| p.0).sum::<f64>() / pts.len() as f64;
+        let sxx: f64 = pts.iter().map(|p| (p.0 - tm).powi(2)).sum();
+        let ss: f64 = pts.iter().map(|p| (p.1 - m - b * (p.0 - tm)).powi(2)).sum();
+        (m, b, (ss / pts.len() as f64).sqrt(), sxx)
+    }) else {
+        return (None, change);
+    };
+    let corr = r.corr.max(1.0);
+    let independent = (pts.len() as f64 / corr).max(1.0);
+    // The creep towards the steady amplitude, (dA/dt)/(ω0 Ā β), is trusted only where the
+    // smoothed tail is monotone (a tail that turns back is the noise's about a settled
+    // amplitude), it points the record's way, and it stands out of the tail's residual noise
+    // by 3 standard errors: the tail holds few independent values and its residuals about a
+    // line underrate the noise, and extrapolating a noisy tail's creep read settled
+    // amplitudes up to 0.9 % off. Otherwise the tail's mean is the estimate.
     let turns = against_flow(tail, kind)
         .iter()
         .any(|&(a, b)| b - a > NEGLIGIBLE * a);
-    let wander = (tail.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / tail.len() as f64).sqrt();
-    let (amplitude, error) = if turns {
-        // The smoothed wander is correlated over about one smoothing window, n/edf samples:
-        // the tail holds about TAIL·edf independent values of it.
-        (mean, wander / (TAIL * edf).max(1.0).sqrt())
-    } else {
-        let (a_k, r_k) = (amp[k], rate[k]);
-        let s = if r_end != r_k {
-            a_end - r_end * (a_end - a_k) / (r_end - r_k)
-        } else {
-            a_end
-        };
-        // The zero must lie ahead of the record's end, in the direction it moves.
-        let ahead = match kind {
-            Kind::Decay => s <= a_end,
-            Kind::Grow => s >= a_end,
-        };
-        if !(s.is_finite() && ahead && (s - a_end).abs() <= MAX_EXTRAPOLATION * a_end) {
-            return (None, change);
-        }
-        (s, EXTRAPOLATION_ERROR * (s - a_end).abs())
+    let mean_error = resid / independent.sqrt();
+    let forward = match kind {
+        Kind::Decay => slope < 0.0,
+        Kind::Grow => slope > 0.0,
     };
-    let band = (3.0 * wander).max(1e-4 * amplitude);
+    let (amplitude, error) = if beta > 0.0 {
+        let per = r.omega * raw_mean * beta;
+        let correction = slope / per;
+        let noise = resid * (corr / sxx).sqrt() / per;
+        if !turns && forward && correction.abs() > 3.0 * noise {
+            (
+                raw_mean + correction,
+                mean_error.hypot(noise) + EXTRAPOLATION_ERROR * correction.abs(),
+            )
+        } else {
+            (raw_mean, mean_error)
+        }
+    } else if (a_end / mean - 1.0).abs() < 1e-4 {
+        // No approach to read β from (the record starts settled, or a clean one settled long
+        // before its end): the tail is flat.
+        (raw_mean, mean_error)
+    } else {
+        return (None, change);
+    };
+    if !(amplitude.is_finite() && (amplitude - a_end).abs() <= MAX_EXTRAPOLATION * a_end) {
+        return (None, change);
+    }
     let entry = entry(amp, amplitude, band);
     (
         Some(Settling {
@@ -128,6 +193,23 @@ pub(super) fn settling(
         }),
         change,
     )
+}
+
+/// The least-squares line through `pts`: (value at the mean abscissa, slope); `None` with
+/// fewer than 5 points or no spread.
+fn line(pts: &[(f64, f64)]) -> Option<(f64, f64)> {
+    let n = pts.len() as f64;
+    if pts.len() < 5 {
+        return None;
+    }
+    let xm = pts.iter().map(|p| p.0).sum::<f64>() / n;
+    let ym = pts.iter().map(|p| p.1).sum::<f64>() / n;
+    let (mut sxy, mut sxx) = (0.0, 0.0);
+    for p in pts {
+        sxy += (p.0 - xm) * (p.1 - ym);
+        sxx += (p.0 - xm).powi(2);
+    }
+    (sxx > 0.0).then(|| (ym, sxy / sxx))
 }
 
 /// The first index at which `amp` is within `band` of `amplitude` (the last index if never).
@@ -176,7 +258,8 @@ pub(super) fn undetermined(amp: &[f64], kind: Kind, settled: Option<&Settling>) 
     if let Some(s) = settled {
         // After the envelope first turns back within the settled band, all it does is the
         // tail's: the end interval spans every amplitude it visits from then on.
-        let from = entry(amp, s.amplitude, s.band);
+        // (within 3 bands: turns of the approach just before it are the tail's too)
+        let from = entry(amp, s.amplitude, 3.0 * s.band);
         if let Some(start) = first_turn(&amp[from..], kind) {
             let rest = &amp[from + start..];
             let (rlo, rhi) = rest

@@ -634,8 +634,9 @@ fn a_noisy_settled_decay_is_cut_where_its_envelope_turns_back_and_says_so() {
 }
 
 /// A clean record that ends still creeping towards its steady amplitude (0.3 % above it):
-/// the settled amplitude is where ξ_tot(A), extrapolated linearly from the record's tail,
-/// is zero. One that ends farther from it (2 %) has not settled, and says so.
+/// the settled amplitude is where that creep is heading, the zero of ξ_tot(A) linear near
+/// it (3.4·10⁻⁴ off; the tail's mean is 0.3 % off). One that ends farther from it (2 %) has
+/// not settled, and says so.
 #[test]
 fn a_record_ending_near_its_steady_state_extrapolates_to_it_and_one_farther_says_it_has_not_settled(
 ) {
@@ -643,7 +644,7 @@ fn a_record_ending_near_its_steady_state_extrapolates_to_it_and_one_farther_says
     let (r, a_s) = sc45_decay(&h, 30.0, 0.0, 0);
     let c = run(&r, sc45().1, &opts(0));
     let s = c.steady_amplitudes[0];
-    assert!((s / a_s - 1.0).abs() < 2e-4, "{s} vs {a_s}");
+    assert!((s / a_s - 1.0).abs() < 5e-4, "{s} vs {a_s}");
     assert!(c.amplitudes[1] > s * 1.002, "{:?}", &c.amplitudes[..3]);
     let (err, at) = error_below(&c, &h, 1.0);
     assert!(err < 0.01, "{:.2} % at A = {at}", 100.0 * err);

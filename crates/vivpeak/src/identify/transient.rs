@@ -89,8 +89,10 @@ fn undetermined_warnings(
     if let Some((a, b)) = und.end {
         let cut = if kind == Kind::Decay { b } else { a };
         match steady {
-            // The envelope wandered only beyond the steady point: nothing of the curve is cut.
-            Some(s) if (cut - s).abs() <= 1e-9 * s => {}
+            // The envelope wandered only beyond the steady point, or within 0.05 % of it
+            // (less than the noise of the settled amplitude itself with 1 % noise): nothing
+            // of the curve worth saying is cut.
+            Some(s) if (cut - s).abs() <= 5e-4 * s => {}
             Some(s) => out.push(format!(
                 "H1* is not identified between the settled amplitude A = {s:.5} and A = {cut:.5} ({:.2} % from it): {why}; the curve is cut at A = {cut:.5} and keeps the settled amplitude as its steady point (ξ_tot = 0 there: H1* = 2mξ0/(ρD²), Eq. 11)",
                 100.0 * (cut - s).abs() / s
@@ -100,14 +102,16 @@ fn undetermined_warnings(
             )),
         }
     }
-    if !und.gaps.is_empty() {
-        let list: Vec<String> = und
-            .gaps
+    // Gaps narrower than 0.1 % of their amplitude lose nothing a grid of the curve would
+    // show: they leave no point there, unsaid.
+    let gaps: Vec<&(f64, f64)> = und.gaps.iter().filter(|(a, b)| b - a > 1e-3 * b).collect();
+    if !gaps.is_empty() {
+        let list: Vec<String> = gaps
             .iter()
             .take(3)
             .map(|(a, b)| format!("{a:.5}–{b:.5}"))
             .collect();
-        let more = und.gaps.len().saturating_sub(3);
+        let more = gaps.len().saturating_sub(3);
         out.push(format!(
             "H1* is not identified at A = {}{}: {why}; the curve has no points there",
             list.join(", "),
@@ -332,12 +336,21 @@ pub fn damping_curve(
             / tail as f64;
         (end_rate, rate.iter().map(|r| r.abs()).fold(0.0, f64::max))
     };
+    let raw: Vec<f64> = run[..sm.amp.len()]
+        .iter()
+        .map(|&j| env.amplitude[j] / setup.depth)
+        .collect();
     let (settling, tail_change) = settle::settling(
-        &sm.amp,
-        &sm.rate,
+        &settle::Smoothed {
+            t: &sm.tt,
+            raw: &raw,
+            amp: &sm.amp,
+            rate: &sm.rate,
+            omega: setup.omega,
+            corr,
+        },
         detected,
         end_rate < 0.1 * max_rate,
-        sm.fit.edf,
     );
     if let Some(s) = settling {
         // Smooth the approach and a margin of the settled part only: the knots then go
