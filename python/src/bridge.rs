@@ -160,15 +160,10 @@ pub fn mode_peak(
     if damping.len() == 0 {
         return Err(value_error("damping: the list of damping ratios is empty"));
     }
-    if let Some(i) = damping
-        .values()
-        .iter()
-        .position(|x| !(x.is_finite() && *x > 0.0 && *x < 1.0))
-    {
-        return Err(value_error(format!(
-            "damping[{i}]: damping ratios must lie between 0 and 1 (e.g. 0.003 for 0.3 %), got {}",
-            damping.values()[i]
-        )));
+    // A percentage typed as a ratio (0.5 for 0.5 %) is refused, as the case file's is.
+    for (i, &xi) in damping.values().iter().enumerate() {
+        vivpeak::section::check_damping_ratio(xi)
+            .map_err(|why| value_error(format!("damping[{i}]: {why}")))?;
     }
     let limit = match (allowable, allowable_acceleration) {
         (Some(_), Some(_)) => {

@@ -126,10 +126,9 @@ pub fn identify(
     };
     let (still, still_records) = match (damping, &still_air) {
         (Some(x), None) => {
-            if !(x.is_finite() && (0.0..0.5).contains(&x)) {
-                return Err(value_error(format!(
-                    "damping: must be a damping ratio from 0 to 0.5, got {x}"
-                )));
+            if x != 0.0 {
+                vivpeak::section::check_damping_ratio(x)
+                    .map_err(|why| value_error(format!("damping: {why}")))?;
             }
             (StillAirSource::Constant(x), Vec::new())
         }

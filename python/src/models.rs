@@ -697,6 +697,15 @@ pub fn scruton_number(
     let pair = np.call_method1("broadcast_arrays", (mass, damping))?;
     let m = Floats::new(&pair.get_item(0)?, "mass")?.positive("mass", "masses")?;
     let xi = Floats::new(&pair.get_item(1)?, "damping")?.non_negative("damping")?;
+    // A percentage typed as a ratio (scruton_number(7.19, 5, …) for 0.5 %) is refused.
+    if let Some(&x) = xi
+        .values()
+        .iter()
+        .find(|&&x| x >= vivpeak::section::MAX_DAMPING_RATIO)
+    {
+        let why = vivpeak::section::check_damping_ratio(x).unwrap_err();
+        return Err(value_error(format!("damping: {why}")));
+    }
     let out = m
         .values()
         .iter()

@@ -83,8 +83,13 @@ def test_bad_bridge_inputs_are_refused():
     x = np.linspace(0.0, 100.0, 51)
     phi = np.sin(np.pi * x / 100.0)
     env = vivpeak.Envelope(-0.5, [(30.0, 0.015)])
-    with pytest.raises(ValueError, match=r"damping\[1\]: damping ratios must lie between 0 and 1"):
+    with pytest.raises(ValueError, match=r"damping\[1\]: 2 is a damping ratio of 200 %: a ratio, not a percentage"):
         vivpeak.mode_peak(env, x, phi, 1.0, 1e4, [0.001, 2.0], 24.0, 6.0)
+    # A percentage typed as a ratio (0.5 for 0.5 %) is refused, not passed at 50 %.
+    with pytest.raises(ValueError, match=r"damping\[0\]: 0.5 is a damping ratio of 50 %.*0.005"):
+        vivpeak.mode_peak(env, x, phi, 1.0, 1e4, [0.5], 24.0, 6.0)
+    with pytest.raises(ValueError, match=r"damping: 5 is a damping ratio of 500 %"):
+        vivpeak.scruton_number(7.19, 5, 0.3, 0.075)
     with pytest.raises(ValueError, match=r"phi\[3\]: must be a finite number, got NaN"):
         vivpeak.mode_peak(env, x, np.where(x == x[3], np.nan, phi), 1.0, 1e4, 0.001, 24.0, 6.0)
     with pytest.raises(ValueError, match="omega: must be a positive number, got -1"):

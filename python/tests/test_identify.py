@@ -82,7 +82,7 @@ def test_bad_records_are_refused_with_the_command_line_words():
     y2[7] = np.nan
     with pytest.raises(ValueError, match=r"y\[7\]: must be a finite number, got NaN"):
         vivpeak.identify(t, y2, 7.3, 49.5, 0.005, 0.075)
-    with pytest.raises(ValueError, match="damping: must be a damping ratio from 0 to 0.5, got 0.7"):
+    with pytest.raises(ValueError, match=r"damping: 0.7 is a damping ratio of 70 %: a ratio, not a percentage"):
         vivpeak.identify(t, y, 7.3, 49.5, 0.7, 0.075)
     with pytest.raises(ValueError, match='kind: must be "decay" or "grow", got "up"'):
         vivpeak.identify(t, y, 7.3, 49.5, 0.005, 0.075, kind="up")

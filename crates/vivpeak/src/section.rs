@@ -165,6 +165,50 @@ impl Structure {
     }
 }
 
+/// The largest structural damping ratio ξ0 accepted: a bridge deck's is a few tenths of a
+/// per cent, and 0.2 is 20 %, which no deck has; a ratio this large is a percentage typed
+/// as a ratio (0.5 for 0.5 %), and every answer would be wrong by a factor of 100.
+pub const MAX_DAMPING_RATIO: f64 = 0.2;
+
+/// A structural damping ratio above which the answer is computed with a warning (5 %: a
+/// deck with a tuned damper may reach a few per cent, a bare deck does not).
+pub const PLAUSIBLE_DAMPING_RATIO: f64 = 0.05;
+
+/// A ratio in per cent, to the digits it was given with (100 × 0.07 is 7.000000000000001).
+fn percent(xi: f64) -> f64 {
+    (100.0 * xi * 1e9).round() / 1e9
+}
+
+/// Checks a structural damping ratio ξ0 (a ratio, not a percentage): `Err` with the reason
+/// when it is not finite, not positive, or at least [`MAX_DAMPING_RATIO`] (with how to
+/// write it as a ratio); `Ok(Some(warning))` above [`PLAUSIBLE_DAMPING_RATIO`].
+///
+/// ```
+/// use vivpeak::section::check_damping_ratio;
+/// assert_eq!(check_damping_ratio(0.005), Ok(None));
+/// assert!(check_damping_ratio(0.5).unwrap_err().contains("0.005"));
+/// assert!(check_damping_ratio(0.08).unwrap().is_some());
+/// ```
+pub fn check_damping_ratio(xi: f64) -> std::result::Result<Option<String>, String> {
+    if !(xi.is_finite() && xi > 0.0) {
+        return Err(format!(
+            "must be a positive damping ratio (e.g. 0.005 for 0.5 %), got {xi}"
+        ));
+    }
+    if xi >= MAX_DAMPING_RATIO {
+        return Err(format!(
+            "{xi} is a damping ratio of {} %: a ratio, not a percentage, is wanted (0.5 % is 0.005); ratios from {MAX_DAMPING_RATIO} up are refused",
+            percent(xi)
+        ));
+    }
+    Ok((xi > PLAUSIBLE_DAMPING_RATIO).then(|| {
+        format!(
+            "a damping ratio of {xi} is {} % of critical, more than a bridge deck has without dampers: check that it is a ratio (0.5 % is 0.005)",
+            percent(xi)
+        )
+    }))
+}
+
 /// Scruton number Sc = 4π m ξ0 / (ρ B D).
 #[inline]
 pub fn scruton(mass: f64, damping: f64, air: &Air, section: &Section) -> f64 {

@@ -122,6 +122,16 @@ pub fn unused_keys(src: &Source, raw: &RawBridge) -> Vec<String> {
     }
 }
 
+/// The warnings of `[bridge] damping`: a ratio above 5 % (the first such one).
+pub fn damping_warnings(b: &Bridge) -> Vec<String> {
+    b.damping
+        .iter()
+        .find_map(|&xi| vivpeak::section::check_damping_ratio(xi).ok().flatten())
+        .map(|w| format!("[bridge] damping: {w}"))
+        .into_iter()
+        .collect()
+}
+
 /// Validates `[bridge]`; shape files are read relative to `dir`.
 pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputError> {
     let d = &raw.damping;
@@ -132,16 +142,10 @@ pub fn load(src: &Source, dir: &Path, raw: &RawBridge) -> Result<Bridge, InputEr
             "the list of damping ratios is empty",
         ));
     }
-    if let Some(b) = d
-        .get_ref()
-        .iter()
-        .find(|x| !(x.is_finite() && **x > 0.0 && **x < 1.0))
-    {
-        return Err(src.error(
-            Some(d.span()),
-            "[bridge] damping",
-            format!("damping ratios must lie between 0 and 1 (e.g. 0.003 for 0.3 %), got {b}"),
-        ));
+    for &xi in d.get_ref() {
+        // A percentage typed as a ratio (0.5 for 0.5 %) is refused: it would pass every mode.
+        vivpeak::section::check_damping_ratio(xi)
+            .map_err(|why| src.error(Some(d.span()), "[bridge] damping", why))?;
     }
     let limit = match (&raw.allowable, &raw.allowable_acceleration) {
         (Some(_), Some(b)) => {

@@ -273,6 +273,7 @@ impl Case {
             .transpose()?;
         if let Some(b) = &bridge {
             bridge::check_magnitudes(&src, b, &air, &section)?;
+            warnings.extend(bridge::damping_warnings(b));
         }
         if let Some(rb) = &raw.bridge {
             warnings.extend(bridge::unused_keys(&src, rb));

@@ -255,8 +255,11 @@ pub fn load_signals(
         let still = match (&s.damping, &s.still_air) {
             (Some(d), None) => {
                 let x = *d.get_ref();
-                if !(x.is_finite() && (0.0..0.5).contains(&x)) {
-                    return Err(src.error(Some(d.span()), &key("damping"), format!("must be a damping ratio from 0 to 0.5, got {x}")));
+                // 0 is a record made without structural damping; a percentage typed as a
+                // ratio (0.5 for 0.5 %) is refused.
+                if x != 0.0 {
+                    vivpeak::section::check_damping_ratio(x)
+                        .map_err(|why| src.error(Some(d.span()), &key("damping"), why))?;
                 }
                 StillAirSource::Constant(x)
             }

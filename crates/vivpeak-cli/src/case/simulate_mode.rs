@@ -75,13 +75,8 @@ pub(super) fn validate_mode(
         )
     })?;
     let xi = finite(src, d, &key("damping"))?;
-    if !(xi > 0.0 && xi < 1.0) {
-        return Err(src.error(
-            Some(d.span()),
-            &key("damping"),
-            format!("must be a damping ratio from 0 to 1, both excluded (e.g. 0.002 for 0.2 %, not a percentage), got {xi}"),
-        ));
-    }
+    vivpeak::section::check_damping_ratio(xi)
+        .map_err(|why| src.error(Some(d.span()), &key("damping"), why))?;
     let Some(bridge) = bridge else {
         return Err(src.error(
             Some(m.span()),

@@ -164,7 +164,9 @@ fn bad_bridge_inputs_get_clear_errors() {
         ("no shape", mode("omega = 1.0\nmass = 3e4"), &["shape", "missing"]),
         ("girder_mode no girder", mode("omega = 1.0\nmass = 3e4\ngirder_mode = 1"), &["girder_mode", "[bridge.girder]"]),
         ("typo", mode("omega = 1.0\nmass = 3e4\nshap = \"ok.csv\""), &["line", "unknown key `shap`", "did you mean `shape`"]),
-        ("damping 5", format!("{HEAD}\n[bridge]\ndamping = [5.0]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "damping", "between 0 and 1"]),
+        ("damping 5", format!("{HEAD}\n[bridge]\ndamping = [5.0]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "damping", "5 is a damping ratio of 500 %"]),
+        // Per cent typed as ratios ran at 30 to 75 % and printed "PASSES".
+        ("damping in per cent", format!("{HEAD}\n[bridge]\ndamping = [0.3, 0.5, 0.75]\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "[bridge] damping", "0.3 is a damping ratio of 30 %", "a ratio, not a percentage", "0.5 % is 0.005"]),
         ("empty damping", format!("{HEAD}\n[bridge]\ndamping = []\n[bridge.girder]\nspans = [100.0]\nstiffness = 1e10\nmass = 1e4\n"), &["damping", "empty"]),
         ("no modes", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n"), &["no modes"]),
         ("neg span", format!("{HEAD}\n[bridge]\ndamping = [0.002]\n[bridge.girder]\nspans = [100.0, -5.0]\nstiffness = 1e10\nmass = 1e4\n"), &["line", "spans", "positive"]),
@@ -830,4 +832,23 @@ fn a_mass_step_at_a_node_is_named_as_the_mass() {
     let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
     assert!(!ok);
     assert!(err.contains("line 5: column `mass`: x = 150 is given twice with different mass: 20000 on line 4 and 30000 here"), "{err}");
+}
+
+#[test]
+fn a_damping_ratio_above_5_percent_is_answered_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    write(dir.path(), "m1.csv", &sine_csv(101, 1000.0));
+    write(
+        dir.path(),
+        "case.toml",
+        &format!(
+            "{HEAD}\n[bridge]\ndamping = [0.002, 0.08]\n[[bridge.mode]]\nname = \"m1\"\nfrequency = 0.2\nmass = 30.0e3\nshape = \"m1.csv\"\n"
+        ),
+    );
+    let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+    assert!(ok, "{err}");
+    assert!(
+        err.contains("[bridge] damping: a damping ratio of 0.08 is 8 % of critical"),
+        "{err}"
+    );
 }

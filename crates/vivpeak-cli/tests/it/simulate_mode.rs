@@ -263,12 +263,17 @@ fn bad_mode_inputs_get_clear_errors() {
         ),
         (
             CASE.replace("damping = 0.002\n", "damping = 0.0\n"),
-            &["damping ratio from 0 to 1"],
+            &["must be a positive damping ratio", "got 0"],
             "damping =",
         ),
         (
             CASE.replace("damping = 0.002\n", "damping = -0.01\n"),
-            &["damping ratio from 0 to 1"],
+            &["must be a positive damping ratio", "got -0.01"],
+            "damping =",
+        ),
+        (
+            CASE.replace("damping = 0.002\n", "damping = 0.2\n"),
+            &["0.2 is a damping ratio of 20 %", "0.5 % is 0.005"],
             "damping =",
         ),
         (
