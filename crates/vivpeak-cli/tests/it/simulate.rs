@@ -276,7 +276,7 @@ fn bad_simulate_tables_are_refused_with_the_line_and_the_key() {
         (
             "scruton = 21.7",
             "mode = \"mode 1\"\ndamping = 2",
-            "damping ratio from 0 to 1",
+            "2 is a damping ratio of 200 %: a ratio, not a percentage",
             Some("damping ="),
         ),
         (
