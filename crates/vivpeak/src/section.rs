@@ -72,6 +72,36 @@ impl Section {
         })
     }
 
+    /// What looks wrong in the section's sizes, as warnings (the answers are still given):
+    /// an aspect ratio B/D outside 0.5–30 (decks are 3–15, section models of them the same),
+    /// a depth above 20 m (a deck, not a tower) or below 5 mm (a section model's D is
+    /// centimetres): most often a unit slip, such as a depth in mm (`depth = 3000` passed as
+    /// B/D = 0.01).
+    pub fn plausibility_warnings(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        let ratio = self.width / self.depth;
+        if !(0.5..=30.0).contains(&ratio) {
+            out.push(format!(
+                "the section's B/D = {} (B = {} m, D = {} m) is outside 0.5 to 30, where bridge decks and their section models lie: check the units of width and depth (metres)",
+                crate::study::digits::sig(ratio, 3),
+                self.width,
+                self.depth
+            ));
+        }
+        if self.depth > 20.0 {
+            out.push(format!(
+                "the section's depth D = {} m is more than 20 m, deeper than any bridge deck: is it in mm?",
+                self.depth
+            ));
+        } else if self.depth < 0.005 {
+            out.push(format!(
+                "the section's depth D = {} m is less than 5 mm, shallower than any section model: is it in km, or in m where mm were meant?",
+                self.depth
+            ));
+        }
+        out
+    }
+
     /// The same section with a Strouhal number (positive).
     pub fn with_strouhal(mut self, strouhal: f64) -> Result<Self> {
         self.strouhal = Some(positive("Strouhal number", strouhal)?);

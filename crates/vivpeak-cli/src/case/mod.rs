@@ -230,6 +230,11 @@ impl Case {
         let depth = positive(&src, &rs.depth, "[section] depth")?;
         let mut section = Section::new(width, depth)
             .map_err(|e| src.error(Some(rs.width.span()), "[section]", e))?;
+        let section_warnings: Vec<String> = section
+            .plausibility_warnings()
+            .into_iter()
+            .map(|w| format!("[section]: {w}"))
+            .collect();
         if let Some(st) = &rs.strouhal {
             let v = positive(&src, st, "[section] strouhal")?;
             section = section
@@ -243,7 +248,7 @@ impl Case {
                 "missing table; give at least one source of H1*: family, steady, peaks, [aero.envelope] or [aero.vdp]",
             )
         })?;
-        let mut warnings = Vec::new();
+        let mut warnings = section_warnings;
         let mut aero = load_aero(&src, &dir, &section, ra, &mut warnings)?;
         if let Some(sig) = &ra.signal {
             if sig.get_ref().is_empty() {

@@ -852,3 +852,36 @@ fn a_damping_ratio_above_5_percent_is_answered_with_a_warning() {
         "{err}"
     );
 }
+
+#[test]
+fn an_implausible_section_is_answered_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    for (depth, want) in [
+        (
+            "3000.0",
+            "B/D = 0.008 (B = 24 m, D = 3000 m) is outside 0.5 to 30",
+        ),
+        ("3000.0", "depth D = 3000 m is more than 20 m"),
+        ("0.001", "less than 5 mm"),
+    ] {
+        write(
+            dir.path(),
+            "case.toml",
+            &format!(
+                "{}\n[sectional]\nscruton = [10.0]\n",
+                HEAD.replace("depth = 6.0", &format!("depth = {depth}"))
+            ),
+        );
+        let (ok, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+        assert!(ok, "{err}");
+        assert!(err.contains(want), "{depth}: {err}");
+    }
+    // A deck of B/D = 4 is not warned about.
+    write(
+        dir.path(),
+        "case.toml",
+        &format!("{HEAD}\n[sectional]\nscruton = [10.0]\n"),
+    );
+    let (_, _, err) = vivpeak(dir.path(), &["run", "case.toml"]);
+    assert!(!err.contains("[section]:"), "{err}");
+}
