@@ -215,10 +215,21 @@ pub fn positive(name: &str, x: f64) -> PyResult<f64> {
     }
 }
 
-/// The section B × D (m) of the arguments `width` and `depth`.
+/// The section B × D (m) of the arguments `width` and `depth`; an implausible one (B/D
+/// outside 0.5–30, D above 20 m or below 5 mm: a unit slip, most often) is warned about
+/// with `VivpeakWarning`, as the command line warns.
 pub fn section(width: f64, depth: f64) -> PyResult<vivpeak::section::Section> {
     let (w, d) = (positive("width", width)?, positive("depth", depth)?);
-    vivpeak::section::Section::new(w, d).map_err(|e| library_error("width, depth", e))
+    let s = vivpeak::section::Section::new(w, d).map_err(|e| library_error("width, depth", e))?;
+    let warnings: Vec<String> = s
+        .plausibility_warnings()
+        .into_iter()
+        .map(|w| format!("width, depth: {w}"))
+        .collect();
+    if !warnings.is_empty() {
+        Python::attach(|py| warn_all(py, &warnings))?;
+    }
+    Ok(s)
 }
 
 /// Air of density `density` (kg/m³).

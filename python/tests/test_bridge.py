@@ -104,3 +104,9 @@ def test_bad_bridge_inputs_are_refused():
         vivpeak.girder_modes([100.0, 200.0, 100.0], [1e12, 2e12], 3e4, 3)
     with pytest.raises(ValueError, match="spans: span lengths must be positive, got NaN"):
         vivpeak.girder_modes([100.0, np.nan], 1e12, 3e4, 3)
+
+
+def test_an_implausible_section_is_warned_as_the_command_line_warns():
+    # depth = 3000 (mm meant as m) gave B/D = 0.008 unremarked.
+    with pytest.warns(vivpeak.VivpeakWarning, match=r"B/D = 0.008 .* is outside 0.5 to 30"):
+        vivpeak.scruton_number(7.19, 0.005, 24.0, 3000.0)
