@@ -162,11 +162,13 @@ impl PyFamily {
     /// upper_envelope() -> (amplitude, h1, ur)
     ///
     /// The upper boundary of the family, H1*max(A) = max over Ur of H1*(A, Ur) (Eq. 9), at
-    /// every amplitude of the union of the curves' grids: three arrays, with the Ur of the
-    /// curve that is highest there. These are the envelope points the command line fits
-    /// Eq. 12 to: `vivpeak.fit_envelope(a, h)` (or `Family.fit_envelope()`).
+    /// every amplitude of the union of the curves' grids, each curve held at its first value
+    /// below its data as the DF model holds it: three arrays, with the Ur of the curve that
+    /// is highest there. These are the command line's points (JSON `points`);
+    /// `Family.fit_envelope()` fits those where the curve on top has data (the rest are only
+    /// lower bounds of H1*max).
     fn upper_envelope(&self, py: Python<'_>) -> (Py<PyAny>, Py<PyAny>, Py<PyAny>) {
-        let pts = self.family.upper_boundary_points();
+        let pts = self.family.held_boundary_points();
         let a = pts.iter().map(|p| p.0).collect();
         let h = pts.iter().map(|p| p.1).collect();
         let u = pts.iter().map(|p| p.2).collect();

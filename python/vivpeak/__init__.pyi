@@ -115,7 +115,7 @@ class Family:
         """(ur, amplitude, h1) of each curve."""
     def __len__(self) -> int: ...
     def upper_envelope(self) -> Tuple[Floats, Floats, Floats]:
-        """(amplitude, h1, ur) of the upper boundary H1*max (Eq. 9) on the union of the grids."""
+        """(amplitude, h1, ur) of the upper boundary H1*max (Eq. 9) on the union of the grids, curves held below their data."""
     def fit_envelope(self, terms: TermsChoice = "auto", fit: FitChoice = "least-squares") -> Envelope:
         """The envelope as the command line makes it from `[aero] family`."""
     @overload
