@@ -53,12 +53,34 @@ impl Spline {
     }
 }
 
+/// The basis of one data point: the first of the four B-splines alive there, their values
+/// and their derivatives per unit t.
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    j: usize,
+    b: [f64; 4],
+    d: [f64; 4],
+}
+
+/// Data projected on the fit's diagonalised basis: b = Tᵀ BᵀW y, and the weighted residual
+/// power of the unpenalised fit (λ = 0), so that the residual at any λ is
+/// ρ0 + Σ b_k² (λd_k/(1 + λd_k))² (see [`PSplineFit`]).
+struct Projection {
+    b: DVector<f64>,
+    rho0: f64,
+}
+
 /// A P-spline fit kept ready for refits of new data at the same times and weights.
 ///
 /// The normal equations G + λP (G = BᵀWB, P the penalty) are diagonalised once for all λ
 /// (Demmler–Reinsch: G = LLᵀ, L⁻¹PL⁻ᵀ = UDUᵀ, so c(λ) = T (Tᵀr ⊘ (1 + λd)) with T = L⁻ᵀU and
-/// edf(λ) = Σ 1/(1 + λ d_k)); choosing λ afresh for each bootstrap replicate then costs a few
-/// matrix-vector products, so that the bands include the variability of λ itself.
+/// edf(λ) = Σ 1/(1 + λ d_k)). The residual is then diagonal too: with b = Tᵀr and ρ0 the
+/// residual of the unpenalised fit, rss(λ) = ρ0 + Σ b_k² (λd_k/(1 + λd_k))² (TᵀGT = I but
+/// for the 1e-10 ridge), so each λ that GCV tries costs O(number of B-splines), not a pass
+/// over the data: choosing λ afresh for each bootstrap replicate, so that the bands include
+/// the variability of λ itself, costs one projection of its data and one evaluation.
+/// ρ0 is computed as a residual, not as yᵀWy − bᵀb: that difference cancels to nothing on a
+/// clean record.
 pub struct PSplineFit {
     /// The fitted spline.
     pub spline: Spline,
@@ -68,7 +90,7 @@ pub struct PSplineFit {
     pub edf: f64,
     /// Residuals y − s(t) at the data.
     pub residuals: Vec<f64>,
-    rows: Vec<(usize, [f64; 4])>,
+    rows: Vec<Row>,
     w: Vec<f64>,
     tmat: DMatrix<f64>,
     d: Vec<f64>,
@@ -114,18 +136,18 @@ impl PSplineFit {
         if h.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             return None;
         }
-        let rows: Vec<(usize, [f64; 4])> = t
+        let rows: Vec<Row> = t
             .iter()
             .map(|&x| {
-                let (j, b, _) = basis(t0, h, intervals, x);
-                (j, b)
+                let (j, b, d) = basis(t0, h, intervals, x);
+                Row { j, b, d }
             })
             .collect();
         let mut g = DMatrix::<f64>::zeros(nb, nb);
-        for (i, &(j, b)) in rows.iter().enumerate() {
+        for (i, row) in rows.iter().enumerate() {
             for p in 0..4 {
                 for q in 0..4 {
-                    g[(j + p, j + q)] += w[i] * b[p] * b[q];
+                    g[(row.j + p, row.j + q)] += w[i] * row.b[p] * row.b[q];
                 }
             }
         }
@@ -174,11 +196,14 @@ impl PSplineFit {
             h,
             intervals,
         };
-        let (spline, lambda, edf) = fit.select(y, None);
-        fit.residuals = t
+        let proj = fit.project(y);
+        let (c, lambda, edf) = fit.select(&proj, None);
+        let spline = fit.spline_of(&c);
+        fit.residuals = fit
+            .rows
             .iter()
             .zip(y)
-            .map(|(&x, &v)| v - spline.value(x))
+            .map(|(row, &v)| v - row_value(row, &c))
             .collect();
         fit.spline = spline;
         fit.lambda = lambda;
@@ -186,6 +211,29 @@ impl PSplineFit {
         Some(fit)
     }
 
+    /// b = Tᵀ BᵀW y and the residual power ρ0 of the unpenalised fit of `y`.
+    fn project(&self, y: &[f64]) -> Projection {
+        let nb = self.intervals + 3;
+        let mut r = DVector::<f64>::zeros(nb);
+        for ((row, &w), &v) in self.rows.iter().zip(&self.w).zip(y) {
+            let wy = w * v;
+            for p in 0..4 {
+                r[row.j + p] += wy * row.b[p];
+            }
+        }
+        let b = self.tmat.tr_mul(&r);
+        let c0 = &self.tmat * &b;
+        let rho0 = self
+            .rows
+            .iter()
+            .zip(&self.w)
+            .zip(y)
+            .map(|((row, &w), &v)| w * (v - row_value(row, &c0)).powi(2))
+            .sum();
+        Projection { b, rho0 }
+    }
+
+    /// The coefficients at `lambda` of projected data.
     fn coefficients(&self, b: &DVector<f64>, lambda: f64) -> DVector<f64> {
         let z = DVector::from_iterator(
             b.len(),
@@ -200,36 +248,33 @@ impl PSplineFit {
         self.d.iter().map(|di| 1.0 / (1.0 + lambda * di)).sum()
     }
 
-    /// GCV's λ (times [`UNDERSMOOTH`]) for data `y`, and the spline and edf there; with
-    /// `near` (a log10 λ/scale) the search is confined to a decade either side of it.
-    fn select(&self, y: &[f64], near: Option<f64>) -> (Spline, f64, f64) {
-        let nb = self.intervals + 3;
-        let mut r = DVector::<f64>::zeros(nb);
-        for (i, &(j, b)) in self.rows.iter().enumerate() {
-            for p in 0..4 {
-                r[j + p] += self.w[i] * b[p] * y[i];
-            }
+    fn spline_of(&self, c: &DVector<f64>) -> Spline {
+        Spline {
+            t0: self.t0,
+            h: self.h,
+            intervals: self.intervals,
+            coef: c.iter().copied().collect(),
         }
-        let b = self.tmat.transpose() * r;
-        let n = y.len() as f64;
+    }
+
+    /// GCV's λ (times [`UNDERSMOOTH`]) for projected data, and the coefficients and edf
+    /// there; with `near` (a log10 λ/scale) the search is confined to a decade either side
+    /// of it.
+    fn select(&self, proj: &Projection, near: Option<f64>) -> (DVector<f64>, f64, f64) {
+        let n = self.rows.len() as f64;
         let gcv = |log_l: f64| -> f64 {
             let lam = self.scale * 10f64.powf(log_l);
-            let edf = self.edf_at(lam);
+            let (mut edf, mut shrunk) = (0.0, 0.0);
+            for (bk, dk) in proj.b.iter().zip(&self.d) {
+                let f = 1.0 / (1.0 + lam * dk);
+                edf += f;
+                shrunk += (bk * (1.0 - f)).powi(2);
+            }
             let denom = 1.0 - GCV_GAMMA * edf / self.n_eff;
             if denom <= 0.0 {
                 return f64::INFINITY;
             }
-            let c = self.coefficients(&b, lam);
-            let rss: f64 = self
-                .rows
-                .iter()
-                .enumerate()
-                .map(|(i, &(j, bb))| {
-                    let s: f64 = (0..4).map(|p| bb[p] * c[j + p]).sum();
-                    self.w[i] * (y[i] - s).powi(2)
-                })
-                .sum();
-            rss / n / (denom * denom)
+            (proj.rho0 + shrunk) / n / (denom * denom)
         };
         // Coarse grid, then golden-section refinement around the best point.
         let grid: Vec<f64> = match near {
@@ -267,42 +312,66 @@ impl PSplineFit {
             log_l = grid[ibest];
         }
         let lambda = self.scale * 10f64.powf(log_l) * UNDERSMOOTH;
-        let c = self.coefficients(&b, lambda);
         (
-            Spline {
-                t0: self.t0,
-                h: self.h,
-                intervals: self.intervals,
-                coef: c.iter().copied().collect(),
-            },
+            self.coefficients(&proj.b, lambda),
             lambda,
             self.edf_at(lambda),
         )
     }
 
-    /// The spline through new data `y` at the same times, weights and λ.
-    pub fn refit_fixed(&self, y: &[f64]) -> Spline {
+    /// b = Tᵀ BᵀW y alone (a refit at fixed λ needs no residual).
+    fn project_b(&self, y: &[f64]) -> DVector<f64> {
         let nb = self.intervals + 3;
         let mut r = DVector::<f64>::zeros(nb);
-        for (i, &(j, b)) in self.rows.iter().enumerate() {
+        for ((row, &w), &v) in self.rows.iter().zip(&self.w).zip(y) {
+            let wy = w * v;
             for p in 0..4 {
-                r[j + p] += self.w[i] * b[p] * y[i];
+                r[row.j + p] += wy * row.b[p];
             }
         }
-        let c = self.coefficients(&(self.tmat.transpose() * r), self.lambda);
-        Spline {
-            t0: self.t0,
-            h: self.h,
-            intervals: self.intervals,
-            coef: c.iter().copied().collect(),
-        }
+        self.tmat.tr_mul(&r)
     }
 
-    /// The spline through new data `y` at the same times and weights, λ chosen afresh.
+    /// The spline through new data `y` at the same times and weights, λ chosen afresh (the
+    /// bootstrap takes [`PSplineFit::refit_at_data`]).
+    #[cfg(test)]
     pub fn refit(&self, y: &[f64]) -> Spline {
-        let near = (self.lambda / (self.scale * UNDERSMOOTH)).log10();
-        self.select(y, Some(near)).0
+        let (c, _, _) = self.select(&self.project(y), Some(self.near()));
+        self.spline_of(&c)
     }
+
+    /// The log10 λ/scale of GCV's choice for the fitted data, where a refit's search
+    /// centres.
+    fn near(&self) -> f64 {
+        (self.lambda / (self.scale * UNDERSMOOTH)).log10()
+    }
+
+    /// A refit of new data `y` at the same times and weights (λ chosen afresh, or this
+    /// fit's when `fixed`), evaluated at the data's own times: the values into `value` and
+    /// the slopes into `slope`. What a bootstrap replicate needs, without a spline built
+    /// and its basis evaluated again at every point.
+    pub fn refit_at_data(&self, y: &[f64], fixed: bool, value: &mut [f64], slope: &mut [f64]) {
+        let c = if fixed {
+            self.coefficients(&self.project_b(y), self.lambda)
+        } else {
+            self.select(&self.project(y), Some(self.near())).0
+        };
+        for ((row, v), s) in self.rows.iter().zip(value.iter_mut()).zip(slope.iter_mut()) {
+            let (mut a, mut b) = (0.0, 0.0);
+            for p in 0..4 {
+                a += row.b[p] * c[row.j + p];
+                b += row.d[p] * c[row.j + p];
+            }
+            *v = a;
+            *s = b;
+        }
+    }
+}
+
+/// The spline with coefficients `c` at a data row.
+#[inline]
+fn row_value(row: &Row, c: &DVector<f64>) -> f64 {
+    (0..4).map(|p| row.b[p] * c[row.j + p]).sum()
 }
 
 #[cfg(test)]
@@ -318,6 +387,57 @@ mod tests {
         for &x in &t[20..380] {
             assert!((f.spline.value(x) - ((0.3 * x).sin() - 0.1 * x)).abs() < 1e-5);
             assert!((f.spline.slope(x) - (0.3 * (0.3 * x).cos() - 0.1)).abs() < 1e-4);
+        }
+    }
+
+    /// GCV's residual from the diagonalised basis, ρ0 + Σ b_k²(λd_k/(1 + λd_k))², is the
+    /// residual of the fit at λ computed over the data (but for the ridge), and the refit at the data's own
+    /// times is the refitted spline there.
+    #[test]
+    fn the_diagonal_residual_is_the_residual_over_the_data() {
+        let mut rng = crate::testing::SplitMix64(11);
+        let t: Vec<f64> = (0..1500).map(|i| i as f64 * 0.02).collect();
+        let y: Vec<f64> = t
+            .iter()
+            .map(|&x| {
+                -0.1 * x + 0.2 * (0.4 * x).sin() + 0.003 * super::super::synthetic::gauss(&mut rng)
+            })
+            .collect();
+        let w: Vec<f64> = t.iter().map(|&x| (-0.05 * x).exp()).collect();
+        let f = PSplineFit::fit(&t, &y, &w, 30, 3.0).unwrap();
+        let proj = f.project(&y);
+        for lam in [0.0, 1e-3 * f.scale, f.lambda, 10.0 * f.scale, 1e4 * f.scale] {
+            let c = f.coefficients(&proj.b, lam);
+            let direct: f64 = f
+                .rows
+                .iter()
+                .zip(&w)
+                .zip(&y)
+                .map(|((row, &wi), &v)| wi * (v - row_value(row, &c)).powi(2))
+                .sum();
+            let diag = proj.rho0
+                + proj
+                    .b
+                    .iter()
+                    .zip(&f.d)
+                    .map(|(b, d)| (b * lam * d / (1.0 + lam * d)).powi(2))
+                    .sum::<f64>();
+            // (the 1e-10 ridge leaves a few parts in 10⁸)
+            assert!(
+                (diag / direct - 1.0).abs() < 1e-6,
+                "λ {lam}: {diag} vs {direct}"
+            );
+        }
+        let (mut v, mut s) = (vec![0.0; t.len()], vec![0.0; t.len()]);
+        f.refit_at_data(&y, false, &mut v, &mut s);
+        let again = f.refit(&y);
+        for (i, &x) in t.iter().enumerate() {
+            assert!((v[i] - again.value(x)).abs() < 1e-12);
+            assert!((s[i] - again.slope(x)).abs() < 1e-9);
+        }
+        f.refit_at_data(&y, true, &mut v, &mut s);
+        for (i, &x) in t.iter().enumerate().step_by(7) {
+            assert!((v[i] - f.spline.value(x)).abs() < 1e-12);
         }
     }
 

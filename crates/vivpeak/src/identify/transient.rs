@@ -7,8 +7,6 @@ use super::record::{Kind, Options, Record, Setup};
 use super::settle;
 use super::signal::SignalProcessor;
 use super::smooth::PSplineFit;
-use super::synthetic::gauss as bootstrap_gauss;
-use crate::rng::SplitMix64;
 use std::f64::consts::PI;
 
 /// Fewest cycles in the usable part of a record.
@@ -142,7 +140,7 @@ pub(crate) fn interp(x: &[f64], v: &[f64], a: f64) -> f64 {
 
 /// Mean of the values `rate` where the curve `amp(t)` crosses level `a`, interpolated between
 /// samples; NaN when it never does.
-fn at_crossings(amp: &[f64], rate: &[f64], a: f64) -> f64 {
+pub(super) fn at_crossings(amp: &[f64], rate: &[f64], a: f64) -> f64 {
     let (mut sum, mut count) = (0.0, 0usize);
     for j in 1..amp.len() {
         let (p, q) = (amp[j - 1], amp[j]);
@@ -428,72 +426,22 @@ pub fn damping_curve(
         ));
     }
     // Bootstrap: replicates of the envelope noise added to the fit, refitted with λ chosen
-    // afresh. The noise is simulated rather than resampled from the residuals by blocks: the
-    // smoother absorbs the residuals' low-frequency part, which is what makes the slope
-    // wander, so block-resampled residuals gave bands that covered the truth at only ~65 %
-    // of the amplitudes. The simulated noise has the band-pass output's known correlation
-    // (white noise through the Gaussian, autocorrelation exp(−τ²/4σt²)) and the level at
-    // which its residuals about the smoother match the record's residuals.
-    let mut replicates = Vec::with_capacity(options.bootstrap);
-    if options.bootstrap > 0 {
-        let sw: Vec<f64> = wv.iter().map(|w| w.sqrt()).collect();
-        let e2: f64 = fit
-            .residuals
-            .iter()
-            .zip(&sw)
-            .map(|(r, s)| (r * s).powi(2))
-            .sum();
-        let mut rng = SplitMix64(options.seed ^ 0x005E_ED0F_B007);
-        let mut noise = bootstrap::CorrelatedNoise::new(sigma_t / step);
-        let n = tt.len();
-        let mut draw = vec![0.0; n];
-        let mut yb = vec![0.0; n];
-        // Level: residual power of unit noise through the smoother, over a few pilot draws.
-        let mut pilot = 0.0;
-        let pilots = 6;
-        for _ in 0..pilots {
-            noise.fill(&mut rng, &mut draw);
-            for i in 0..n {
-                yb[i] = draw[i] / sw[i];
-            }
-            let s = fit.refit_fixed(&yb);
-            pilot += tt
-                .iter()
-                .enumerate()
-                .map(|(i, &x)| ((yb[i] - s.value(x)) * sw[i]).powi(2))
-                .sum::<f64>();
-        }
-        let level = (e2 / (pilot / pilots as f64)).sqrt();
-        // dξ_tot/dA at the steady point, from its neighbour on the grid.
-        let steady_slope = steady_at
-            .and_then(|k| {
-                let j = if k == 0 { 1 } else { k - 1 };
-                let d = grid.get(j)? - grid[k];
-                (d != 0.0 && xi[j].is_finite()).then(|| (xi[j] - xi[k]) / d)
-            })
-            .unwrap_or(0.0);
-        let mut steady_rng = SplitMix64(options.seed ^ 0x0057_EAD7_0057);
-        let mut ab = vec![0.0; n];
-        let mut rb = vec![0.0; n];
-        for _ in 0..options.bootstrap {
-            noise.fill(&mut rng, &mut draw);
-            for i in 0..n {
-                yb[i] = lnamp[i] + level * draw[i] / sw[i];
-            }
-            let s = fit.refit(&yb);
-            for (i, &x) in tt.iter().enumerate() {
-                ab[i] = s.value(x).exp() / setup.depth;
-                rb[i] = -s.slope(x) / setup.omega;
-            }
-            let mut r: Vec<f64> = grid.iter().map(|&a| at_crossings(&ab, &rb, a)).collect();
-            if let (Some(k), Some(s)) = (steady_at, settling) {
-                // The steady point is exact in H1* but its amplitude is estimated: its
-                // replicates move along the curve's slope by that estimate's error.
-                r[k] = steady_slope * s.error * bootstrap_gauss(&mut steady_rng);
-            }
-            replicates.push(r);
-        }
-    }
+    // afresh (see `bootstrap::record_replicates`).
+    let replicates = bootstrap::record_replicates(
+        &bootstrap::RecordFit {
+            fit: &fit,
+            lnamp: &lnamp,
+            weights: &wv,
+            grid: &grid,
+            xi: &xi,
+            depth: setup.depth,
+            omega: setup.omega,
+            correlation: sigma_t / step,
+            steady: steady_at.zip(settling.map(|s| s.error)),
+        },
+        options.bootstrap,
+        options.seed,
+    );
     Ok(DampingCurve {
         kind: detected,
         amplitudes: grid,
