@@ -289,14 +289,25 @@ fn crossings(lnv: &[f64], rate: &[f64], grid: &[f64], ln_levels: &[f64], depth: 
     let mut sum = vec![0.0; m];
     let mut count = vec![0usize; m];
     let amp = |x: f64| x.exp() / depth;
+    // The first level at or above the segment's low end, walked from the previous segment's
+    // (consecutive samples move little: a step or none, where a search took ten).
+    let mut k0 = 0usize;
     for j in 1..lnv.len() {
         let (lp, lq) = (lnv[j - 1], lnv[j]);
         let (lo, hi) = if lp <= lq { (lp, lq) } else { (lq, lp) };
         let margin = 1e-12 * (1.0 + lo.abs());
-        let k0 = ln_levels.partition_point(|&l| l < lo - margin);
-        let k1 = ln_levels.partition_point(|&l| l <= hi + margin);
-        if k0 >= k1 {
+        while k0 > 0 && ln_levels[k0 - 1] >= lo - margin {
+            k0 -= 1;
+        }
+        while k0 < m && ln_levels[k0] < lo - margin {
+            k0 += 1;
+        }
+        if k0 == m || ln_levels[k0] > hi + margin {
             continue;
+        }
+        let mut k1 = k0 + 1;
+        while k1 < m && ln_levels[k1] <= hi + margin {
+            k1 += 1;
         }
         let (p, q) = (amp(lp), amp(lq));
         for k in k0..k1 {

@@ -16,9 +16,9 @@
 //! live in [`SignalProcessor`] and are reused from record to record.
 
 use realfft::num_complex::Complex;
-use realfft::RealFftPlanner;
-use rustfft::FftPlanner;
+use rustfft::{Fft, FftPlanner};
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 /// The analysed record: the complex envelope on a coarse uniform grid and what was learnt
 /// about the record on the way.
@@ -46,8 +46,9 @@ pub struct AnalyticEnvelope {
 
 /// Reusable FFT plans and scratch buffers for analysing records.
 pub struct SignalProcessor {
-    real: RealFftPlanner<f64>,
+    real: Option<RealFft>,
     complex: FftPlanner<f64>,
+    half: Vec<Complex<f64>>,
     input: Vec<f64>,
     spectrum: Vec<Complex<f64>>,
     filtered: Vec<Complex<f64>>,
@@ -93,8 +94,9 @@ impl SignalProcessor {
     /// An empty processor; plans are made on first use of each size and kept.
     pub fn new() -> Self {
         Self {
-            real: RealFftPlanner::new(),
+            real: None,
             complex: FftPlanner::new(),
+            half: Vec::new(),
             input: Vec::new(),
             spectrum: Vec::new(),
             filtered: Vec::new(),
@@ -127,13 +129,17 @@ impl SignalProcessor {
         for (i, (dst, &v)) in self.input.iter_mut().zip(y).enumerate() {
             *dst = v - a - b * i as f64;
         }
-        let fwd = self.real.plan_fft_forward(len);
+        if self.real.as_ref().is_none_or(|r| r.len != len) {
+            self.real = Some(RealFft::new(&mut self.complex, len));
+        }
+        let real = self.real.as_ref().expect("planned above");
         self.spectrum.resize(len / 2 + 1, Complex::new(0.0, 0.0));
-        self.scratch
-            .resize(fwd.get_scratch_len(), Complex::new(0.0, 0.0));
-        fwd.process_with_scratch(&mut self.input, &mut self.spectrum, &mut self.scratch)
-            .expect("buffer sizes come from the plan");
-
+        real.forward(
+            &self.input,
+            &mut self.spectrum,
+            &mut self.half,
+            &mut self.scratch,
+        );
         let df = fs / len as f64;
         let bin = |f: f64| f / df;
         // Centre: the power centroid of the spectrum within ±3σf of f0, so that a slightly
@@ -189,12 +195,13 @@ impl SignalProcessor {
         if len / 2 == band_hi {
             self.filtered[band_hi].im = 0.0;
         }
-        let inv = self.real.plan_fft_inverse(len);
         self.output.resize(len, 0.0);
-        self.scratch
-            .resize(inv.get_scratch_len(), Complex::new(0.0, 0.0));
-        inv.process_with_scratch(&mut self.filtered, &mut self.output, &mut self.scratch)
-            .expect("buffer sizes come from the plan");
+        real.inverse(
+            &self.filtered,
+            &mut self.output,
+            &mut self.half,
+            &mut self.scratch,
+        );
         let scale = 1.0 / len as f64;
         let peaks = cycle_peaks(&self.output[..n], scale, dt);
 
@@ -244,6 +251,141 @@ impl SignalProcessor {
     }
 }
 
+/// The real FFT of an even length L (unnormalised both ways, as realfft's) through ONE
+/// complex FFT of L/2, planned forward and run backward by conjugation, with the split
+/// twiddles e^{−2πik/L} taken from an eighth of the circle by symmetry.
+///
+/// A record's two real transforms (the spectrum, and the band-passed signal back at the
+/// full rate) planned separately with realfft cost a process about 40 ms of planning at
+/// L ≈ 10⁶ (twiddle tables of the two complex FFTs, mostly sin/cos), three times the
+/// transforms themselves; one plan serving both halves that.
+struct RealFft {
+    len: usize,
+    plan: Arc<dyn Fft<f64>>,
+    /// e^{−2πik/L}, k = 0..=L/2.
+    twiddles: Vec<Complex<f64>>,
+}
+
+impl RealFft {
+    fn new(planner: &mut FftPlanner<f64>, len: usize) -> Self {
+        assert!(len >= 2 && len.is_multiple_of(2), "an even length");
+        let half = len / 2;
+        let plan = planner.plan_fft_forward(half);
+        let angle = |k: usize| -> Complex<f64> {
+            let (s, c) = (2.0 * PI * k as f64 / len as f64).sin_cos();
+            Complex::new(c, -s)
+        };
+        let twiddles: Vec<Complex<f64>> = if len.is_multiple_of(4) {
+            // θ_k = 2πk/L: cos/sin of the first octant give the quarter (θ' = π/2 − θ swaps
+            // them), the quarter gives the half (θ + π/2 turns c + is into −s + ic).
+            let q = len / 4;
+            let mut quarter = vec![Complex::new(0.0, 0.0); q + 1];
+            for k in 0..=q / 2 {
+                quarter[k] = angle(k);
+                let (c, s) = (quarter[k].re, -quarter[k].im);
+                quarter[q - k] = Complex::new(s, -c);
+            }
+            (0..=half)
+                .map(|k| {
+                    if k <= q {
+                        quarter[k]
+                    } else {
+                        let w = quarter[k - q];
+                        // e^{−i(θ + π/2)} = −i e^{−iθ}
+                        Complex::new(w.im, -w.re)
+                    }
+                })
+                .collect()
+        } else {
+            (0..=half).map(angle).collect()
+        };
+        Self {
+            len,
+            plan,
+            twiddles,
+        }
+    }
+
+    /// The spectrum X_0..X_{L/2} of `input` (length L) into `out` (length L/2 + 1).
+    /// `buf` and `scratch` are working space.
+    fn forward(
+        &self,
+        input: &[f64],
+        out: &mut [Complex<f64>],
+        buf: &mut Vec<Complex<f64>>,
+        scratch: &mut Vec<Complex<f64>>,
+    ) {
+        let n = self.len / 2;
+        buf.clear();
+        buf.extend(input.chunks_exact(2).map(|p| Complex::new(p[0], p[1])));
+        // Out of place, into the first n bins of `out` (in place costs rustfft a copy).
+        scratch.resize(
+            self.plan.get_outofplace_scratch_len(),
+            Complex::new(0.0, 0.0),
+        );
+        self.plan
+            .process_outofplace_with_scratch(buf, &mut out[..n], scratch);
+        // Z = E + iO (E, O the spectra of the even and odd samples), so
+        // X_k = E_k + w^k O_k, with E_k = (Z_k + Z̄_{n−k})/2 and O_k = (Z_k − Z̄_{n−k})/2i:
+        // taken pairwise, k and n − k, from Z_k and Z_{n−k} before either is overwritten.
+        let z0 = out[0];
+        out[0] = Complex::new(z0.re + z0.im, 0.0);
+        out[n] = Complex::new(z0.re - z0.im, 0.0);
+        let split = |z: Complex<f64>, zc: Complex<f64>, w: Complex<f64>| -> Complex<f64> {
+            let e = (z + zc) * 0.5;
+            let o = (z - zc) * Complex::new(0.0, -0.5);
+            e + w * o
+        };
+        for k in 1..=n / 2 {
+            let j = n - k;
+            let (zk, zj) = (out[k], out[j]);
+            let xk = split(zk, zj.conj(), self.twiddles[k]);
+            let xj = split(zj, zk.conj(), self.twiddles[j]);
+            out[k] = xk;
+            out[j] = xj;
+        }
+    }
+
+    /// The real signal (length L, unnormalised: L times the inverse DFT) of the Hermitian
+    /// spectrum `spec` (length L/2 + 1; the imaginary parts of its first and last bins are
+    /// taken as zero) into `out`. `buf` and `scratch` are working space.
+    fn inverse(
+        &self,
+        spec: &[Complex<f64>],
+        out: &mut [f64],
+        buf: &mut Vec<Complex<f64>>,
+        scratch: &mut Vec<Complex<f64>>,
+    ) {
+        let n = self.len / 2;
+        let bin = |k: usize| -> Complex<f64> {
+            let x = spec[k];
+            if k == 0 || k == n {
+                Complex::new(x.re, 0.0)
+            } else {
+                x
+            }
+        };
+        // Z_k = (X_k + X̄_{n−k}) + i w̄^k (X_k − X̄_{n−k}) = 2(E_k + iO_k); the inverse
+        // complex FFT as the conjugate of the forward one of the conjugate.
+        buf.clear();
+        buf.extend((0..n).map(|k| {
+            let (x, xc) = (bin(k), bin(n - k).conj());
+            let z = (x + xc) + Complex::new(0.0, 1.0) * self.twiddles[k].conj() * (x - xc);
+            z.conj()
+        }));
+        scratch.resize(
+            self.plan.get_outofplace_scratch_len() + n,
+            Complex::new(0.0, 0.0),
+        );
+        let (res, rest) = scratch.split_at_mut(n);
+        self.plan.process_outofplace_with_scratch(buf, res, rest);
+        for (pair, z) in out.chunks_exact_mut(2).zip(res.iter()) {
+            pair[0] = z.re;
+            pair[1] = -z.im;
+        }
+    }
+}
+
 /// Least-squares line a + b·i through the samples.
 fn line_fit(y: &[f64]) -> (f64, f64) {
     let n = y.len() as f64;
@@ -285,6 +427,35 @@ fn cycle_peaks(x: &[f64], scale: f64, dt: f64) -> Vec<(f64, f64)> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-plan real FFT is realfft's transform, both ways, on lengths divisible by 4
+    /// and not (the twiddles' symmetry and their direct computation).
+    #[test]
+    fn the_one_plan_real_fft_is_the_real_fft() {
+        let mut rng = crate::testing::SplitMix64(2);
+        for len in [2usize, 6, 8, 30, 1000, 1350, 4096] {
+            let x: Vec<f64> = (0..len).map(|_| rng.uniform(-1.0, 1.0)).collect();
+            let mut planner = FftPlanner::new();
+            let ours = RealFft::new(&mut planner, len);
+            let (mut buf, mut scratch) = (Vec::new(), Vec::new());
+            let mut spec = vec![Complex::new(0.0, 0.0); len / 2 + 1];
+            ours.forward(&x, &mut spec, &mut buf, &mut scratch);
+            let mut rp = realfft::RealFftPlanner::<f64>::new();
+            let fwd = rp.plan_fft_forward(len);
+            let mut xin = x.clone();
+            let mut want = fwd.make_output_vec();
+            fwd.process(&mut xin, &mut want).unwrap();
+            let tol = 1e-12 * len as f64;
+            for (a, b) in spec.iter().zip(&want) {
+                assert!((a - b).norm() < tol, "len {len}: {a} vs {b}");
+            }
+            let mut back = vec![0.0; len];
+            ours.inverse(&spec, &mut back, &mut buf, &mut scratch);
+            for (a, b) in back.iter().zip(&x) {
+                assert!((a / len as f64 - b).abs() < tol, "len {len}: {a} vs {b}");
+            }
+        }
+    }
 
     #[test]
     fn fast_lengths_have_small_factors() {
