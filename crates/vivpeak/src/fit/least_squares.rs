@@ -48,15 +48,76 @@ pub(super) fn linear_solve(
     c: &[f64],
     rules: &Rules,
 ) -> Option<(Vec<f64>, f64)> {
+    match relaxed_solve(a, h, c, rules)? {
+        Relaxed::Exact(sol) => Some(sol),
+        Relaxed::Bound { fac, base, .. } => with_signs(&fac, &base, c, rules),
+    }
+}
+
+/// P's (P0 first) and their residual sum of squares.
+type Solution = (Vec<f64>, f64);
+
+/// The problem of [`linear_solve`] without the sign rules: its answer when that keeps them
+/// (it is then the optimum), else a lower bound of the optimum's RSS and what the sign
+/// patterns need to be solved from.
+pub(super) enum Relaxed {
+    /// The answer, the sign rules kept.
+    Exact((Vec<f64>, f64)),
+    /// The sign rules broken: the optimum's RSS is at least `rss`.
+    Bound {
+        rss: f64,
+        fac: Box<lsi::Factored>,
+        base: Vec<lsi::Constraint>,
+    },
+}
+
+impl Relaxed {
+    /// The RSS of the answer, or its lower bound.
+    pub(super) fn rss(&self) -> f64 {
+        match self {
+            Relaxed::Exact((_, rss)) | Relaxed::Bound { rss, .. } => *rss,
+        }
+    }
+}
+
+/// [`Relaxed`] for scales `c` (`None`: singular basis, or no P's keep the convex rules).
+pub(super) fn relaxed_solve(a: &[f64], h: &[f64], c: &[f64], rules: &Rules) -> Option<Relaxed> {
     let fac = factor(a, h, c)?;
     let base = rules.base_constraints(c);
     let relaxed = monotone_solve(&fac, base.clone(), c, rules)?;
-    if rules.signs_ok(&relaxed.0, c) {
-        return Some(relaxed);
-    }
-    let mut best: Option<(Vec<f64>, f64)> = None;
-    for signs in rules.sign_patterns(c) {
-        let mut cons = base.clone();
+    Some(if rules.signs_ok(&relaxed.0, c) {
+        Relaxed::Exact(relaxed)
+    } else {
+        Relaxed::Bound {
+            rss: relaxed.1,
+            fac: Box::new(fac),
+            base,
+        }
+    })
+}
+
+/// The best of the sign patterns the scales `c` allow, each a convex problem with
+/// s_i P_i ≥ τ_i added to `base`.
+pub(super) fn with_signs(
+    fac: &lsi::Factored,
+    base: &[lsi::Constraint],
+    c: &[f64],
+    rules: &Rules,
+) -> Option<(Vec<f64>, f64)> {
+    with_patterns(fac, base, c, rules, rules.sign_patterns(c)).map(|(sol, _)| sol)
+}
+
+/// [`with_signs`] over the patterns `patterns` only, with the pattern of the best.
+fn with_patterns(
+    fac: &lsi::Factored,
+    base: &[lsi::Constraint],
+    c: &[f64],
+    rules: &Rules,
+    patterns: Vec<Vec<f64>>,
+) -> Option<(Solution, Vec<f64>)> {
+    let mut best: Option<(Solution, Vec<f64>)> = None;
+    for signs in patterns {
+        let mut cons = base.to_vec();
         for (i, (&s, &ci)) in signs.iter().zip(c).enumerate() {
             let mut row = [0.0; lsi::MAX_UNKNOWNS];
             row[i + 1] = s;
@@ -65,9 +126,9 @@ pub(super) fn linear_solve(
                 rhs: rules.felt_threshold(ci),
             });
         }
-        if let Some(sol) = monotone_solve(&fac, cons, c, rules) {
-            if best.as_ref().is_none_or(|b| sol.1 < b.1) {
-                best = Some(sol);
+        if let Some(sol) = monotone_solve(fac, cons, c, rules) {
+            if best.as_ref().is_none_or(|b| sol.1 < b.0 .1) {
+                best = Some((sol, signs));
             }
         }
     }
@@ -97,7 +158,18 @@ fn monotone_solve(
     None
 }
 
-fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64], rules: &Rules) -> Option<Vec<f64>> {
+/// The residuals of the projected problem at log-scales `theta`. `pattern` is the sign
+/// pattern the polish keeps to while the sign rules bind (found at its first point, where
+/// every allowed pattern is tried): a local search does not cross to another piece of the
+/// feasible set, and trying every pattern at every step multiplied its cost by up to eight.
+/// The polished scales are then solved in full ([`linear_solve`]).
+fn projected_residuals(
+    a: &[f64],
+    h: &[f64],
+    theta: &[f64],
+    rules: &Rules,
+    pattern: &std::cell::RefCell<Option<Vec<f64>>>,
+) -> Option<Vec<f64>> {
     let mut sorted = theta.to_vec();
     sorted.sort_by(f64::total_cmp);
     if sorted
@@ -107,7 +179,19 @@ fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64], rules: &Rules) -> Op
         return None;
     }
     let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-    let (p, _) = linear_solve(a, h, &c, rules)?;
+    let p = match relaxed_solve(a, h, &c, rules)? {
+        Relaxed::Exact((p, _)) => p,
+        Relaxed::Bound { fac, base, .. } => {
+            let known = pattern.borrow().clone();
+            let patterns = match known {
+                Some(s) if rules.sign_patterns(&c).contains(&s) => vec![s],
+                _ => rules.sign_patterns(&c),
+            };
+            let ((p, _), s) = with_patterns(&fac, &base, &c, rules, patterns)?;
+            *pattern.borrow_mut() = Some(s);
+            p
+        }
+    };
     Some(
         a.iter()
             .zip(h)
@@ -120,6 +204,10 @@ fn projected_residuals(a: &[f64], h: &[f64], theta: &[f64], rules: &Rules) -> Op
 /// Jacobian, θ kept inside [lo, hi].
 fn polish(a: &[f64], h: &[f64], mut theta: Vec<f64>, lo: f64, hi: f64, rules: &Rules) -> Vec<f64> {
     let n = theta.len();
+    let pattern = std::cell::RefCell::new(None);
+    let projected_residuals = |a: &[f64], h: &[f64], t: &[f64], rules: &Rules| {
+        projected_residuals(a, h, t, rules, &pattern)
+    };
     let rss = |t: &[f64]| {
         projected_residuals(a, h, t, rules).map_or(f64::INFINITY, |r| r.iter().map(|x| x * x).sum())
     };
@@ -207,15 +295,38 @@ pub(super) fn best_scales(
     // up to GRID_POINTS points (every data set measured in a tunnel) nothing changes.
     let (ga, gh) = grid_subset(a, h);
     // Strictly increasing index tuples (c1 < c2 < …: the terms are interchangeable).
-    let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
+    // Every tuple's problem without the sign rules first: its RSS bounds the full one from
+    // below, so the tuples are solved in full in the order of their bounds, until the bound
+    // exceeds the third best RSS found (the same three best as solving every tuple, at a
+    // fraction of the sign patterns).
+    let mut bounds: Vec<(Relaxed, Vec<f64>, Vec<f64>)> = Vec::new();
     for idx in increasing_tuples(grid_len, n) {
         let theta: Vec<f64> = idx.iter().map(|&i| grid[i]).collect();
         let c: Vec<f64> = theta.iter().map(|t| t.exp()).collect();
-        if let Some((_, rss)) = linear_solve(&ga, &gh, &c, rules) {
-            starts.push((rss, theta));
+        if let Some(r) = relaxed_solve(&ga, &gh, &c, rules) {
+            bounds.push((r, theta, c));
         }
     }
-    starts.sort_by(|x, y| x.0.total_cmp(&y.0));
+    bounds.sort_by(|x, y| x.0.rss().total_cmp(&y.0.rss()));
+    let mut starts: Vec<(f64, Vec<f64>)> = Vec::new();
+    for (r, theta, c) in bounds {
+        let third = if starts.len() >= 3 {
+            starts[2].0
+        } else {
+            f64::INFINITY
+        };
+        if r.rss() > third {
+            break;
+        }
+        let rss = match r {
+            Relaxed::Exact((_, rss)) => Some(rss),
+            Relaxed::Bound { fac, base, .. } => with_signs(&fac, &base, &c, rules).map(|s| s.1),
+        };
+        if let Some(rss) = rss {
+            starts.push((rss, theta));
+            starts.sort_by(|x, y| x.0.total_cmp(&y.0));
+        }
+    }
     // The best few polished on the grid's points; on a subset, the best of those polished
     // again on every point.
     let polished = |pa: &[f64], ph: &[f64], t: Vec<f64>| {

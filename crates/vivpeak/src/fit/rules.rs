@@ -199,24 +199,29 @@ impl Rules {
         self.monotone
     }
 
-    /// Where the curve of P's `p` on scales `c` climbs within the data's range: the local
-    /// maxima of dH1*/dA on a grid c_min/16 apart (n exponentials turn at most n − 1 times,
-    /// on the scale of the shortest c, so that grid sees every climb) where dH1*/dA exceeds
-    /// a climb of 1e-9 of the spread over the range. Empty when every P_i ≥ 0 (a sum of
-    /// decaying exponentials never climbs).
+    /// Where the curve of P's `p` on scales `c` climbs within the data's range: the maxima
+    /// of dH1*/dA (bracketed on a grid c_min/16 apart, then found by golden section) where
+    /// it exceeds a climb of 1e-7 of the spread over the whole range. Empty when every
+    /// P_i ≥ 0 (a sum of decaying exponentials never climbs).
     pub(super) fn climbs(&self, p: &[f64], c: &[f64]) -> Vec<f64> {
         if p[1..].iter().all(|&v| v >= 0.0) {
             return Vec::new();
         }
         let cmin = c.iter().copied().fold(f64::INFINITY, f64::min);
         let span = self.amax - self.amin;
+        // The slope varies on the scale of c_min, and its positive tip may be a fraction of
+        // it wide: a grid c_min/16 apart brackets each of its (at most n − 1) maxima, which
+        // the golden section below then finds exactly (c_min/4 missed a tip 0.15 c_min wide
+        // climbing 5.7e-4 of the spread: the property test below caught it).
         let n = ((16.0 * span / cmin).ceil() as usize).clamp(64, 4096);
         let step = span / n as f64;
         // dH1*/dA = −Σ P_i/c_i e^{−x/c_i}, each exponential stepped by its ratio (no exp per
         // grid point).
         let mut e: Vec<f64> = c.iter().map(|&ci| (-self.amin / ci).exp()).collect();
         let ratio: Vec<f64> = c.iter().map(|&ci| (-step / ci).exp()).collect();
-        let tol = 1e-9 * self.spread / span.max(f64::MIN_POSITIVE);
+        // A slope that would climb 1e-7 of the spread over the whole range (Rules::keeps
+        // allows a climb of 1e-6 of it).
+        let tol = 1e-7 * self.spread / span.max(f64::MIN_POSITIVE);
         let mut slope = Vec::with_capacity(n + 1);
         for _ in 0..=n {
             let d: f64 = -c
