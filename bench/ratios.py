@@ -7,10 +7,14 @@ so that both see the same load. Needs NumPy (`pip install numpy`) and a release 
     cargo build --release && python3 bench/ratios.py [--rounds 9] [--vivpeak PATH]
 
 Prints, for each job, the median wall time of each side and their ratio (goals in
-bench/README.md: the bridge case ≥ 50x, the sweep ≥ 20x in text and in JSON). Last, the
-floor of the JSON job: `dd` writing as many bytes as `--json` did (from /dev/zero, 1 MiB
-blocks) and nothing else, against the same NumPy job: no program that writes those bytes
-to a file on this machine can do better than that ratio.
+bench/README.md: the bridge case ≥ 50x, the sweep ≥ 20x in text and in JSON, the
+identification ≥ 10x). Then the floor of the JSON job: `dd` writing as many bytes as
+`--json` did (from /dev/zero, 1 MiB blocks) and nothing else, against the same NumPy job: no
+program that writes those bytes to a file on this machine can do better than that ratio.
+Last, the identification of a 10^6-sample record with 200 bootstrap replicates
+(bench/identify.toml against bench/numpy_identify.py; needs SciPy too), its record written
+first by `vivpeak simulate bench/identify-record.toml` when target/bench/ lacks it.
+`--jobs WORD` runs only the jobs whose name holds WORD (e.g. `--jobs identification`).
 """
 import argparse
 import statistics
@@ -37,6 +41,7 @@ def main():
     ap.add_argument("--rounds", type=int, default=9, help="NumPy runs per job (default 9)")
     ap.add_argument("--per-round", type=int, default=10, help="vivpeak runs per round (default 10)")
     ap.add_argument("--vivpeak", default=str(ROOT / "target/release/vivpeak"))
+    ap.add_argument("--jobs", default="", help="only the jobs whose name holds this")
     args = ap.parse_args()
     py = sys.executable
     peaks = str(ROOT / "examples/marra2015/peaks.csv")
@@ -49,7 +54,17 @@ def main():
          [py, "bench/numpy_sweep.py", peaks, "100000"]),
         ("floor of --json: dd writing its bytes alone", None,
          [py, "bench/numpy_sweep.py", peaks, "100000"]),
+        ("identification, 10^6 samples, 200 replicates (bench/identify.toml)",
+         [args.vivpeak, "run", "bench/identify.toml"],
+         [py, "bench/numpy_identify.py", "bench/identify.toml"]),
     ]
+    jobs = [j for j in jobs if args.jobs in j[0]]
+    record = ROOT / "target/bench/identify-record.csv"
+    if any("identification" in j[0] for j in jobs) and not record.exists():
+        record.parent.mkdir(parents=True, exist_ok=True)
+        subprocess.run([args.vivpeak, "simulate", "bench/identify-record.toml", "--out",
+                        str(record), "--quiet"], check=True, cwd=ROOT,
+                       stdout=subprocess.DEVNULL)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp) / "stdout"
         size = 0
